@@ -37,10 +37,10 @@ PetscErrorCode sb_cmd_run(int argc, char **argv) {
   SB_USER_CHECK(path, "run needs a case file: spraybed run CASE [-o DIR]");
   PetscCall(sb_cli_case_open(path, &sets, &c));
   PetscCall(sb_setup_read(c, &s));
-  /* Never ignore a spray silently, with or without gas. */
-  SB_USER_CHECK(s.spray.rate <= 0,
-                "%s: spray.rate = %g g/min: the spray model is not available yet; set "
-                "spray.rate = \"0 g/min\"",
+  /* Never ignore a spray silently: droplets dry in the gas. */
+  SB_USER_CHECK(s.spray.rate <= 0 || s.gas.enabled,
+                "%s: spray.rate = %g g/min needs the gas phase (gas.enabled = false runs DEM "
+                "only); set gas.enabled = true or spray.rate = \"0 g/min\"",
                 path, s.spray.rate * 6e4);
   if (!out) {
     snprintf(dflt, sizeof dflt, "run-%s", s.name[0] ? s.name : "case");

@@ -84,3 +84,18 @@ double sb_closure_terminal_velocity(double d, double rho_p, double rho_g, double
  * m_spray and m_gas in kg/s. */
 double sb_closure_delta_T_evap(double m_spray, double x_s0, double dh_lv, double m_gas,
                                double cp_gas);
+
+/* Droplets in flight (spray/sb_droplet.h).
+ * Schiller and Naumann (1933): Cd = 24/Re (1 + 0.15 Re^0.687) for Re <= 1000, 0.44 beyond;
+ * returns the factor f = Cd Re/24 of the Stokes drag (relaxation time rho_d d^2/(18 mu f)). */
+double sb_closure_schiller_naumann_f(double re);
+/* The d^2-law lifetime of a pure droplet at constant surface conditions:
+ * d^2(t) = d0^2 - 4 Sh D rho_g dy t/rho_l, so t = rho_l d0^2/(4 Sh D rho_g dy), s
+ * (Sh = 2 in still gas; dy = y* - y_inf). */
+double sb_closure_d2_lifetime(double d0, double rho_l, double rho_g, double D, double dy,
+                              double sh);
+/* Rosin-Rammler mass (volume) fraction of droplets smaller than d, with mass median d50
+ * and spread n: Q3(d) = 1 - exp(-ln 2 (d/d50)^n). */
+double sb_closure_rosin_rammler_q3(double d, double d50, double n);
+/* Its inverse: the diameter below which the mass fraction q lies. */
+double sb_closure_rosin_rammler_d(double q, double d50, double n);

@@ -1,4 +1,5 @@
 #include "couple/sb_exchange.h"
+#include "spray/sb_spray.h"
 #include "core/sb_geom.h"
 #include "core/sb_error.h"
 #include "thermo/sb_thermo.h"
@@ -264,7 +265,8 @@ static PetscErrorCode sb_couple_heat(SbCouple c) {
     if (!c->w[i].n || c->H[i] == 0) continue;
     double Tg = sb_couple_interp(c->grid, &c->w[i], T, 1, 0);
     double q = dt * c->H[i] * (Tg - p->temperature[i]);
-    p->temperature[i] += q / (p->mass[i] * c->cfg.cp_p);
+    p->temperature[i] +=
+        q / sb_spray_heat_capacity(p, i, c->cfg.cp_p, c->cfg.cp_solid, c->cfg.cp_liquid);
     gain += q;
   }
   PetscCall(VecRestoreArrayRead(c->f[F_T], &T));

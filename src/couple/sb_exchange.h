@@ -22,7 +22,9 @@
  *        h_im,c = sum_p w_pc H_p / V_c,  h_ex,c = sum_p w_pc H_p T_p^n / V_c;
  *   5. gas step (semi-implicit drag, implicit heat sink);
  *   6. particle heat with the new gas temperature at the same weights:
- *        T_p^{n+1} = T_p^n + dt H_p (T_g^{n+1}(x_p) - T_p^n) / (m_p c_p),
+ *        T_p^{n+1} = T_p^n + dt H_p (T_g^{n+1}(x_p) - T_p^n) / C_p,
+ *      C_p = m_p c_p + M_solid c_s + M_s c_l (sb_spray_heat_capacity: the spray's films
+ *      and deposits heat with the particle),
  *      which is exactly the heat the gas lost in 5: the exchange conserves energy to
  *      round-off while the stiff gas side (its heat capacity per cell is far below the
  *      particles') stays implicit; the particle side is explicit with
@@ -49,6 +51,8 @@ typedef struct {
   double d_p;          /* m, ORIGINAL particle diameter */
   double cg;           /* coarse-graining factor delta_CG */
   double cp_p;         /* J/(kg K), particle heat capacity */
+  double cp_solid;     /* J/(kg K), deposited solids (spray; any value without) */
+  double cp_liquid;    /* J/(kg K), surface liquid (spray; any value without) */
   double alpha_min;    /* void fraction clip */
   double dt;           /* s, CFD step (= coupling interval) */
   int substeps;        /* DEM steps per CFD step */

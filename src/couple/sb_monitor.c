@@ -86,15 +86,16 @@ PetscErrorCode sb_couple_monitor(SbCouple c, SbCoupleMonitor *m) {
   PetscFunctionReturn(0);
 }
 
-void sb_couple_monitor_header(FILE *f) {
+void sb_couple_monitor_header(FILE *f, const char *end) {
   fprintf(
       f,
       "t [s],dp_bed [Pa],dp_gas [Pa],bed_height [m],T_p [K],T_p_min [K],T_p_max [K],T_out [K],"
-      "alpha_min [-],heat_to_particles [J],energy_error [-],cfl [-],ksp_its [-],uncoupled [-]\n");
+      "alpha_min [-],heat_to_particles [J],energy_error [-],cfl [-],ksp_its [-],uncoupled [-]%s",
+      end);
 }
 
-void sb_couple_monitor_row(FILE *f, const SbCoupleMonitor *m) {
-  fprintf(f, "%.6g,%.6g,%.6g,%.6g,%.6f,%.6f,%.6f,%.6f,%.5f,%.8e,%.3e,%.4f,%d,%d\n", m->t, m->dp_bed,
+void sb_couple_monitor_row(FILE *f, const SbCoupleMonitor *m, const char *end) {
+  fprintf(f, "%.6g,%.6g,%.6g,%.6g,%.6f,%.6f,%.6f,%.6f,%.5f,%.8e,%.3e,%.4f,%d,%d%s", m->t, m->dp_bed,
           m->dp_gas, m->bed_height, m->T_p, m->T_p_min, m->T_p_max, m->T_out, m->alpha_min, m->heat,
-          m->energy_error, m->cfl, m->ksp_its, m->uncoupled);
+          m->energy_error, m->cfl, m->ksp_its, m->uncoupled, end);
 }

@@ -33,6 +33,7 @@ typedef struct {
 } SbCoupleMonitor;
 
 PetscErrorCode sb_couple_monitor(SbCouple c, SbCoupleMonitor *m);
-/* The header row (names with units) and one data row of monitors.csv. */
-void sb_couple_monitor_header(FILE *f);
-void sb_couple_monitor_row(FILE *f, const SbCoupleMonitor *m);
+/* The header row (names with units) and one data row of monitors.csv, each followed by
+ * `end` ("\n", or "" when the spray appends its columns). */
+void sb_couple_monitor_header(FILE *f, const char *end);
+void sb_couple_monitor_row(FILE *f, const SbCoupleMonitor *m, const char *end);

@@ -2,8 +2,10 @@
 #include "core/sb_error.h"
 #include "core/sb_log.h"
 #include "couple/sb_run_dem.h"
+#include "io/sb_rundir.h"
 #include "io/sb_snapshot_gas.h"
 #include "io/sb_snapshot_particles.h"
+#include "spray/sb_spray.h"
 #include <math.h>
 #include <stdio.h>
 
@@ -52,12 +54,92 @@ static PetscErrorCode sb_gas_out_destroy(SbGasOut *o) {
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode sb_run_monitor(FILE *f, SbCouple c, SbCoupleMonitor *m) {
+static PetscErrorCode sb_run_monitor(FILE *f, SbCouple c, SbSpray spray, SbCoupleMonitor *m) {
   PetscFunctionBegin;
   PetscCall(sb_couple_monitor(c, m));
-  sb_couple_monitor_row(f, m);
+  sb_couple_monitor_row(f, m, spray ? "" : "\n");
+  if (spray) {
+    PetscCall(sb_spray_monitor_row(spray, f));
+    fputc('\n', f);
+  }
   fflush(f);
   PetscFunctionReturn(0);
+}
+
+/* The coupling's source hook: droplets and films add their gas sources. */
+static PetscErrorCode sb_run_spray_hook(void *ctx, SbCouple c, SbGasSource ***Q, double t,
+                                        double dt) {
+  (void)c;
+  return sb_spray_sources((SbSpray)ctx, Q, t, dt);
+}
+
+static PetscErrorCode sb_run_write_balance(SbSpray spray, const char *dir, double t) {
+  char path[4200], *text = NULL;
+  size_t len = 0;
+  PetscFunctionBegin;
+  PetscCall(sb_spray_balance_json(spray, t, &text, &len));
+  snprintf(path, sizeof path, "%s/balance.json", dir);
+  PetscErrorCode ierr = sb_file_write_atomic(path, text, len);
+  free(text);
+  PetscCall(ierr);
+  PetscFunctionReturn(0);
+}
+
+/* The spray of the case (NULL without active nozzles) and its tracker. */
+static PetscErrorCode sb_run_spray_create(const SbSetup *s, const char *dir, SbGas gas, SbDem dem,
+                                          SbTracker *tr, SbSpray *spray) {
+  PetscFunctionBegin;
+  *tr = NULL;
+  *spray = NULL;
+  if (s->spray.n_active == 0) PetscFunctionReturn(0);
+  const SbNozzle *nz0 = &s->spray.nozzles[s->spray.active[0]];
+  double thr = sb_track_dry_threshold_mass(s->track.dry_threshold, nz0->droplet_median,
+                                           s->liquid.density, s->spray.solids_fraction);
+  if (s->spray.rate > 0) {
+    SbTrackerSetup ts = {.rundir = dir,
+                         .rank = 0,
+                         .nranks = 1,
+                         .options = &s->track,
+                         .t_start = 0,
+                         .t_end = s->time.end,
+                         .n_droplet = (double)s->spray.droplets_per_parcel,
+                         .threshold = thr};
+    PetscCall(sb_tracker_create(&ts, tr));
+  }
+  SbSprayConfig sc = {.spray = &s->spray,
+                      .liquid = &s->liquid,
+                      .d_p = s->bed.particle_diameter,
+                      .cg = (double)s->bed.coarse_graining,
+                      .cp_p = s->bed.heat_capacity,
+                      .gravity = {0, -s->dem.gravity, 0},
+                      .threshold = thr,
+                      .seed = (uint64_t)s->seed,
+                      .tracker = *tr};
+  PetscCall(sb_spray_create(gas, dem, &sc, spray));
+  PetscFunctionReturn(0);
+}
+
+static void sb_run_print_balance(SbSpray spray, const char *dir) {
+  SbSprayBalances b;
+  SbSprayTotals t;
+  if (sb_spray_balances(spray, &b)) return;
+  sb_spray_totals(spray, &t);
+  sb_info("spray: %lld droplet parcels, %lld deposited, %lld dry fines, %lld lost to walls, "
+          "%lld through the outlet; %lld film dry-outs",
+          t.parcels_injected, t.parcels_deposited, t.fines, t.parcels_wall, t.parcels_outlet,
+          t.dryouts);
+  sb_info("water balance: sprayed %.6g g = held %.6g g + evaporated %.6g g + lost %.6g g "
+          "(relative error %.2e)",
+          1e3 * b.water.in, 1e3 * b.water.held, 1e3 * b.water.evaporated, 1e3 * b.water.lost,
+          b.water.relative_error);
+  sb_info("solids balance: sprayed %.6g g = on particles and in flight %.6g g + fines and lost "
+          "%.6g g (relative error %.2e)",
+          1e3 * b.solids.in, 1e3 * b.solids.held, 1e3 * b.solids.lost, b.solids.relative_error);
+  sb_info("energy balance since t = %g s: in %.6g J = change held %.6g J + latent %.6g J + out "
+          "%.6g J (relative error %.2e); gas vapour gain vs evaporated %.2e",
+          b.t0, b.energy.in, b.energy.held, b.energy.evaporated, b.energy.lost,
+          b.energy.relative_error, b.gas_vapour_error);
+  sb_info("balances written to %s/balance.json", dir);
 }
 
 PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, SbRunCoupledResult *res) {
@@ -67,12 +149,10 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, SbRunCoupledRes
   SbCouple cpl = NULL;
   SbParticleSnapshot snap = NULL;
   SbProgress pg = NULL;
+  SbSpray spray = NULL;
+  SbTracker tracker = NULL;
   char path[4200];
   PetscFunctionBegin;
-  SB_USER_CHECK(s->spray.rate <= 0,
-                "spray.rate = %g g/min: the spray model is not available yet; set spray.rate = "
-                "\"0 g/min\"",
-                s->spray.rate * 6e4);
   const double dt = s->gas.timestep, dt_dem = s->dem.timestep;
   long long sub = llround(dt / dt_dem);
   SB_USER_CHECK(sub >= 1 && fabs(sub * dt_dem - dt) <= 1e-9 * dt,
@@ -115,12 +195,16 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, SbRunCoupledRes
                        .d_p = s->bed.particle_diameter,
                        .cg = (double)s->bed.coarse_graining,
                        .cp_p = s->bed.heat_capacity,
+                       .cp_solid = s->spray.solute_heat_capacity,
+                       .cp_liquid = s->liquid.heat_capacity,
                        .alpha_min = s->gas.alpha_min,
                        .dt = dt,
                        .substeps = (int)sub,
                        .heat = PETSC_TRUE,
                        .two_way = PETSC_TRUE};
   PetscCall(sb_couple_create(gas, dem, &cc, &cpl));
+  PetscCall(sb_run_spray_create(s, dir, gas, dem, &tracker, &spray));
+  if (spray) sb_couple_set_source_hook(cpl, sb_run_spray_hook, spray);
   res->parcels = sb_dem_particles(dem)->n_owned;
   res->cells = grid->n_fluid;
   sb_info("CFD-DEM: %lld parcels of %.3g mm, %lld gas cells of %.3g mm, dt %g s with %lld DEM "
@@ -131,8 +215,12 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, SbRunCoupledRes
   snprintf(path, sizeof path, "%s/monitors.csv", dir);
   FILE *mon = fopen(path, "w");
   PetscCheck(mon, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
-  sb_couple_monitor_header(mon);
-  PetscCall(sb_run_monitor(mon, cpl, &res->last));
+  sb_couple_monitor_header(mon, spray ? "" : "\n");
+  if (spray) {
+    sb_spray_monitor_header(mon);
+    fputc('\n', mon);
+  }
+  PetscCall(sb_run_monitor(mon, cpl, spray, &res->last));
   PetscCall(sb_snapshot_particles_create(dir, "particles", &snap));
   SbGasOut gout;
   PetscCall(sb_gas_out_create(grid, dir, &gout));
@@ -148,7 +236,11 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, SbRunCoupledRes
   PetscCall(sb_progress_create("cfd-dem", total * dt, "s simulated", &pg));
   for (long long n = 1; n <= total; n++) {
     PetscCall(sb_couple_step(cpl));
-    if (n % every_mon == 0 || n == total) PetscCall(sb_run_monitor(mon, cpl, &res->last));
+    if (spray) {
+      PetscCall(sb_spray_after_step(spray, n * dt));
+      if (n == 1) PetscCall(sb_spray_balance_reference(spray, n * dt));
+    }
+    if (n % every_mon == 0 || n == total) PetscCall(sb_run_monitor(mon, cpl, spray, &res->last));
     if (every_snap > 0 && n % every_snap == 0) {
       PetscCall(sb_run_dem_snapshot(snap, dem, n * dt));
       PetscCall(sb_gas_out_write(&gout, gas, n * dt));
@@ -182,6 +274,13 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, SbRunCoupledRes
           res->parcels, res->cells, res->steps, sub, res->t_end, res->wall, tot.t_dem / ns,
           tot.t_couple / ns, tot.t_gas / ns);
   fclose(tj);
+  if (spray) {
+    PetscCall(sb_run_write_balance(spray, dir, total * dt));
+    sb_run_print_balance(spray, dir);
+    if (tracker) sb_tracker_set_open_films(tracker, sb_spray_open_films(spray));
+  }
+  PetscCall(sb_tracker_destroy(&tracker));
+  PetscCall(sb_spray_destroy(&spray));
   PetscCall(sb_snapshot_particles_destroy(&snap));
   PetscCall(sb_couple_destroy(&cpl));
   PetscCall(sb_dem_destroy(&dem));

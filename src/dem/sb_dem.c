@@ -103,6 +103,8 @@ static void particles_free(SbParticles *p) {
   free(p->m_solid);
   free(p->time_wetted);
   free(p->wet);
+  free(p->water_received);
+  free(p->impacts);
   free(p->wall_hist);
 }
 
@@ -196,6 +198,8 @@ static PetscErrorCode particles_reserve(SbParticles *p, int cap) {
   GROW(p->m_solid, cap);
   GROW(p->time_wetted, cap);
   GROW(p->wet, cap);
+  GROW(p->water_received, cap);
+  GROW(p->impacts, cap);
   GROW(p->wall_hist, SB_WALL_SLOTS * cap);
   p->cap = cap;
   PetscFunctionReturn(0);
@@ -222,6 +226,8 @@ PetscErrorCode sb_dem_add(SbDem d, const double x[3], double radius, double dens
   p->m_surface[i] = p->m_solid[i] = 0;
   p->time_wetted[i] = -1;
   p->wet[i] = 0;
+  p->water_received[i] = 0;
+  p->impacts[i] = 0;
   for (int s = 0; s < SB_WALL_SLOTS; s++) {
     SbWallHist *h = &p->wall_hist[SB_WALL_SLOTS * i + s];
     memset(h, 0, sizeof *h);
@@ -260,6 +266,8 @@ static PetscErrorCode particles_permute(SbParticles *p, const int *perm, int n) 
   permute(p->m_solid, sizeof(double), perm, n, tmp);
   permute(p->time_wetted, sizeof(double), perm, n, tmp);
   permute(p->wet, sizeof(int), perm, n, tmp);
+  permute(p->water_received, sizeof(double), perm, n, tmp);
+  permute(p->impacts, sizeof(int64_t), perm, n, tmp);
   permute(p->wall_hist, SB_WALL_SLOTS * sizeof(SbWallHist), perm, n, tmp);
   free(tmp);
   PetscFunctionReturn(0);

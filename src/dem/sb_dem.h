@@ -37,12 +37,14 @@ typedef struct {
   double *radius, *mass; /* m, kg */
   double *inv_mass, *inv_inertia;
   /* Fields of the spray / film model (later issues), moved with the particle. */
-  double *temperature;   /* K */
-  double *m_surface;     /* kg, surface water M_s */
-  double *m_solid;       /* kg, deposited solids M_solid */
-  double *time_wetted;   /* s, when the film appeared; -1 when dry */
-  int *wet;              /* 0 dry, 1 wet */
-  SbWallHist *wall_hist; /* SB_WALL_SLOTS per entry */
+  double *temperature;    /* K */
+  double *m_surface;      /* kg, surface water M_s */
+  double *m_solid;        /* kg, deposited solids M_solid */
+  double *time_wetted;    /* s, when the film appeared; -1 when dry */
+  int *wet;               /* 0 dry, 1 wet */
+  double *water_received; /* kg, water deposited since time_wetted */
+  int64_t *impacts;       /* deposits received since time_wetted */
+  SbWallHist *wall_hist;  /* SB_WALL_SLOTS per entry */
   int64_t next_id;
 } SbParticles;
 

@@ -30,11 +30,12 @@ PetscErrorCode sb_spray_read_liquid(SbCase c, SbLiquid *l) {
 }
 
 static PetscErrorCode sb_spray_read_nozzle(SbCase c, int i, SbNozzle *n) {
-  char k[8][96];
-  const char *names[8] = {"position",        "direction",      "cone_half_angle", "air_rate",
-                          "air_temperature", "droplet_median", "droplet_spread",  "shaft_diameter"};
+  char k[10][96];
+  const char *names[10] = {"position",        "direction",      "cone_half_angle", "air_rate",
+                           "air_temperature", "droplet_median", "droplet_spread",  "shaft_diameter",
+                           "injection_speed", "air_radius"};
   PetscFunctionBegin;
-  for (int j = 0; j < 8; j++)
+  for (int j = 0; j < 10; j++)
     snprintf(k[j], sizeof k[j], "spray.nozzles.[%d].%s", i, names[j]);
   PetscCall(sb_case_real_array(
       c, &(SbKey){.key = k[0], .unit = "m", .help = "nozzle tip (x, y, z)"}, 3, n->position));
@@ -98,6 +99,24 @@ static PetscErrorCode sb_spray_read_nozzle(SbCase c, int i, SbNozzle *n) {
                             .range = SB_NONNEG,
                             .help = "diameter of the nozzle shaft below the tip (a wall); 0: none"},
                    &n->shaft_diameter));
+  PetscCall(sb_case_real(
+      c,
+      &(SbKey){.key = k[8],
+               .unit = "m/s",
+               .def = "10 m/s",
+               .range = SB_POSITIVE,
+               .help = "speed of the droplets and the atomisation air where they enter the gas: "
+                       "the jet at the grid scale, not the nozzle exit (docs/model.md)"},
+      &n->injection_speed));
+  PetscCall(sb_case_real(c,
+                         &(SbKey){.key = k[9],
+                                  .unit = "m",
+                                  .def = "1 cm",
+                                  .range = SB_NONNEG,
+                                  .help = "the atomisation air enters the gas cells whose centres "
+                                          "lie within this radius of the injection point (0: one "
+                                          "cell)"},
+                         &n->air_radius));
   PetscFunctionReturn(0);
 }
 
@@ -147,6 +166,25 @@ PetscErrorCode sb_spray_read_options(SbCase c, SbSprayOptions *o) {
                                   .range = SB_POSITIVE,
                                   .help = "density of the solid solute (sodium benzoate)"},
                          &o->solute_density));
+  PetscCall(sb_case_real(c,
+                         &(SbKey){.key = "spray.solute_heat_capacity",
+                                  .unit = "J/(kg K)",
+                                  .def = "1250 J/(kg K)",
+                                  .range = SB_POSITIVE,
+                                  .help = "heat capacity of the solute and of the solids it "
+                                          "deposits (assumed; docs/cases.md)"},
+                         &o->solute_heat_capacity));
+  PetscCall(sb_case_real(c,
+                         &(SbKey){.key = "spray.crust_factor",
+                                  .unit = "",
+                                  .def = "0.5",
+                                  .range = SB_GT_MIN | SB_LE_MAX,
+                                  .min = 0,
+                                  .max = 1,
+                                  .help = "evaporation rate of a crusted droplet (x_s above "
+                                          "saturation) over that of a free surface of the same "
+                                          "diameter (docs/model.md)"},
+                         &o->crust_factor));
   PetscCall(sb_case_real(c,
                          &(SbKey){.key = "spray.temperature",
                                   .unit = "K",

@@ -24,16 +24,20 @@ typedef struct {
   double droplet_median;  /* m, mass median diameter */
   double droplet_spread;  /* Rosin-Rammler exponent n */
   double shaft_diameter;  /* m, 0: no shaft wall */
+  double injection_speed; /* m/s, droplets and atomisation air at the injection point */
+  double air_radius;      /* m, the air enters the gas cells within this radius */
 } SbNozzle;
 
 typedef struct {
-  double rate;            /* kg/s of solution, net over all active nozzles */
-  double solids_fraction; /* x_s,0 */
-  double saturation;      /* x_s at which the droplet crusts */
-  double dry_limit;       /* x_s at which a droplet is a dry fine */
-  double solute_density;  /* kg/m3 */
-  double temperature;     /* K, solution feed */
-  double start;           /* s, spray starts at this simulated time */
+  double rate;                 /* kg/s of solution, net over all active nozzles */
+  double solids_fraction;      /* x_s,0 */
+  double saturation;           /* x_s at which the droplet crusts */
+  double dry_limit;            /* x_s at which a droplet is a dry fine */
+  double solute_density;       /* kg/m3 */
+  double solute_heat_capacity; /* J/(kg K), also of the deposited solids */
+  double crust_factor;         /* evaporation rate factor of a crusted droplet */
+  double temperature;          /* K, solution feed */
+  double start;                /* s, spray starts at this simulated time */
   PetscInt droplets_per_parcel;
   int n_nozzles, n_active;
   SbNozzle nozzles[SB_MAX_NOZZLES];

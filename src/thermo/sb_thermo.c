@@ -145,3 +145,7 @@ void sb_thermo_gas_props(const SbGasState *s, SbGasProps *out) {
 SbLiquidProps sb_thermo_liquid_default(void) {
   return (SbLiquidProps){.rho = SB_LIQUID_RHO, .cp = SB_LIQUID_CP, .dh_lv = SB_LIQUID_DH_LV};
 }
+
+double sb_thermo_ysat_surface(double T_s, double T_g, double rho_g) {
+  return sb_thermo_ysat(T_s, rho_g * T_g / T_s);
+}

@@ -65,6 +65,10 @@ double sb_thermo_psat(double T);
 double sb_thermo_psat_iapws(double T);
 /* Saturation vapour mass fraction y* = p_sat(T_s) M_H2O/(rho_g R T_s), DESIGN 3. */
 double sb_thermo_ysat(double T_s, double rho_g);
+/* y* at a liquid surface at T_s in gas of density rho_g at T_g: the gas density at the
+ * surface is rho_g T_g/T_s (same pressure, composition change neglected), so
+ * y* = p_sat(T_s) M_H2O/(rho_g R T_g) (droplets and films, docs/model.md). */
+double sb_thermo_ysat_surface(double T_s, double T_g, double rho_g);
 
 /* Liquid (water or solution) on particles and in droplets: constants, case inputs. */
 typedef struct {

@@ -1,0 +1,754 @@
+#include "spray/sb_spray.h"
+#include "spray/sb_sizes.h"
+#include "closure/sb_closure.h"
+#include "core/sb_error.h"
+#include "core/sb_json.h"
+#include "core/sb_rng.h"
+#include "thermo/sb_thermo.h"
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct {
+  double x[3], axis[3], e1[3], e2[3];
+  double cos_max, speed;
+  double rate;   /* kg/s of solution */
+  double budget; /* kg not yet sprayed */
+  double next_d; /* diameter of the next parcel */
+  SbSizeTable sizes;
+  PetscInt air_id;
+  double air_rate, air_h; /* kg/s, J/kg */
+} SbSprayNozzle;
+
+typedef struct { /* a wet parcel's film exchange of the current step */
+  int i;
+  PetscInt c[3];
+  double A, ys, m_pred, hv;
+} SbFilmStep;
+
+struct SbSpray_ {
+  SbGas gas;
+  SbDem dem;
+  SbGrid grid;
+  SbSprayConfig cfg;
+  SbSprayOptions opt;
+  SbLiquid liq;
+  SbDropletParams dp;
+  SbRng rng;
+  double V, n_drop, cg3, d_wet, c_s;
+  int nn;
+  SbSprayNozzle noz[SB_MAX_NOZZLES];
+  SbDroplet *d;
+  double *first; /* per droplet: the part of the step it flies (new parcels), else < 0 */
+  int nd, capd;
+  SbFilmStep *film;
+  int nf, capf;
+  int *cstart, *clist;
+  PetscInt ncell;
+  int capl;
+  double dt_last;
+  SbSprayTotals tot;
+  /* energy balance reference */
+  int have_ref;
+  double t0, E0, air0, sprayed0, lost0, evap0, vsrc0;
+  SbGasMonitor g0;
+};
+
+double sb_spray_heat_capacity(const SbParticles *p, int i, double cp_p, double c_s, double c_l) {
+  return p->mass[i] * cp_p + p->m_solid[i] * c_s + p->m_surface[i] * c_l;
+}
+
+static double sb_spray_cp(SbSpray s, const SbParticles *p, int i) {
+  return sb_spray_heat_capacity(p, i, s->cfg.cp_p, s->c_s, s->liq.heat_capacity);
+}
+
+static double sb_spray_draw_d(SbSpray s, const SbSprayNozzle *z) {
+  return sb_spray_sizes_draw(&z->sizes, sb_rng_uniform(&s->rng));
+}
+
+static double sb_spray_solution_density(SbSpray s) {
+  double x = s->opt.solids_fraction;
+  return 1.0 / ((1 - x) / s->liq.density + x / s->opt.solute_density);
+}
+
+static int sb_spray_fluid(SbSpray s, const double x[3], PetscInt c[3]) {
+  if (!sb_grid_locate(s->grid, x, c)) return 0;
+  return sb_grid_cell_type(s->grid, c[0], c[1], c[2]) == SB_CELL_FLUID;
+}
+
+static void sb_cross(const double a[3], const double b[3], double c[3]) {
+  c[0] = a[1] * b[2] - a[2] * b[1];
+  c[1] = a[2] * b[0] - a[0] * b[2];
+  c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static void sb_normalise(double a[3]) {
+  double l = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+  for (int e = 0; e < 3; e++)
+    a[e] /= l;
+}
+
+static PetscErrorCode sb_spray_nozzle_setup(SbSpray s, int k, const SbNozzle *nz) {
+  SbSprayNozzle *z = &s->noz[k];
+  PetscInt c[3];
+  PetscFunctionBegin;
+  for (int e = 0; e < 3; e++) {
+    z->axis[e] = nz->direction[e];
+    z->x[e] = nz->position[e];
+  }
+  sb_normalise(z->axis);
+  int step = 0;
+  while (!sb_spray_fluid(s, z->x, c) && step < 32) {
+    for (int e = 0; e < 3; e++)
+      z->x[e] += 0.25 * s->grid->h * z->axis[e];
+    step++;
+  }
+  SB_USER_CHECK(sb_spray_fluid(s, z->x, c),
+                "spray.nozzles.[%d]: no gas cell along its direction within 8 cells of the tip "
+                "(%g, %g, %g) m; move the nozzle into the apparatus",
+                (int)s->opt.active[k], nz->position[0], nz->position[1], nz->position[2]);
+  double ref[3] = {1, 0, 0};
+  if (fabs(z->axis[0]) > 0.9) ref[0] = 0, ref[1] = 1;
+  sb_cross(z->axis, ref, z->e1);
+  sb_normalise(z->e1);
+  sb_cross(z->axis, z->e1, z->e2);
+  z->cos_max = cos(nz->cone_half_angle);
+  z->speed = nz->injection_speed;
+  z->rate = s->opt.rate / s->opt.n_active;
+  z->budget = 0;
+  sb_spray_sizes_init(&z->sizes, nz->droplet_median, nz->droplet_spread);
+  z->next_d = sb_spray_draw_d(s, z);
+  z->air_rate = nz->air_rate;
+  z->air_h = sb_thermo_enthalpy(nz->air_temperature, 0);
+  z->air_id = -1;
+  if (nz->air_rate > 0) {
+    SbGasPointSource ps = {
+        .radius = nz->air_radius, .mass_rate = nz->air_rate, .T = nz->air_temperature, .y = 0};
+    for (int e = 0; e < 3; e++) {
+      ps.x[e] = z->x[e];
+      ps.velocity[e] = z->speed * z->axis[e];
+    }
+    PetscCall(sb_gas_point_source_add(s->gas, &ps, &z->air_id));
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_spray_create(SbGas gas, SbDem dem, const SbSprayConfig *cfg, SbSpray *out) {
+  SbSpray s;
+  PetscFunctionBegin;
+  PetscCall(PetscNew(&s));
+  s->gas = gas;
+  s->dem = dem;
+  s->grid = sb_gas_grid(gas);
+  s->cfg = *cfg;
+  s->opt = *cfg->spray;
+  s->liq = *cfg->liquid;
+  s->V = s->grid->h * s->grid->h * s->grid->h;
+  s->n_drop = (double)s->opt.droplets_per_parcel;
+  s->cg3 = cfg->cg * cfg->cg * cfg->cg;
+  s->c_s = s->opt.solute_heat_capacity;
+  s->dp = (SbDropletParams){.rho_l = s->liq.density,
+                            .rho_s = s->opt.solute_density,
+                            .c_l = s->liq.heat_capacity,
+                            .c_s = s->c_s,
+                            .latent = s->liq.latent_heat,
+                            .x_sat = s->opt.saturation,
+                            .x_dry = s->opt.dry_limit,
+                            .crust_factor = s->opt.crust_factor};
+  for (int e = 0; e < 3; e++)
+    s->dp.gravity[e] = cfg->gravity[e];
+  sb_rng_seed(&s->rng, cfg->seed, 7);
+  s->nn = s->opt.n_active;
+  s->d_wet = 0;
+  for (int k = 0; k < s->nn; k++) {
+    const SbNozzle *nz = &s->opt.nozzles[s->opt.active[k]];
+    PetscCall(sb_spray_nozzle_setup(s, k, nz));
+    s->d_wet += nz->droplet_median / s->nn;
+  }
+  s->ncell = s->grid->gxm[0] * s->grid->gxm[1] * s->grid->gxm[2];
+  PetscCall(PetscMalloc1(s->ncell + 1, &s->cstart));
+  *out = s;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_spray_destroy(SbSpray *ps) {
+  SbSpray s = *ps;
+  PetscFunctionBegin;
+  if (!s) PetscFunctionReturn(0);
+  PetscCall(PetscFree(s->d));
+  PetscCall(PetscFree(s->first));
+  PetscCall(PetscFree(s->film));
+  PetscCall(PetscFree(s->cstart));
+  PetscCall(PetscFree(s->clist));
+  PetscCall(PetscFree(s));
+  *ps = NULL;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode sb_spray_reserve(SbSpray s, int n) {
+  PetscFunctionBegin;
+  if (n > s->capd) {
+    int cap = n + n / 2 + 256;
+    PetscCall(PetscRealloc(sizeof(SbDroplet) * cap, &s->d));
+    PetscCall(PetscRealloc(sizeof(double) * cap, &s->first));
+    s->capd = cap;
+  }
+  PetscFunctionReturn(0);
+}
+
+/* New parcels of step [t, t + dt] (spraying from opt.start on). */
+static PetscErrorCode sb_spray_inject(SbSpray s, double t, double dt) {
+  PetscFunctionBegin;
+  double t_on = PetscMax(t, s->opt.start), span = t + dt - t_on;
+  if (span <= 0 || s->opt.rate <= 0) PetscFunctionReturn(0);
+  const double rho = sb_spray_solution_density(s), x0 = s->opt.solids_fraction;
+  for (int k = 0; k < s->nn; k++) {
+    SbSprayNozzle *z = &s->noz[k];
+    z->budget += z->rate * span;
+    for (;;) {
+      double m1 = rho * M_PI * pow(z->next_d, 3) / 6.0;
+      if (s->n_drop * m1 > z->budget) break;
+      z->budget -= s->n_drop * m1;
+      PetscCall(sb_spray_reserve(s, s->nd + 1));
+      SbDroplet *d = &s->d[s->nd];
+      double ct = 1 - sb_rng_uniform(&s->rng) * (1 - z->cos_max), st = sqrt(fmax(0, 1 - ct * ct));
+      double ph = 2 * M_PI * sb_rng_uniform(&s->rng);
+      for (int e = 0; e < 3; e++) {
+        d->x[e] = z->x[e];
+        d->v[e] = z->speed * (ct * z->axis[e] + st * (cos(ph) * z->e1[e] + sin(ph) * z->e2[e]));
+      }
+      d->m_w = (1 - x0) * m1;
+      d->m_s = x0 * m1;
+      d->T = s->opt.temperature;
+      d->d_crust = 0;
+      s->first[s->nd] = span * sb_rng_uniform(&s->rng);
+      s->nd++;
+      s->tot.water_sprayed += s->n_drop * d->m_w;
+      s->tot.solids_sprayed += s->n_drop * d->m_s;
+      s->tot.energy_sprayed += s->n_drop * sb_droplet_energy(d, &s->dp);
+      s->tot.parcels_injected++;
+      z->next_d = sb_spray_draw_d(s, z);
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
+static void sb_spray_remove(SbSpray s, int k) {
+  s->nd--;
+  if (k != s->nd) {
+    s->d[k] = s->d[s->nd];
+    s->first[k] = s->first[s->nd];
+  }
+}
+
+static int sb_spray_gas_at(SbSpray s, const double x[3], SbDropletGas *g) {
+  SbGasSample smp;
+  if (!sb_gas_sample(s->gas, x, PETSC_TRUE, &smp)) return 0;
+  for (int e = 0; e < 3; e++)
+    g->u[e] = smp.u[e];
+  g->T = smp.T, g->y = smp.y, g->rho = smp.rho, g->mu = smp.mu, g->k = smp.k, g->cp = smp.cp;
+  g->D = smp.D;
+  return 1;
+}
+
+/* A droplet parcel leaves the system with everything it holds. */
+static void sb_spray_lose(SbSpray s, const SbDroplet *d, int outlet) {
+  double N = s->n_drop;
+  if (outlet) {
+    s->tot.water_lost_outlet += N * d->m_w;
+    s->tot.solids_lost_outlet += N * d->m_s;
+    s->tot.parcels_outlet++;
+  } else {
+    s->tot.water_lost_wall += N * d->m_w;
+    s->tot.solids_lost_wall += N * d->m_s;
+    s->tot.parcels_wall++;
+  }
+  s->tot.energy_lost += N * sb_droplet_energy(d, &s->dp);
+}
+
+/* Droplets over the step: move, exchange with the gas of their start cell, leave. */
+static PetscErrorCode sb_spray_fly(SbSpray s, SbGasSource ***Q, double dt) {
+  const double N = s->n_drop, r = 1.0 / (s->V * dt);
+  PetscFunctionBegin;
+  for (int k = 0; k < s->nd;) {
+    SbDroplet *d = &s->d[k];
+    PetscInt c[3];
+    SbDropletGas g;
+    if (!sb_spray_fluid(s, d->x, c) || !sb_spray_gas_at(s, d->x, &g)) {
+      sb_spray_lose(s, d, d->x[1] >= s->grid->ny_fluid * s->grid->h);
+      sb_spray_remove(s, k);
+      continue;
+    }
+    double step = s->first[k] >= 0 ? s->first[k] : dt;
+    s->first[k] = -1;
+    SbDropletExchange ex;
+    SbDropletFate fate = sb_droplet_step(d, &s->dp, &g, step, &ex);
+    SbGasSource *q = &Q[c[2]][c[1]][c[0]];
+    q->mass += N * ex.water * r;
+    q->y_ex += N * ex.water * r;
+    q->h_ex += N * (ex.enthalpy - ex.heat) * r;
+    for (int e = 0; e < 3; e++)
+      q->f[e] += N * (ex.water * d->v[e] - ex.impulse[e]) * r;
+    s->tot.water_evap_droplets += N * ex.water;
+    if (fate == SB_DROPLET_DRY) {
+      s->tot.water_fines += N * d->m_w;
+      s->tot.solids_fines += N * d->m_s;
+      s->tot.energy_lost += N * sb_droplet_energy(d, &s->dp);
+      s->tot.fines++;
+      sb_spray_remove(s, k);
+      continue;
+    }
+    if (fate == SB_DROPLET_GONE) {
+      s->tot.gone++;
+      sb_spray_remove(s, k);
+      continue;
+    }
+    if (!sb_spray_fluid(s, d->x, c)) {
+      sb_spray_lose(s, d, d->x[1] >= s->grid->ny_fluid * s->grid->h);
+      sb_spray_remove(s, k);
+      continue;
+    }
+    k++;
+  }
+  PetscFunctionReturn(0);
+}
+
+/* The gas cell of a particle: its own, or the nearest fluid neighbour when its centre
+ * lies in a wall cell (staircase walls); 0 when none. */
+static int sb_spray_particle_cell(SbSpray s, const double x[3], PetscInt c[3]) {
+  SbGrid g = s->grid;
+  PetscInt o[3];
+  if (sb_grid_locate(g, x, o) && sb_grid_cell_type(g, o[0], o[1], o[2]) == SB_CELL_FLUID) {
+    for (int e = 0; e < 3; e++)
+      c[e] = o[e];
+    return 1;
+  }
+  double best = INFINITY;
+  for (int a = -1; a <= 1; a++)
+    for (int b = -1; b <= 1; b++)
+      for (int e = -1; e <= 1; e++) {
+        PetscInt q[3] = {o[0] + a, o[1] + b, o[2] + e};
+        if (sb_grid_cell_type(g, q[0], q[1], q[2]) != SB_CELL_FLUID) continue;
+        double cc[3], r2 = 0;
+        sb_grid_cell_center(g, q[0], q[1], q[2], cc);
+        for (int f = 0; f < 3; f++)
+          r2 += (cc[f] - x[f]) * (cc[f] - x[f]);
+        if (r2 < best) {
+          best = r2;
+          for (int f = 0; f < 3; f++)
+            c[f] = q[f];
+        }
+      }
+  return best < INFINITY;
+}
+
+/* Film sources of every wet parcel from the state at t (implicit in y). */
+static PetscErrorCode sb_spray_film_sources(SbSpray s, SbGasSource ***Q, double dt) {
+  SbParticles *p = sb_dem_particles(s->dem);
+  const double dp = s->cfg.d_p, r = 1.0 / (s->V * dt);
+  PetscFunctionBegin;
+  s->nf = 0;
+  for (int i = 0; i < p->n_owned; i++) {
+    if (!(p->m_surface[i] > 0)) continue;
+    PetscInt c[3];
+    SbGasSample g;
+    double xc[3];
+    if (!sb_spray_particle_cell(s, &p->x[3 * i], c)) continue;
+    sb_grid_cell_center(s->grid, c[0], c[1], c[2], xc);
+    if (!sb_gas_sample(s->gas, xc, PETSC_TRUE, &g)) continue;
+    double slip2 = 0;
+    for (int e = 0; e < 3; e++)
+      slip2 += (g.u[e] - p->v[3 * i + e]) * (g.u[e] - p->v[3 * i + e]);
+    double re = sb_closure_reynolds(g.alpha, g.rho, sqrt(slip2), dp, g.mu);
+    double sh = sb_closure_gunn_nu(g.alpha, re, g.mu / (g.rho * g.D));
+    double phi = sb_closure_wet_fraction(p->m_surface[i] / s->cg3, s->d_wet, dp, s->liq.density);
+    double A = s->cg3 * sb_closure_mass_coeff(sh, g.D, dp) * M_PI * dp * dp * phi * g.rho;
+    double ys = sb_thermo_ysat_surface(p->temperature[i], g.T, g.rho);
+    if (ys > 0 && A * dt * ys > p->m_surface[i]) A = p->m_surface[i] / (dt * ys);
+    if (!(A > 0)) continue;
+    if (s->nf == s->capf) {
+      s->capf = 2 * s->capf + 256;
+      PetscCall(PetscRealloc(sizeof(SbFilmStep) * s->capf, &s->film));
+    }
+    SbFilmStep *f = &s->film[s->nf++];
+    f->i = i;
+    for (int e = 0; e < 3; e++)
+      f->c[e] = c[e];
+    f->A = A;
+    f->ys = ys;
+    f->m_pred = A * (ys - g.y) * dt;
+    f->hv = sb_thermo_enthalpy_h2o(p->temperature[i]);
+    SbGasSource *q = &Q[c[2]][c[1]][c[0]];
+    q->y_ex += A * ys / s->V;
+    q->y_im += A / s->V;
+    q->mass += f->m_pred * r;
+    q->h_ex += f->m_pred * f->hv * r;
+    for (int e = 0; e < 3; e++)
+      q->f[e] += f->m_pred * p->v[3 * i + e] * r;
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_spray_sources(SbSpray s, SbGasSource ***Q, double t, double dt) {
+  PetscFunctionBegin;
+  s->dt_last = dt;
+  for (int k = 0; k < s->nn; k++)
+    s->tot.energy_air += s->noz[k].air_rate * s->noz[k].air_h * dt;
+  PetscCall(sb_spray_inject(s, t, dt));
+  PetscCall(sb_spray_fly(s, Q, dt));
+  PetscCall(sb_spray_film_sources(s, Q, dt));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode sb_spray_dryout(SbSpray s, SbParticles *p, int i, double t) {
+  SbFilmState st = {
+      .t_wet = p->time_wetted[i], .water = p->water_received[i], .impacts = p->impacts[i]};
+  SbDryout out;
+  PetscFunctionBegin;
+  if (sb_track_film_update(&st, p->id[i], t, p->m_surface[i] / s->cg3, s->cfg.threshold, &out)) {
+    s->tot.dryouts++;
+    if (s->cfg.tracker) PetscCall(sb_tracker_dryout(s->cfg.tracker, &out));
+  }
+  p->time_wetted[i] = st.t_wet;
+  p->water_received[i] = st.water;
+  p->impacts[i] = st.impacts;
+  p->wet[i] = sb_track_film_is_wet(&st);
+  PetscFunctionReturn(0);
+}
+
+/* Film mass and particle energy with the new gas: exactly what the gas received. */
+static PetscErrorCode sb_spray_film_update(SbSpray s, double t1) {
+  SbParticles *p = sb_dem_particles(s->dem);
+  const double dt = s->dt_last, L = s->liq.latent_heat, cl = s->liq.heat_capacity;
+  PetscFunctionBegin;
+  for (int k = 0; k < s->nf; k++) {
+    const SbFilmStep *f = &s->film[k];
+    int i = f->i;
+    double xc[3];
+    SbGasSample g;
+    sb_grid_cell_center(s->grid, f->c[0], f->c[1], f->c[2], xc);
+    PetscCheck(sb_gas_sample(s->gas, xc, PETSC_TRUE, &g), PETSC_COMM_SELF, PETSC_ERR_PLIB,
+               "film cell lost");
+    double m = f->A * (f->ys - g.y) * dt;
+    double C = sb_spray_cp(s, p, i), E = C * (p->temperature[i] - SB_T_REF);
+    E -= m * L + f->m_pred * f->hv;
+    p->m_surface[i] -= m;
+    p->temperature[i] = SB_T_REF + E / (C - m * cl);
+    s->tot.water_evap_films += m;
+    PetscCall(sb_spray_dryout(s, p, i, t1));
+  }
+  s->nf = 0;
+  PetscFunctionReturn(0);
+}
+
+/* Particles binned by the (ghosted, local) cell of their centre. */
+static PetscErrorCode sb_spray_bin(SbSpray s, const SbParticles *p) {
+  SbGrid g = s->grid;
+  PetscFunctionBegin;
+  if (p->n_owned > s->capl) {
+    PetscCall(PetscFree(s->clist));
+    s->capl = p->n_owned + p->n_owned / 4 + 64;
+    PetscCall(PetscMalloc1(s->capl, &s->clist));
+  }
+  PetscCall(PetscArrayzero(s->cstart, s->ncell + 1));
+  int *cell;
+  PetscCall(PetscMalloc1(p->n_owned + 1, &cell));
+  for (int i = 0; i < p->n_owned; i++) {
+    PetscInt c[3];
+    cell[i] = -1;
+    if (!sb_grid_locate(g, &p->x[3 * i], c)) continue;
+    if (c[0] < g->gxs[0] || c[1] < g->gxs[1] || c[2] < g->gxs[2] || c[0] >= g->gxs[0] + g->gxm[0] ||
+        c[1] >= g->gxs[1] + g->gxm[1] || c[2] >= g->gxs[2] + g->gxm[2])
+      continue;
+    cell[i] = (int)sb_grid_gidx(g, c[0], c[1], c[2]);
+    s->cstart[cell[i] + 1]++;
+  }
+  for (PetscInt q = 0; q < s->ncell; q++)
+    s->cstart[q + 1] += s->cstart[q];
+  int *fill;
+  PetscCall(PetscMalloc1(s->ncell, &fill));
+  PetscCall(PetscArraycpy(fill, s->cstart, s->ncell));
+  for (int i = 0; i < p->n_owned; i++)
+    if (cell[i] >= 0) s->clist[fill[cell[i]]++] = i;
+  PetscCall(PetscFree(fill));
+  PetscCall(PetscFree(cell));
+  PetscFunctionReturn(0);
+}
+
+/* Grid-based deposition at t1 (docs/model.md). */
+static PetscErrorCode sb_spray_deposit(SbSpray s, double t1) {
+  SbParticles *p = sb_dem_particles(s->dem);
+  SbGrid g = s->grid;
+  const double dt = s->dt_last, N = s->n_drop, dp = s->cfg.d_p;
+  PetscFunctionBegin;
+  if (!s->nd) PetscFunctionReturn(0);
+  PetscCall(sb_spray_bin(s, p));
+  for (int k = 0; k < s->nd;) {
+    SbDroplet *d = &s->d[k];
+    PetscInt c[3];
+    if (!sb_grid_locate(g, d->x, c)) {
+      k++;
+      continue;
+    }
+    PetscInt q = sb_grid_gidx(g, c[0], c[1], c[2]);
+    int a = s->cstart[q], b = s->cstart[q + 1];
+    if (a == b) {
+      k++;
+      continue;
+    }
+    double dd = sb_droplet_diameter(d, &s->dp), sigma = M_PI * (dp + dd) * (dp + dd) / 4.0;
+    double sum = 0;
+    for (int m = a; m < b; m++) {
+      int j = s->clist[m];
+      double r2 = 0;
+      for (int e = 0; e < 3; e++)
+        r2 += (d->v[e] - p->v[3 * j + e]) * (d->v[e] - p->v[3 * j + e]);
+      sum += s->cg3 * sigma * sqrt(r2);
+    }
+    double P = -expm1(-sum * dt / s->V);
+    if (!(sb_rng_uniform(&s->rng) < P)) {
+      k++;
+      continue;
+    }
+    double pick = sb_rng_uniform(&s->rng) * sum, acc = 0, vimp = 0;
+    int j = s->clist[b - 1];
+    for (int m = a; m < b; m++) {
+      int jj = s->clist[m];
+      double r2 = 0;
+      for (int e = 0; e < 3; e++)
+        r2 += (d->v[e] - p->v[3 * jj + e]) * (d->v[e] - p->v[3 * jj + e]);
+      acc += s->cg3 * sigma * sqrt(r2);
+      if (pick < acc || m == b - 1) {
+        j = jj;
+        vimp = sqrt(r2);
+        break;
+      }
+    }
+    /* (3), (4): water, solids and energy of the parcel join the particle */
+    double C = sb_spray_cp(s, p, j), E = C * (p->temperature[j] - SB_T_REF);
+    E += N * sb_droplet_energy(d, &s->dp);
+    p->m_surface[j] += N * d->m_w;
+    p->m_solid[j] += N * d->m_s;
+    p->temperature[j] = SB_T_REF + E / sb_spray_cp(s, p, j);
+    SbFilmState st = {
+        .t_wet = p->time_wetted[j], .water = p->water_received[j], .impacts = p->impacts[j]};
+    int wetting = sb_track_film_deposit(&st, t1, N * d->m_w);
+    p->time_wetted[j] = st.t_wet;
+    p->water_received[j] = st.water;
+    p->impacts[j] = st.impacts;
+    p->wet[j] = 1;
+    SbImpact ev = {.t = t1,
+                   .particle = p->id[j],
+                   .x_s = sb_droplet_solids_fraction(d),
+                   .v = vimp,
+                   .mass = d->m_w + d->m_s,
+                   .wetting = wetting};
+    for (int e = 0; e < 3; e++)
+      ev.x[e] = d->x[e];
+    if (s->cfg.tracker) PetscCall(sb_tracker_impact(s->cfg.tracker, &ev));
+    s->tot.water_deposited += N * d->m_w;
+    s->tot.solids_deposited += N * d->m_s;
+    s->tot.parcels_deposited++;
+    sb_spray_remove(s, k);
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_spray_after_step(SbSpray s, double t1) {
+  PetscFunctionBegin;
+  PetscCall(sb_spray_film_update(s, t1));
+  PetscCall(sb_spray_deposit(s, t1));
+  PetscFunctionReturn(0);
+}
+
+void sb_spray_totals(SbSpray s, SbSprayTotals *t) {
+  *t = s->tot;
+}
+
+void sb_spray_state(SbSpray s, SbSprayState *st) {
+  SbParticles *p = sb_dem_particles(s->dem);
+  *st = (SbSprayState){0};
+  for (int i = 0; i < p->n_owned; i++) {
+    st->water_films += p->m_surface[i];
+    st->solids_particles += p->m_solid[i];
+    st->energy_particles += sb_spray_cp(s, p, i) * (p->temperature[i] - SB_T_REF);
+    st->wet_parcels += p->wet[i] != 0;
+  }
+  for (int k = 0; k < s->nd; k++) {
+    st->water_droplets += s->n_drop * s->d[k].m_w;
+    st->solids_droplets += s->n_drop * s->d[k].m_s;
+    st->energy_droplets += s->n_drop * sb_droplet_energy(&s->d[k], &s->dp);
+  }
+  st->droplet_parcels = s->nd;
+  st->M_s_mean = p->n_owned ? st->water_films / p->n_owned : 0;
+}
+
+static double sb_spray_evaporated(const SbSprayTotals *t) {
+  return t->water_evap_droplets + t->water_evap_films;
+}
+
+PetscErrorCode sb_spray_balance_reference(SbSpray s, double t) {
+  SbSprayState st;
+  PetscFunctionBegin;
+  PetscCall(sb_gas_monitor(s->gas, &s->g0));
+  sb_spray_state(s, &st);
+  s->have_ref = 1;
+  s->t0 = t;
+  s->E0 = s->g0.energy + st.energy_particles + st.energy_droplets;
+  s->air0 = s->tot.energy_air;
+  s->sprayed0 = s->tot.energy_sprayed;
+  s->lost0 = s->tot.energy_lost;
+  s->evap0 = sb_spray_evaporated(&s->tot);
+  PetscFunctionReturn(0);
+}
+
+static void sb_balance_close(SbBalance *b, double scale) {
+  b->residual = b->in - b->held - b->evaporated - b->lost;
+  b->relative_error = scale > 0 ? b->residual / scale : 0;
+}
+
+PetscErrorCode sb_spray_balances(SbSpray s, SbSprayBalances *b) {
+  SbSprayState st;
+  SbGasMonitor gm;
+  const SbSprayTotals *t = &s->tot;
+  PetscFunctionBegin;
+  sb_spray_state(s, &st);
+  PetscCall(sb_gas_monitor(s->gas, &gm));
+  *b = (SbSprayBalances){0};
+  b->water.in = t->water_sprayed;
+  b->water.held = st.water_films + st.water_droplets;
+  b->water.evaporated = sb_spray_evaporated(t);
+  b->water.lost = t->water_lost_wall + t->water_lost_outlet + t->water_fines;
+  sb_balance_close(&b->water, b->water.in);
+  b->solids.in = t->solids_sprayed;
+  b->solids.held = st.solids_particles + st.solids_droplets;
+  b->solids.lost = t->solids_lost_wall + t->solids_lost_outlet + t->solids_fines;
+  sb_balance_close(&b->solids, b->solids.in);
+  if (s->have_ref) {
+    /* in: inlet gas, atomisation air, solution; out: outlet gas, lost parcels and fines,
+       latent heat of what evaporated; held: the change of gas, particles and droplets */
+    double ev = sb_spray_evaporated(t) - s->evap0;
+    b->t0 = s->t0;
+    b->energy.in = (gm.energy_in - s->g0.energy_in) + (t->energy_air - s->air0) +
+                   (t->energy_sprayed - s->sprayed0);
+    b->energy.held = gm.energy + st.energy_particles + st.energy_droplets - s->E0;
+    b->energy.evaporated = s->liq.latent_heat * ev;
+    b->energy.lost = (gm.energy_out - s->g0.energy_out) + (t->energy_lost - s->lost0);
+    sb_balance_close(&b->energy,
+                     fabs(b->energy.in) + fabs(b->energy.lost) + fabs(b->energy.evaporated));
+    b->gas_vapour_gain = gm.vapour_source - s->g0.vapour_source;
+    b->gas_vapour_error = ev != 0 ? (b->gas_vapour_gain - ev) / fabs(ev) : b->gas_vapour_gain;
+  }
+  PetscFunctionReturn(0);
+}
+
+static void sb_json_balance(SbJson j, const char *what, const SbBalance *b, const char *unit) {
+  sb_json_begin_object(j, what);
+  sb_json_string(j, "unit", unit);
+  sb_json_number(j, "in", b->in);
+  sb_json_number(j, "held", b->held);
+  sb_json_number(j, "evaporated", b->evaporated);
+  sb_json_number(j, "lost", b->lost);
+  sb_json_number(j, "residual", b->residual);
+  sb_json_number(j, "relative_error", b->relative_error);
+  sb_json_end_object(j);
+}
+
+PetscErrorCode sb_spray_balance_json(SbSpray s, double t, char **text, size_t *len) {
+  SbSprayBalances b;
+  SbSprayState st;
+  SbJson j;
+  const SbSprayTotals *T = &s->tot;
+  PetscFunctionBegin;
+  PetscCall(sb_spray_balances(s, &b));
+  sb_spray_state(s, &st);
+  FILE *f = open_memstream(text, len);
+  PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  PetscCall(sb_json_create(f, &j));
+  sb_json_begin_object(j, NULL);
+  sb_json_number(j, "time", t);
+  sb_json_number(j, "water_sprayed", T->water_sprayed);
+  sb_json_number(j, "water_in_films", st.water_films);
+  sb_json_number(j, "water_in_droplets", st.water_droplets);
+  sb_json_number(j, "water_evaporated", b.water.evaporated);
+  sb_json_number(j, "water_evaporated_droplets", T->water_evap_droplets);
+  sb_json_number(j, "water_evaporated_films", T->water_evap_films);
+  sb_json_number(j, "water_lost", b.water.lost);
+  sb_json_number(j, "water_lost_walls", T->water_lost_wall);
+  sb_json_number(j, "water_lost_outlet", T->water_lost_outlet);
+  sb_json_number(j, "water_in_fines", T->water_fines);
+  sb_json_number(j, "relative_error", b.water.relative_error);
+  sb_json_number(j, "solids_sprayed", T->solids_sprayed);
+  sb_json_number(j, "solids_on_particles", st.solids_particles);
+  sb_json_number(j, "solids_in_droplets", st.solids_droplets);
+  sb_json_number(j, "solids_fines", T->solids_fines);
+  sb_json_number(j, "solids_lost", T->solids_lost_wall + T->solids_lost_outlet);
+  sb_json_number(j, "solids_relative_error", b.solids.relative_error);
+  sb_json_number(j, "energy_in", b.energy.in);
+  sb_json_number(j, "energy_held_change", b.energy.held);
+  sb_json_number(j, "energy_latent", b.energy.evaporated);
+  sb_json_number(j, "energy_out", b.energy.lost);
+  sb_json_number(j, "energy_relative_error", b.energy.relative_error);
+  sb_json_number(j, "energy_balance_from", b.t0);
+  sb_json_number(j, "gas_vapour_gain", b.gas_vapour_gain);
+  sb_json_number(j, "gas_vapour_relative_error", b.gas_vapour_error);
+  sb_json_balance(j, "water", &b.water, "kg");
+  sb_json_balance(j, "solids", &b.solids, "kg");
+  sb_json_balance(j, "energy", &b.energy, "J");
+  sb_json_begin_object(j, "parcels");
+  sb_json_int(j, "injected", T->parcels_injected);
+  sb_json_int(j, "deposited", T->parcels_deposited);
+  sb_json_int(j, "lost_walls", T->parcels_wall);
+  sb_json_int(j, "lost_outlet", T->parcels_outlet);
+  sb_json_int(j, "dry_fines", T->fines);
+  sb_json_int(j, "evaporated", T->gone);
+  sb_json_int(j, "in_flight", st.droplet_parcels);
+  sb_json_end_object(j);
+  sb_json_int(j, "dryouts", T->dryouts);
+  sb_json_int(j, "wet_parcels", st.wet_parcels);
+  sb_json_end_object(j);
+  PetscCall(sb_json_destroy(&j));
+  fclose(f);
+  PetscFunctionReturn(0);
+}
+
+void sb_spray_monitor_header(FILE *f) {
+  fprintf(f, ",M_s_mean [kg],water_films [kg],water_droplets [kg],water_gas [kg],"
+             "water_sprayed [kg],water_evap_droplets [kg],water_evap_films [kg],"
+             "water_out_vapour [kg],water_lost [kg],solids_particles [kg],solids_fines [kg],"
+             "droplet_parcels [-],wet_parcels [-],impacts [-],dryouts [-],"
+             "water_balance_error [-],energy_balance_error [-]");
+}
+
+PetscErrorCode sb_spray_monitor_row(SbSpray s, FILE *f) {
+  SbSprayState st;
+  SbSprayBalances b;
+  SbGasMonitor gm;
+  const SbSprayTotals *t = &s->tot;
+  PetscFunctionBegin;
+  sb_spray_state(s, &st);
+  PetscCall(sb_spray_balances(s, &b));
+  PetscCall(sb_gas_monitor(s->gas, &gm));
+  fprintf(f,
+          ",%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%lld,%lld,%lld,%lld,%.3e,%.3e",
+          st.M_s_mean, st.water_films, st.water_droplets, gm.vapour, t->water_sprayed,
+          t->water_evap_droplets, t->water_evap_films, gm.vapour_out, b.water.lost,
+          st.solids_particles, t->solids_fines, st.droplet_parcels, st.wet_parcels,
+          t->parcels_deposited, t->dryouts, b.water.relative_error, b.energy.relative_error);
+  PetscFunctionReturn(0);
+}
+
+int sb_spray_droplets(SbSpray s, const SbDroplet **d) {
+  *d = s->d;
+  return s->nd;
+}
+
+long long sb_spray_open_films(SbSpray s) {
+  SbParticles *p = sb_dem_particles(s->dem);
+  long long n = 0;
+  for (int i = 0; i < p->n_owned; i++)
+    n += p->wet[i] != 0;
+  (void)s;
+  return n;
+}

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # make demo: the bundled demo case end to end.
 #   1. check the case (derived figures, warnings);
-#   2. run it: a small bubbling bed heated by hot gas, 2 s simulated (CFD-DEM);
-#   3. the run's last monitor row and a report (figures + index.html);
+#   2. run it: a small spray granulator, 5 s simulated (CFD-DEM with droplets and films),
+#      which prints its water, solids and energy balances at the end (balance.json);
+#   3. the run's last monitor row, the statistics of its tracked quantities, the surface
+#      roughness Sa the paper's model (32) predicts from them, and a report;
 #   4. the engineering estimates of the shipped GF3/GF25 cases.
-# The spray, the tracked quantities and the Sa prediction join the demo when the spray
-# model exists (docs/status.md).
 set -euo pipefail
 SPRAYBED=${1:-build/spraybed}
 cd "$(dirname "$0")/.."
@@ -21,6 +21,10 @@ rows = list(csv.reader(open(sys.argv[1])))
 for name, value in zip(rows[0], rows[-1]):
     print(f"  {name:28s} {value}")
 PY
+echo "== spraybed stats $RUN"
+"$SPRAYBED" stats "$RUN"
+echo "== spraybed predict models/paper-eq32.json $RUN"
+"$SPRAYBED" predict models/paper-eq32.json "$RUN"
 echo "== spraybed report $RUN -o $RUN/report"
 "$SPRAYBED" report "$RUN" -o "$RUN/report"
 for c in cases/gf3/gf3-ref.cfg cases/gf25/gf25-120gmin-n4.cfg; do

@@ -27,7 +27,7 @@ struct SbCouple_ {
   double hook_time; /* s spent in the DEM force hook during the current sub-cycle */
   SbCoupleTotals tot;
   SbGasMonitor g0; /* after the first step */
-  double heat0;
+  double heat0, other0;
 };
 
 static PetscErrorCode sb_couple_reserve(SbCouple c, int n) {
@@ -344,6 +344,7 @@ PetscErrorCode sb_couple_step(SbCouple c) {
   if (c->tot.steps == 1) {
     PetscCall(sb_gas_monitor(c->gas, &c->g0));
     c->heat0 = c->tot.heat_to_particles;
+    c->other0 = c->tot.energy_other;
   }
   PetscFunctionReturn(0);
 }
@@ -351,6 +352,13 @@ PetscErrorCode sb_couple_step(SbCouple c) {
 void sb_couple_set_source_hook(SbCouple c, SbCoupleSourceHook hook, void *ctx) {
   c->hook = hook;
   c->hook_ctx = ctx;
+}
+
+void sb_couple_note_source_energy(SbCouple c, double J) {
+  c->tot.energy_other += J;
+}
+double sb_couple_other_reference(SbCouple c) {
+  return c->other0;
 }
 
 void sb_couple_totals(SbCouple c, SbCoupleTotals *t) {

@@ -72,6 +72,7 @@ typedef struct {
   double drag_low;       /* N, vertical drag of the last step in the half cell below the first gas
                             momentum faces (y < h/2), which the gas momentum does not hold */
   double alpha_min_seen; /* smallest alpha_g before clipping, last step */
+  double energy_other;   /* J of enthalpy the source hook gave the gas (spray, nozzle air) */
 } SbCoupleTotals;
 
 PetscErrorCode sb_couple_create(SbGas gas, SbDem dem, const SbCoupleConfig *cfg, SbCouple *c);
@@ -82,6 +83,10 @@ PetscErrorCode sb_couple_update_voidfrac(SbCouple c);
 /* One CFD step of cfg->dt. */
 PetscErrorCode sb_couple_step(SbCouple c);
 void sb_couple_set_source_hook(SbCouple c, SbCoupleSourceHook hook, void *ctx);
+/* The hook reports the enthalpy (J) it gave the gas this step, so that the exchange's
+ * energy check (monitor energy_error) can tell it from the particles' heat. */
+void sb_couple_note_source_energy(SbCouple c, double J);
+double sb_couple_other_reference(SbCouple c);
 void sb_couple_totals(SbCouple c, SbCoupleTotals *t);
 const SbCoupleConfig *sb_couple_config(SbCouple c);
 SbGas sb_couple_gas(SbCouple c);

@@ -76,7 +76,7 @@ PetscErrorCode sb_couple_monitor(SbCouple c, SbCoupleMonitor *m) {
   if (tot.steps >= 1) {
     const SbGasMonitor *g0 = sb_couple_gas_reference(c);
     double lost = (gm.energy_in - g0->energy_in) - (gm.energy_out - g0->energy_out) -
-                  (gm.energy - g0->energy);
+                  (gm.energy - g0->energy) + (tot.energy_other - sb_couple_other_reference(c));
     double gain = tot.heat_to_particles - sb_couple_heat_reference(c);
     m->energy_error = gain != 0 ? (lost - gain) / fabs(gain) : 0;
   }

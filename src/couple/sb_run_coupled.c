@@ -69,8 +69,13 @@ static PetscErrorCode sb_run_monitor(FILE *f, SbCouple c, SbSpray spray, SbCoupl
 /* The coupling's source hook: droplets and films add their gas sources. */
 static PetscErrorCode sb_run_spray_hook(void *ctx, SbCouple c, SbGasSource ***Q, double t,
                                         double dt) {
-  (void)c;
-  return sb_spray_sources((SbSpray)ctx, Q, t, dt);
+  SbSprayTotals a, b;
+  PetscFunctionBegin;
+  sb_spray_totals((SbSpray)ctx, &a);
+  PetscCall(sb_spray_sources((SbSpray)ctx, Q, t, dt));
+  sb_spray_totals((SbSpray)ctx, &b);
+  sb_couple_note_source_energy(c, b.energy_to_gas - a.energy_to_gas);
+  PetscFunctionReturn(0);
 }
 
 static PetscErrorCode sb_run_write_balance(SbSpray spray, const char *dir, double t) {

@@ -288,6 +288,7 @@ static PetscErrorCode sb_spray_fly(SbSpray s, SbGasSource ***Q, double dt) {
     q->mass += N * ex.water * r;
     q->y_ex += N * ex.water * r;
     q->h_ex += N * (ex.enthalpy - ex.heat) * r;
+    s->tot.energy_to_gas += N * (ex.enthalpy - ex.heat);
     for (int e = 0; e < 3; e++)
       q->f[e] += N * (ex.water * d->v[e] - ex.impulse[e]) * r;
     s->tot.water_evap_droplets += N * ex.water;
@@ -384,6 +385,7 @@ static PetscErrorCode sb_spray_film_sources(SbSpray s, SbGasSource ***Q, double 
     q->y_im += A / s->V;
     q->mass += f->m_pred * r;
     q->h_ex += f->m_pred * f->hv * r;
+    s->tot.energy_to_gas += f->m_pred * f->hv;
     for (int e = 0; e < 3; e++)
       q->f[e] += f->m_pred * p->v[3 * i + e] * r;
   }
@@ -393,8 +395,10 @@ static PetscErrorCode sb_spray_film_sources(SbSpray s, SbGasSource ***Q, double 
 PetscErrorCode sb_spray_sources(SbSpray s, SbGasSource ***Q, double t, double dt) {
   PetscFunctionBegin;
   s->dt_last = dt;
-  for (int k = 0; k < s->nn; k++)
+  for (int k = 0; k < s->nn; k++) {
     s->tot.energy_air += s->noz[k].air_rate * s->noz[k].air_h * dt;
+    s->tot.energy_to_gas += s->noz[k].air_rate * s->noz[k].air_h * dt;
+  }
   PetscCall(sb_spray_inject(s, t, dt));
   PetscCall(sb_spray_fly(s, Q, dt));
   PetscCall(sb_spray_film_sources(s, Q, dt));

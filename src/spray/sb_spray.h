@@ -66,8 +66,9 @@ typedef struct {
   double water_lost_wall, water_lost_outlet, water_fines;
   double solids_lost_wall, solids_lost_outlet, solids_fines, solids_deposited;
   double water_deposited;
-  double energy_lost; /* J carried away by lost droplets and fines */
-  double energy_air;  /* J of atomisation air enthalpy into the gas */
+  double energy_lost;   /* J carried away by lost droplets and fines */
+  double energy_air;    /* J of atomisation air enthalpy into the gas */
+  double energy_to_gas; /* J the gas received from air, droplets and films (its sources) */
   long long parcels_injected, parcels_deposited, parcels_wall, parcels_outlet, fines, gone;
   long long dryouts;
 } SbSprayTotals;

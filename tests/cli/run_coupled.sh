@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # spraybed run, coupled CFD-DEM (gas.enabled = true, no spray): a shallow demo bed for
 # 0.02 s; run directory, monitors.csv with its header of names and units and one row per
-# monitor interval, a finite bed pressure drop, timings.json; refusals: spray.rate > 0 (the
-# spray model does not exist yet), a CFD step that is not a whole number of DEM steps; a
+# monitor interval, a finite bed pressure drop, timings.json (the nozzle's atomisation air
+# blows, the spray is off: tests/cli/run_spray.sh has the spray); refusal: a CFD step that
+# is not a whole number of DEM steps; a
 # height that is no multiple of the cell size runs (the top row keeps the outlet).
 set -u
 SPRAYBED=${SPRAYBED:?path of the spraybed program}
@@ -24,10 +25,8 @@ check "exchange conserves energy (1e-6)" "awk -F, 'NR>2 {e=\$11; if (e<0) e=-e; 
 check "timings.json split" "grep -q '\"per_step_s\": {\"dem\"' '$tmp/r/timings.json'"
 check "final particle snapshot" "[ -s '$tmp/r/particles_00000.h5' ]"
 check "final gas snapshot (HDF5 + XDMF series)" "[ -s '$tmp/r/gas_000000.h5' ] && grep -q 'gas_000000.h5:/T' '$tmp/r/gas.xmf' && grep -q 'gas_000000.h5:/velocity' '$tmp/r/gas.xmf'"
-"$SPRAYBED" run "$case" -o "$tmp/s" --set 'spray.rate=2.4 g/min' 2>"$tmp/err2"; rc=$?
-check "spray.rate > 0: one-line user error" "[ $rc -eq 2 ] && [ \$(wc -l <'$tmp/err2') -eq 1 ] && grep -q 'spray model is not available yet; set spray.rate = \"0 g/min\"' '$tmp/err2'"
 "$SPRAYBED" run "$case" -o "$tmp/d" "${sets[@]}" --set 'dem.timestep=1.5e-4 s' 2>"$tmp/err3"; rc=$?
 check "CFD step not a multiple of the DEM step: user error" "[ $rc -eq 2 ] && grep -q 'whole multiple of dem.timestep' '$tmp/err3'"
-"$SPRAYBED" run "$case" -o "$tmp/h" "${sets[@]}" --set 'apparatus.height=0.3 m' 2>"$tmp/err4"; rc=$?
+"$SPRAYBED" run "$case" -o "$tmp/h" "${sets[@]}" --set 'apparatus.height=0.23 m' 2>"$tmp/err4"; rc=$?
 check "a height that is no multiple of the cell (top row reaches above it) still has an outlet" "[ $rc -eq 0 ]"
 exit $fail

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # spraybed run, DEM only: a small GF3 bed settles; run directory, monitors.csv with its
-# header of names and units, particle snapshots (HDF5 + XDMF); refusals: the coupled run with
-# spray (gas on, spray.rate > 0), an existing run directory without --force.
+# header of names and units, particle snapshots (HDF5 + XDMF); refusals: a spray without
+# the gas (DEM only, spray.rate > 0), an existing run directory without --force.
 set -u
 SPRAYBED=${SPRAYBED:?path of the spraybed program}
 SRC=${SB_SOURCE_DIR:-.}
@@ -24,8 +24,6 @@ check "parcels settle: no overlap above 1 % of d" "awk -F, 'NR>1 {m=\$6} END {ex
 check "existing run directory refused (exit 2)" "[ $rc -eq 2 ] && grep -q 'spraybed: error:' '$tmp/err2'"
 "$SPRAYBED" run "$case" -o "$tmp/r" --force "${sets[@]}" 2>/dev/null; rc=$?
 check "--force replaces it" "[ $rc -eq 0 ]"
-"$SPRAYBED" run "$case" -o "$tmp/g" 2>"$tmp/err3"; rc=$?
 "$SPRAYBED" run "$case" -o "$tmp/ds" --set gas.enabled=false 2>"$tmp/err5"; rc=$?
-check "DEM only with spray: one-line user error, never ignored" "[ $rc -eq 2 ] && [ \$(wc -l <'$tmp/err5') -eq 1 ] && grep -q 'spray model is not available yet' '$tmp/err5'"
-check "gas enabled with spray: one-line user error" "[ $rc -eq 2 ] && [ \$(wc -l <'$tmp/err3') -eq 1 ] && grep -q 'spray model is not available yet' '$tmp/err3'"
+check "DEM only with spray: one-line user error, never ignored" "[ $rc -eq 2 ] && [ \$(wc -l <'$tmp/err5') -eq 1 ] && grep -q 'needs the gas phase' '$tmp/err5'"
 exit $fail

@@ -6,6 +6,7 @@
 #include "io/sb_snapshot_gas.h"
 #include "io/sb_snapshot_particles.h"
 #include "spray/sb_spray.h"
+#include "track/sb_track_check.h"
 #include <math.h>
 #include <stdio.h>
 
@@ -100,7 +101,7 @@ static PetscErrorCode sb_run_spray_create(const SbSetup *s, const char *dir, SbG
   const SbNozzle *nz0 = &s->spray.nozzles[s->spray.active[0]];
   double thr = sb_track_dry_threshold_mass(s->track.dry_threshold, nz0->droplet_median,
                                            s->liquid.density, s->spray.solids_fraction);
-  if (s->spray.rate > 0) {
+  if (s->spray.rate > 0 && s->track.enabled) {
     SbTrackerSetup ts = {.rundir = dir,
                          .rank = 0,
                          .nranks = 1,
@@ -284,7 +285,21 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, SbRunCoupledRes
     sb_run_print_balance(spray, dir);
     if (tracker) sb_tracker_set_open_films(tracker, sb_spray_open_films(spray));
   }
-  PetscCall(sb_tracker_destroy(&tracker));
+  if (tracker) {
+    /* the recorded events account for every deposit (the acceptance of issue 6) */
+    SbSprayTotals st;
+    SbTrackBalance tb;
+    PetscBool ok;
+    char why[512];
+    sb_spray_totals(spray, &st);
+    PetscCall(sb_tracker_destroy(&tracker));
+    PetscCall(sb_track_check_run(dir, st.water_deposited, st.solids_deposited, 1e-9, &tb, &ok, why,
+                                 sizeof why));
+    PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_PLIB, "tracked events inconsistent: %s", why);
+    sb_info("tracked: %lld impacts (%lld wetting a dry particle), %lld dry-outs, %lld films open; "
+            "they account for the deposited water and solids",
+            tb.impacts, tb.wettings, tb.dryouts, tb.open_films);
+  }
   PetscCall(sb_spray_destroy(&spray));
   PetscCall(sb_snapshot_particles_destroy(&snap));
   PetscCall(sb_couple_destroy(&cpl));

@@ -679,12 +679,14 @@ PetscErrorCode sb_spray_balance_json(SbSpray s, double t, char **text, size_t *l
   sb_json_number(j, "water_evaporated_droplets", T->water_evap_droplets);
   sb_json_number(j, "water_evaporated_films", T->water_evap_films);
   sb_json_number(j, "water_lost", b.water.lost);
+  sb_json_number(j, "water_deposited", T->water_deposited);
   sb_json_number(j, "water_lost_walls", T->water_lost_wall);
   sb_json_number(j, "water_lost_outlet", T->water_lost_outlet);
   sb_json_number(j, "water_in_fines", T->water_fines);
   sb_json_number(j, "relative_error", b.water.relative_error);
   sb_json_number(j, "solids_sprayed", T->solids_sprayed);
   sb_json_number(j, "solids_on_particles", st.solids_particles);
+  sb_json_number(j, "solids_deposited", T->solids_deposited);
   sb_json_number(j, "solids_in_droplets", st.solids_droplets);
   sb_json_number(j, "solids_fines", T->solids_fines);
   sb_json_number(j, "solids_lost", T->solids_lost_wall + T->solids_lost_outlet);

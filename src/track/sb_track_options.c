@@ -4,6 +4,12 @@
 PetscErrorCode sb_track_read_options(SbCase c, SbTrackOptions *o) {
   PetscFunctionBegin;
   memset(o, 0, sizeof *o);
+  PetscCall(sb_case_bool(c,
+                         &(SbKey){.key = "track.enabled",
+                                  .def = "true",
+                                  .help = "record every impact and dry-out (track_*.h5); false "
+                                          "only to measure the recording's cost (bench/track)"},
+                         &o->enabled));
   PetscCall(sb_case_real(
       c,
       &(SbKey){.key = "track.t_evap_window",

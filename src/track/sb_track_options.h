@@ -11,6 +11,7 @@
 #include "core/sb_case.h"
 
 typedef struct {
+  PetscBool enabled;    /* record events */
   double t_evap_window; /* s */
   double impact_window; /* s */
   double dry_threshold; /* fraction of the median droplet's water */

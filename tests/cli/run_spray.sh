@@ -15,6 +15,7 @@ case="$SRC/cases/demo/demo.cfg"
 sets=(--set 'time.end=0.1 s' --set 'time.monitor_interval=0.01 s' --set 'time.snapshot_interval=0 s')
 "$SPRAYBED" run "$case" -o "$tmp/r" "${sets[@]}" >"$tmp/out" 2>"$tmp/err"; rc=$?
 check "run exits 0" "[ $rc -eq 0 ]"
+check "tracked events account for the deposits" "grep -q 'they account for the deposited water and solids' '$tmp/err'"
 check "balances printed" "grep -q 'water balance: sprayed' '$tmp/err' && grep -q 'energy balance since' '$tmp/err'"
 j="$tmp/r/balance.json"
 check "balance.json keys" "python3 -c \"import json,sys; b=json.load(open('$j')); [b[k] for k in ('water_sprayed','water_in_films','water_in_droplets','water_evaporated','water_lost','relative_error','solids_sprayed','solids_relative_error','energy_relative_error')]\""
@@ -31,6 +32,8 @@ r = list(csv.reader(open('$m')))
 c = r[0].index('water_balance_error [-]'); e = r[0].index('energy_balance_error [-]'); x = r[0].index('energy_error [-]')
 exit(not all(abs(float(q[c])) < 1e-9 and abs(float(q[e])) < 1e-4 and abs(float(q[x])) < 1e-6 for q in r[1:]))\""
 check "tracker file" "[ -s '$tmp/r/track_0000.h5' ]"
+"$SPRAYBED" run "$case" -o "$tmp/off" "${sets[@]}" --set track.enabled=false 2>/dev/null; rc=$?
+check "track.enabled = false: no track file, same balances" "[ $rc -eq 0 ] && [ ! -e '$tmp/off/track_0000.h5' ] && cmp -s <(grep -v time '$tmp/r/balance.json') <(grep -v time '$tmp/off/balance.json')"
 "$SPRAYBED" stats "$tmp/r" >"$tmp/stats" 2>&1; rc=$?
 check "stats of the run: impacts recorded" "[ $rc -eq 0 ] && grep -Eq '^run r: 1 track file, [1-9][0-9]* impacts' '$tmp/stats'"
 "$SPRAYBED" run "$case" -o "$tmp/n" "${sets[@]}" --set 'spray.nozzles.[0].position=["0 m", "0.02 m", "0.5 m"]' 2>"$tmp/err2"; rc=$?

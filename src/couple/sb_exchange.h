@@ -14,7 +14,7 @@
  *   1. interpolate; beta_p, H_p, u_g(x_p), grad p(x_p) are frozen for the step;
  *   2. DEM sub-steps (dt/dt_DEM of them) with F_d + F_p added at every sub-step (the
  *      particle side is explicit: beta_p dt_DEM/m_p << 1);
- *   3. the spray hook (droplets; later issue) adds its own sources;
+ *   3. the source hook (the spray: nozzle air, droplets, films) adds its own sources;
  *   4. deposit at the new positions with the same kernel: alpha_g^{n+1}, and
  *        K_c    = sum_p w_pc beta_p / V_c          (implicit: the gas sees -K u^{n+1})
  *        f_c    = sum_p w_pc beta_p <v_p> / V_c    (<v_p>: mean of the velocities the

@@ -9,7 +9,11 @@
  * balance of the exchange, ...), particle snapshots particles_<k>.h5 + particles.xmf
  * every time.snapshot_interval (0: only the final state), and timings.json (wall time per
  * coupled step split into DEM, coupling and gas).
- * The spray is not coupled yet: a case with spray.rate > 0 is refused.
+ * With active nozzles the spray (spray/sb_spray.h) joins through the source hook: the
+ * nozzle air blows, droplets fly and deposit, films evaporate; monitors.csv gains the
+ * spray's columns, the run writes balance.json (water, solids, energy) and, with
+ * spray.rate > 0 and track.enabled, track_0000.h5 (the tracker), and checks at the end
+ * that the recorded impacts account for the deposited water and solids.
  */
 #pragma once
 #include "couple/sb_monitor.h"

@@ -4,13 +4,16 @@
 #include "core/sb_error.h"
 #include "core/sb_log.h"
 #include "couple/sb_run_coupled.h"
+#include "couple/sb_run_checkpoint.h"
 #include "couple/sb_run_dem.h"
 #include "couple/sb_setup.h"
 #include "io/sb_rundir.h"
 #include <stdio.h>
+#include <unistd.h>
 
 PetscErrorCode sb_cmd_run(int argc, char **argv) {
-  const char *path = NULL, *out = NULL;
+  const char *path = NULL, *out = NULL, *restart = NULL;
+  char rpath[PETSC_MAX_PATH_LEN + 16];
   PetscBool force = PETSC_FALSE;
   SbSetList sets = {.n = 0};
   SbCase c;
@@ -27,12 +30,25 @@ PetscErrorCode sb_cmd_run(int argc, char **argv) {
              sb_arg_value(argc, argv, &i, "--output", &v)) {
       SB_ARG_NEED("run", "-o", v);
       out = v;
+    } else if (sb_arg_value(argc, argv, &i, "--restart", &v)) {
+      SB_ARG_NEED("run", "--restart", v);
+      restart = v;
     } else if (sb_arg_set(argc, argv, &i, &sets, &err))
       PetscCall(err);
     else if (argv[i][0] != '-' && !path)
       path = argv[i];
     else
       PetscCall(sb_arg_unknown("run", argv[i]));
+  }
+  if (restart) {
+    SB_USER_CHECK(!path && !out && !force,
+                  "run --restart DIR continues the run in DIR with DIR/restart.cfg; give no case "
+                  "file, -o or --force");
+    snprintf(rpath, sizeof rpath, "%s/restart.cfg", restart);
+    SB_USER_CHECK(!access(rpath, R_OK), "%s is not a run directory (no restart.cfg) to restart",
+                  restart);
+    path = rpath;
+    out = restart;
   }
   SB_USER_CHECK(path, "run needs a case file: spraybed run CASE [-o DIR]");
   PetscCall(sb_cli_case_open(path, &sets, &c));
@@ -46,23 +62,47 @@ PetscErrorCode sb_cmd_run(int argc, char **argv) {
     snprintf(dflt, sizeof dflt, "run-%s", s.name[0] ? s.name : "case");
     out = dflt;
   }
-  PetscCall(sb_rundir_create(out, force, &rd));
+  if (restart)
+    PetscCall(sb_rundir_reopen(out, &rd));
+  else
+    PetscCall(sb_rundir_create(out, force, &rd));
   PetscCall(sb_rundir_start(rd, c, argc, argv));
+  /* the case as run, overrides included: what a restart reads */
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  if (rank == 0)
+    PetscCall(sb_case_write(c, sb_rundir_file(rd, "restart.cfg"),
+                            "the case as run (with its --set overrides): spraybed run --restart "
+                            "reads it"));
   SbRunDemResult res;
   SbRunCoupledResult cres;
+  PetscBool rs = restart ? PETSC_TRUE : PETSC_FALSE;
   if (s.gas.enabled)
-    err = sb_run_coupled(&s, sb_rundir_path(rd), &cres);
+    err = sb_run_coupled(&s, sb_rundir_path(rd), rs, &cres);
   else
-    err = sb_run_dem(&s, sb_rundir_path(rd), &res);
+    err = sb_run_dem(&s, sb_rundir_path(rd), rs, &res);
   if (err) {
     PetscCall(sb_rundir_finish(rd, "failed", sb_error_message()));
     PetscCall(sb_rundir_destroy(&rd));
     PetscCall(sb_case_destroy(&c));
     PetscCall(err);
   }
+  int sig = s.gas.enabled ? cres.interrupted : res.interrupted;
+  if (sig) {
+    char why[PETSC_MAX_PATH_LEN + 200];
+    snprintf(why, sizeof why,
+             "interrupted by %s at t = %g s; checkpoint_%lld.h5 written; continue with spraybed "
+             "run --restart %s",
+             sb_run_signal_name(sig), s.gas.enabled ? cres.t_end : res.t_end,
+             s.gas.enabled ? cres.checkpoint : res.checkpoint, sb_rundir_path(rd));
+    PetscCall(sb_rundir_finish(rd, "interrupted", why));
+    PetscCall(sb_rundir_destroy(&rd));
+    PetscCall(sb_case_destroy(&c));
+    SB_USER_ERROR("%s", why);
+  }
   PetscCall(sb_rundir_finish(rd, "finished", NULL));
   if (s.gas.enabled) {
-    double ns = cres.steps > 0 ? (double)cres.steps : 1;
+    double ns = cres.steps_run > 0 ? (double)cres.steps_run : 1;
     sb_info("finished %g s simulated in %.1f s: %lld parcels, %lld gas cells, %lld steps of "
             "%.3g ms (DEM %.3g, coupling %.3g, gas %.3g); bed dp %.4g Pa, mean T_p %.2f K, in %s",
             cres.t_end, cres.wall, cres.parcels, cres.cells, cres.steps,

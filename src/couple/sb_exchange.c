@@ -372,3 +372,62 @@ const SbGasMonitor *sb_couple_gas_reference(SbCouple c) {
 double sb_couple_heat_reference(SbCouple c) {
   return c->heat0;
 }
+
+#define SB_COUPLE_CK_N 16
+
+PetscErrorCode sb_couple_checkpoint_write(SbCouple c, SbCheckpoint ck) {
+  const SbCoupleTotals *t = &c->tot;
+  double g0[SB_GAS_MONITOR_N];
+  PetscFunctionBegin;
+  double v[SB_COUPLE_CK_N] = {t->time,
+                              (double)t->steps,
+                              t->heat_to_particles,
+                              t->heat_from_gas,
+                              t->impulse_particles[0],
+                              t->impulse_particles[1],
+                              t->impulse_particles[2],
+                              0, /* wall clock (t_dem, t_couple, t_gas): the process' own */
+                              0,
+                              0,
+                              (double)t->uncoupled,
+                              t->drag_low,
+                              t->alpha_min_seen,
+                              c->heat0,
+                              c->cfg.dt,
+                              (double)c->cfg.substeps};
+  PetscCall(sb_checkpoint_write_doubles(ck, "couple/totals", SB_COUPLE_CK_N, v));
+  SbGasMonitor m0 = c->g0;
+  m0.wall_step = m0.wall_pressure = 0;
+  sb_gas_monitor_pack(&m0, g0);
+  PetscCall(sb_checkpoint_write_doubles(ck, "couple/gas_reference", SB_GAS_MONITOR_N, g0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_couple_checkpoint_read(SbCouple c, SbCheckpoint ck) {
+  SbCoupleTotals *t = &c->tot;
+  double v[SB_COUPLE_CK_N], g0[SB_GAS_MONITOR_N];
+  PetscFunctionBegin;
+  PetscCall(sb_checkpoint_read_doubles(ck, "couple/totals", SB_COUPLE_CK_N, v));
+  SB_USER_CHECK(v[14] == c->cfg.dt && v[15] == (double)c->cfg.substeps,
+                "checkpoint %s: gas.timestep %g s with %g DEM sub-steps, the case has %g s and "
+                "%d; restart with the run's own case",
+                sb_checkpoint_path(ck), v[14], v[15], c->cfg.dt, c->cfg.substeps);
+  PetscCall(sb_checkpoint_read_doubles(ck, "couple/gas_reference", SB_GAS_MONITOR_N, g0));
+  t->time = v[0];
+  t->steps = (long long)v[1];
+  t->heat_to_particles = v[2];
+  t->heat_from_gas = v[3];
+  for (int d = 0; d < 3; d++)
+    t->impulse_particles[d] = v[4 + d];
+  t->uncoupled = (int)v[10];
+  t->drag_low = v[11];
+  t->alpha_min_seen = v[12];
+  c->heat0 = v[13];
+  sb_gas_monitor_unpack(g0, &c->g0);
+  int uncoupled = t->uncoupled;
+  double amin = t->alpha_min_seen;
+  PetscCall(sb_couple_update_voidfrac(c));
+  t->uncoupled = uncoupled; /* the same numbers; keep the stored ones exactly */
+  t->alpha_min_seen = amin;
+  PetscFunctionReturn(0);
+}

@@ -88,3 +88,8 @@ double sb_couple_heat_reference(SbCouple c);
 SbDem sb_couple_dem(SbCouple c);
 /* The kernel weights of parcel i (owned index) at its current position. */
 const SbKernelWeights *sb_couple_weights(SbCouple c, int i);
+/* Checkpoints: the totals, the reference monitor and heat of the first step under
+ * "couple/" (io/sb_checkpoint.h).  Read after the DEM's: recomputes the kernel weights
+ * and the void fraction of the restored particles. */
+PetscErrorCode sb_couple_checkpoint_write(SbCouple c, SbCheckpoint ck);
+PetscErrorCode sb_couple_checkpoint_read(SbCouple c, SbCheckpoint ck);

@@ -1,6 +1,7 @@
 #include "couple/sb_run_coupled.h"
 #include "core/sb_error.h"
 #include "core/sb_log.h"
+#include "couple/sb_run_checkpoint.h"
 #include "couple/sb_run_dem.h"
 #include "io/sb_snapshot_gas.h"
 #include "io/sb_snapshot_particles.h"
@@ -60,7 +61,37 @@ static PetscErrorCode sb_run_monitor(FILE *f, SbCouple c, SbCoupleMonitor *m) {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, SbRunCoupledResult *res) {
+/* Checkpoint after step n: DEM, coupling, gas and the snapshot series. */
+static PetscErrorCode sb_run_coupled_checkpoint(SbRunControl *rc, SbCouple cpl,
+                                                SbParticleSnapshot snap, SbGasOut *gout,
+                                                long long n) {
+  SbCheckpoint ck;
+  PetscFunctionBegin;
+  PetscCall(sb_run_checkpoint_begin(rc, n, n * rc->dt, &ck));
+  PetscCall(sb_dem_checkpoint_write(sb_couple_dem(cpl), ck));
+  PetscCall(sb_couple_checkpoint_write(cpl, ck));
+  PetscCall(sb_gas_checkpoint_write(sb_couple_gas(cpl), ck));
+  PetscCall(sb_snapshot_particles_checkpoint_write(snap, ck, "snapshots/particles"));
+  PetscCall(sb_snapshot_gas_checkpoint_write(gout->snap, ck, "snapshots/gas"));
+  PetscCall(sb_run_checkpoint_end(rc, &ck));
+  PetscFunctionReturn(0);
+}
+
+/* The state of checkpoint ck into the freshly built run (DEM first: the coupling
+ * recomputes the void fraction from its particles, then the gas takes its own). */
+static PetscErrorCode sb_run_coupled_restore(SbCheckpoint ck, SbCouple cpl, SbParticleSnapshot snap,
+                                             SbGasOut *gout) {
+  PetscFunctionBegin;
+  PetscCall(sb_dem_checkpoint_read(sb_couple_dem(cpl), ck));
+  PetscCall(sb_couple_checkpoint_read(cpl, ck));
+  PetscCall(sb_gas_checkpoint_read(sb_couple_gas(cpl), ck));
+  PetscCall(sb_snapshot_particles_checkpoint_read(snap, ck, "snapshots/particles"));
+  PetscCall(sb_snapshot_gas_checkpoint_read(gout->snap, ck, "snapshots/gas"));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool restart,
+                              SbRunCoupledResult *res) {
   SbGrid grid = NULL;
   SbGas gas = NULL;
   SbDem dem = NULL;
@@ -128,11 +159,10 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, SbRunCoupledRes
           res->parcels, 1e3 * sb_bed_parcel_diameter(&s->bed), res->cells, 1e3 * grid->h, dt, sub,
           dt_dem / sb_dem_rayleigh_dt(dem), s->gas.drag);
 
+  SbRunControl rc;
+  PetscCall(sb_run_control_setup(s, dir, dt, &rc));
   snprintf(path, sizeof path, "%s/monitors.csv", dir);
-  FILE *mon = fopen(path, "w");
-  PetscCheck(mon, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
-  sb_couple_monitor_header(mon);
-  PetscCall(sb_run_monitor(mon, cpl, &res->last));
+  FILE *mon = NULL;
   PetscCall(sb_snapshot_particles_create(dir, "particles", &snap));
   SbGasOut gout;
   PetscCall(sb_gas_out_create(grid, dir, &gout));
@@ -141,27 +171,54 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, SbRunCoupledRes
   long long every_snap =
       s->time.snapshot_interval > 0 ? llround(s->time.snapshot_interval / dt) : 0;
   if (every_mon < 1) every_mon = 1;
-  if (every_snap > 0) {
-    PetscCall(sb_run_dem_snapshot(snap, dem, 0));
-    PetscCall(sb_gas_out_write(&gout, gas, 0));
+  long long n0 = 0;
+  if (restart) {
+    SbCheckpoint ck;
+    double t_ck;
+    PetscCall(sb_run_checkpoint_open(dir, &ck, &n0, &t_ck));
+    PetscCall(sb_run_coupled_restore(ck, cpl, snap, &gout));
+    PetscCall(sb_checkpoint_close(&ck));
+    PetscCall(sb_run_monitors_resume(path, t_ck, dt, &mon));
+    rc.last = n0;
+  } else {
+    mon = fopen(path, "w");
+    PetscCheck(mon, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
+    sb_couple_monitor_header(mon);
+    PetscCall(sb_run_monitor(mon, cpl, &res->last));
+    if (every_snap > 0) {
+      PetscCall(sb_run_dem_snapshot(snap, dem, 0));
+      PetscCall(sb_gas_out_write(&gout, gas, 0));
+    }
   }
   PetscCall(sb_progress_create("cfd-dem", total * dt, "s simulated", &pg));
-  for (long long n = 1; n <= total; n++) {
-    PetscCall(sb_couple_step(cpl));
-    if (n % every_mon == 0 || n == total) PetscCall(sb_run_monitor(mon, cpl, &res->last));
-    if (every_snap > 0 && n % every_snap == 0) {
-      PetscCall(sb_run_dem_snapshot(snap, dem, n * dt));
-      PetscCall(sb_gas_out_write(&gout, gas, n * dt));
+  if (rc.serial) sb_run_signals_catch();
+  PetscErrorCode ierr = 0;
+  res->interrupted = 0;
+  for (long long n = n0 + 1; !ierr && n <= total; n++) {
+    ierr = sb_couple_step(cpl);
+    if (!ierr) ierr = sb_run_guard_dem(&rc, dem, n);
+    if (!ierr) ierr = sb_run_guard_gas(&rc, gas, n);
+    if (!ierr && (n % every_mon == 0 || n == total)) ierr = sb_run_monitor(mon, cpl, &res->last);
+    if (!ierr && ((every_snap > 0 && n % every_snap == 0) ||
+                  (n == total && (every_snap == 0 || total % every_snap != 0)))) {
+      ierr = sb_run_dem_snapshot(snap, dem, n * dt);
+      if (!ierr) ierr = sb_gas_out_write(&gout, gas, n * dt);
     }
-    PetscCall(sb_progress_update(pg, n * dt));
+    int due = sb_run_control_due(&rc, n);
+    if (!ierr && rc.serial && (due || n == total))
+      ierr = sb_run_coupled_checkpoint(&rc, cpl, snap, &gout, n);
+    if (!ierr) ierr = sb_progress_update(pg, n * dt);
+    if (due == 2) {
+      res->interrupted = sb_run_signal();
+      break;
+    }
   }
-  PetscCall(sb_progress_destroy(&pg));
-  if (every_snap == 0 || total % every_snap != 0) {
-    PetscCall(sb_run_dem_snapshot(snap, dem, total * dt));
-    PetscCall(sb_gas_out_write(&gout, gas, total * dt));
-  }
-  PetscCall(sb_gas_out_destroy(&gout));
+  if (rc.serial) sb_run_signals_restore();
   fclose(mon);
+  PetscCall(ierr);
+  PetscCall(sb_progress_destroy(&pg));
+  PetscCall(sb_gas_out_destroy(&gout));
+  res->checkpoint = rc.last;
   SbCoupleTotals tot;
   sb_couple_totals(cpl, &tot);
   res->steps = tot.steps;
@@ -174,7 +231,8 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, SbRunCoupledRes
   snprintf(path, sizeof path, "%s/timings.json", dir);
   FILE *tj = fopen(path, "w");
   PetscCheck(tj, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
-  double ns = tot.steps > 0 ? (double)tot.steps : 1;
+  res->steps_run = tot.steps - n0; /* the wall-clock totals are this process' */
+  double ns = res->steps_run > 0 ? (double)res->steps_run : 1;
   fprintf(tj,
           "{\"parcels\": %lld, \"gas_cells\": %lld, \"steps\": %lld, \"dem_substeps\": %lld, "
           "\"simulated_s\": %.6g, \"wall_s\": %.6g, \"per_step_s\": {\"dem\": %.6g, \"coupling\": "

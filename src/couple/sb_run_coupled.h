@@ -17,11 +17,17 @@
 
 typedef struct {
   long long parcels, steps, cells;
+  long long steps_run;           /* steps of this process (fewer after a restart) */
   double t_end;                  /* s simulated */
   double wall;                   /* s */
-  double t_dem, t_couple, t_gas; /* s of wall time in the three parts */
+  double t_dem, t_couple, t_gas; /* s of wall time in the three parts (this process) */
   SbCoupleMonitor last;
   int snapshots;
+  int interrupted;      /* the signal that stopped the run (a checkpoint was written), 0: none */
+  long long checkpoint; /* step of the last checkpoint written, -1: none */
 } SbRunCoupledResult;
 
-PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, SbRunCoupledResult *res);
+/* With `restart`, continue the run in dir from its latest checkpoint (same case);
+ * checkpoints, signals and guards as in sb_run_checkpoint.h. */
+PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool restart,
+                              SbRunCoupledResult *res);

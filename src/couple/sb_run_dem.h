@@ -5,7 +5,8 @@
  * Writes into `dir`: monitors.csv every time.monitor_interval (header row of names with
  * units: time, kinetic energy, contacts, maximum overlap, ...), particle snapshots
  * particles_<k>.h5 + particles.xmf every time.snapshot_interval (0: only the final state),
- * and reports progress.  sb_run_dem_build() is the part the coupled solver reuses.
+ * and reports progress; checkpoints, signals and guards as in sb_run_checkpoint.h.
+ * sb_run_dem_build() is the part the coupled solver reuses.
  */
 #pragma once
 #include "couple/sb_setup.h"
@@ -19,12 +20,17 @@ typedef struct {
   double bed_height; /* m, twice the mean parcel height */
   int snapshots;
   SbDemStats last;
+  int interrupted;      /* the signal that stopped the run (a checkpoint was written), 0: none */
+  long long checkpoint; /* step of the last checkpoint written, -1: none */
 } SbRunDemResult;
 
 /* Create the DEM of a case: parameters, walls (couple/sb_walls_build.h), the bed of
  * sb_bed_parcel_count() parcels inserted without overlaps, temperature and velocities. */
 PetscErrorCode sb_run_dem_build(const SbSetup *s, SbDem *dem);
-PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, SbRunDemResult *res);
+/* With `restart`, continue the run in dir from its latest checkpoint (same case):
+ * monitors.csv and the snapshot series go on where the checkpoint left them. */
+PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, PetscBool restart,
+                          SbRunDemResult *res);
 /* One particle snapshot at time t: positions, velocities, spins, radii, ids and the
  * per-particle temperature, surface water and deposited solids (both run loops). */
 PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, double t);

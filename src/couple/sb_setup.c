@@ -31,6 +31,34 @@ static PetscErrorCode sb_setup_read_time(SbCase c, SbTimeOptions *t) {
                .range = SB_NONNEG,
                .help = "simulated-time interval of checkpoints; 0: only at the end and on signals"},
       &t->checkpoint_interval));
+  PetscCall(sb_case_real(c,
+                         &(SbKey){.key = "time.checkpoint_wall",
+                                  .unit = "s",
+                                  .def = "0 s",
+                                  .range = SB_NONNEG,
+                                  .help = "wall-clock interval of checkpoints; 0: none"},
+                         &t->checkpoint_wall));
+  PetscCall(sb_case_int(c,
+                        &(SbKey){.key = "time.checkpoint_keep",
+                                 .def = "2",
+                                 .range = SB_GE_MIN,
+                                 .min = 1,
+                                 .help = "checkpoints kept in the run directory (the newest)"},
+                        &t->checkpoint_keep));
+  PetscCall(sb_case_real(c,
+                         &(SbKey){.key = "time.max_overlap",
+                                  .def = "0.1",
+                                  .range = SB_POSITIVE,
+                                  .help = "guard: the run stops when a particle overlap exceeds "
+                                          "this fraction of the diameter"},
+                         &t->max_overlap));
+  PetscCall(sb_case_real(c,
+                         &(SbKey){.key = "time.max_cfl",
+                                  .def = "2",
+                                  .range = SB_POSITIVE,
+                                  .help = "guard: the coupled run stops when the gas' outflow "
+                                          "Courant number exceeds this"},
+                         &t->max_cfl));
   PetscFunctionReturn(0);
 }
 

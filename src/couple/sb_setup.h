@@ -16,6 +16,10 @@ typedef struct {
   double monitor_interval;    /* s */
   double snapshot_interval;   /* s, 0: none */
   double checkpoint_interval; /* s simulated, 0: none */
+  double checkpoint_wall;     /* s wall clock, 0: none */
+  PetscInt checkpoint_keep;   /* newest checkpoints kept */
+  double max_overlap;         /* guard: overlap / diameter */
+  double max_cfl;             /* guard: gas outflow Courant number */
 } SbTimeOptions;
 
 typedef struct {

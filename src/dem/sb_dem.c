@@ -794,3 +794,76 @@ int sb_dem_wall_overlaps(SbDem d, const double x[3], double r, double tol) {
     if (sb_dem_wall_distance(&d->walls[w], x, dir) < r - tol) return 1;
   return 0;
 }
+
+void sb_dem_state_view(SbDem d, SbDemState *st) {
+  st->list_n = d->list_n;
+  st->npairs = d->npairs;
+  st->nb_start = d->nb_start;
+  st->nb_j = d->nb_j;
+  st->nb_touch = d->nb_touch;
+  st->pairs = d->pairs;
+  st->x0 = d->x0;
+  st->wall_mask = d->wall_mask;
+  st->steps = d->steps;
+  st->builds = d->builds;
+  st->t = d->t;
+  st->elastic = d->elastic;
+  st->max_overlap = d->max_overlap;
+  st->max_overlap_rel = d->max_overlap_rel;
+  st->mean_overlap_rel = d->mean_overlap_rel;
+  st->contacts = d->contacts;
+  st->wall_contacts = d->wall_contacts;
+  st->need_build = d->need_build;
+  st->forces_valid = d->forces_valid;
+}
+
+PetscErrorCode sb_dem_state_restore(SbDem d, const SbDemState *st) {
+  PetscFunctionBegin;
+  int n = st->list_n;
+  PetscCheck(n <= d->p.n_owned + d->p.n_halo, PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
+             "list of %d particles for a store of %d", n, d->p.n_owned + d->p.n_halo);
+  GROW(d->nb_start, n + 1);
+  if (st->npairs > d->cappairs) {
+    d->cappairs = st->npairs;
+    GROW(d->pairs, d->cappairs);
+    GROW(d->nb_j, d->cappairs);
+    GROW(d->nb_touch, d->cappairs);
+  }
+  GROW(d->x0, 3 * (n > 0 ? n : 1));
+  GROW(d->wall_mask, n > 0 ? n : 1);
+  if (st->nb_start) memcpy(d->nb_start, st->nb_start, (size_t)(n + 1) * sizeof(int));
+  if (st->npairs > 0) {
+    memcpy(d->nb_j, st->nb_j, (size_t)st->npairs * sizeof(int));
+    memcpy(d->nb_touch, st->nb_touch, (size_t)st->npairs);
+    memcpy(d->pairs, st->pairs, (size_t)st->npairs * sizeof(SbPair));
+  }
+  if (n > 0) {
+    memcpy(d->x0, st->x0, (size_t)n * 3 * sizeof(double));
+    memcpy(d->wall_mask, st->wall_mask, (size_t)n * sizeof(uint32_t));
+  }
+  d->list_n = n;
+  d->npairs = st->npairs;
+  d->steps = st->steps;
+  d->builds = st->builds;
+  d->t = st->t;
+  d->elastic = st->elastic;
+  d->max_overlap = st->max_overlap;
+  d->max_overlap_rel = st->max_overlap_rel;
+  d->mean_overlap_rel = st->mean_overlap_rel;
+  d->contacts = st->contacts;
+  d->wall_contacts = st->wall_contacts;
+  d->need_build = st->need_build;
+  d->forces_valid = st->forces_valid;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_dem_particles_resize(SbDem d, int n) {
+  PetscFunctionBegin;
+  PetscCheck(d->p.n_halo == 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONGSTATE,
+             "resize the store before halos exist");
+  PetscCall(particles_reserve(&d->p, n > 0 ? n : 1));
+  d->p.n_owned = n;
+  d->need_build = 1;
+  d->forces_valid = 0;
+  PetscFunctionReturn(0);
+}

@@ -20,6 +20,7 @@
 #include "closure/sb_contact.h"
 #include "dem/sb_dem_options.h"
 #include "dem/sb_dem_walls.h"
+#include "io/sb_checkpoint.h"
 
 #define SB_WALL_SLOTS 4 /* simultaneous wall contacts per particle with history */
 
@@ -133,3 +134,36 @@ PetscErrorCode sb_dem_insert(SbDem dem, const SbDemInsert *ins);
 void sb_dem_randomize_velocities(SbDem dem, double speed, uint64_t seed);
 /* Sphere overlapping any wall by more than `tol` m? (insertion check) */
 int sb_dem_wall_overlaps(SbDem dem, const double x[3], double r, double tol);
+
+/* The integrator's state beyond the particle store, for checkpoints
+ * (dem/sb_dem_checkpoint.c): the half Verlet list with its pair history, the positions
+ * and wall candidates of the last build, counters and the contact statistics.  With the
+ * store, the forces f, torque of the last evaluation and this, a restored DEM continues
+ * bit for bit as the original would have. */
+typedef struct {
+  int list_n;              /* particles in the list */
+  long npairs;             /* entries */
+  int *nb_start;           /* list_n + 1 */
+  int *nb_j;               /* npairs */
+  unsigned char *nb_touch; /* npairs */
+  SbPair *pairs;           /* npairs */
+  double *x0;              /* 3 list_n */
+  uint32_t *wall_mask;     /* list_n */
+  long long steps, builds;
+  double t;
+  double elastic, max_overlap, max_overlap_rel, mean_overlap_rel;
+  int contacts, wall_contacts;
+  int need_build, forces_valid;
+} SbDemState;
+/* Pointers into the DEM (valid until the next step). */
+void sb_dem_state_view(SbDem dem, SbDemState *st);
+/* Copy a state in (the store must already hold list_n entries). */
+PetscErrorCode sb_dem_state_restore(SbDem dem, const SbDemState *st);
+/* Make room for n owned entries and set n_owned = n (contents undefined: a restore
+ * fills them). */
+PetscErrorCode sb_dem_particles_resize(SbDem dem, int n);
+
+/* Checkpoints (io/sb_checkpoint.h): the store (owned entries), walls' history, the list
+ * and counters under "dem/".  Read checks the walls and parameters of the run match. */
+PetscErrorCode sb_dem_checkpoint_write(SbDem dem, SbCheckpoint ck);
+PetscErrorCode sb_dem_checkpoint_read(SbDem dem, SbCheckpoint ck);

@@ -1,4 +1,5 @@
 #include "gas/sb_gas.h"
+#include "gas/sb_gas_private.h"
 #include "core/sb_error.h"
 #include "core/sb_log.h"
 #include "thermo/sb_thermo.h"
@@ -10,42 +11,7 @@ typedef struct {
   PetscScalar c[3];
 } SbV3;
 
-/* Cell state; m_old is m at the start of the step. */
-typedef struct {
-  PetscScalar T, y, m, m_old, alpha, an, rho_eos, mu, k, D, cp, mut, h; /* an: alpha of step end */
-} SbGasCell;
-#define SB_NCELL ((PetscInt)(sizeof(SbGasCell) / sizeof(PetscScalar)))
-#define SB_NSRC  ((PetscInt)(sizeof(SbGasSource) / sizeof(PetscScalar)))
-#define SB_NAVG  8
-
 typedef enum { FACE_WALL, FACE_INTERIOR, FACE_INLET, FACE_OUTLET } SbFaceType;
-
-struct SbGas_ {
-  SbGrid grid;
-  SbGasConfig cfg;
-  DM dmC, dmV, dmQ, dmP; /* cell state, face vectors, sources, pressure (star) */
-  Vec C, U, F, Us, Dc;   /* local (ghosted) */
-  Vec Q, Qw;             /* sources: global (filled by the coupling), local work */
-  Vec Ql;                /* local, for sources_get */
-  Vec P, Pl, b;          /* pressure global and local, right-hand side */
-  Vec alpha;             /* global on grid->da */
-  Mat A;
-  KSP ksp;
-  double phi_in, h_in; /* inlet mass flux kg/(m2 s), enthalpy */
-  double time;
-  SbGasMonitor mon; /* cumulative totals (local parts summed in sb_gas_monitor) */
-  SbGasPointSource *ps;
-  PetscInt *ps_cells; /* gas cells each point source is spread over (global count) */
-  PetscInt nps, cps;
-  PetscBool warned;
-  PetscInt nsteps;
-  double cfl_out; /* max over cells of (outflow in one step)/(mass held), this rank */
-  PetscInt pc_age, pc_its0, pc_lag; /* preconditioner reuse: steps since setup, its then */
-  Vec avg;                          /* dof SB_NAVG on dmAvg, global */
-  DM dmAvg;
-  double avg_time;
-  PetscBool averaging;
-};
 
 static SbFaceType sb_face(SbGrid gr, int d, PetscInt i, PetscInt j, PetscInt k) {
   PetscInt lo[3] = {i, j, k};
@@ -212,6 +178,7 @@ PetscErrorCode sb_gas_destroy(SbGas *pg) {
   if (!g) PetscFunctionReturn(0);
   PetscCall(KSPDestroy(&g->ksp));
   PetscCall(MatDestroy(&g->A));
+  PetscCall(MatDestroy(&g->Apc));
   Vec *v[] = {&g->C,  &g->U, &g->F,  &g->Us, &g->Dc,    &g->Q,  &g->Qw,
               &g->Ql, &g->P, &g->Pl, &g->b,  &g->alpha, &g->avg};
   for (size_t q = 0; q < sizeof v / sizeof v[0]; q++)
@@ -617,7 +584,14 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
   PetscCheck(reason >= 0, gr->comm, PETSC_ERR_NOT_CONVERGED,
              "gas pressure solve diverged (%s) at t = %g s", KSPConvergedReasons[reason], g->time);
   PetscCall(KSPGetIterationNumber(g->ksp, &g->mon.ksp_its));
-  if (rebuild) g->pc_age = 0, g->pc_its0 = g->mon.ksp_its;
+  if (rebuild) {
+    g->pc_age = 0, g->pc_its0 = g->mon.ksp_its;
+    /* a checkpoint stores the matrix of the preconditioner: a restart sets it up again */
+    if (g->Apc)
+      PetscCall(MatCopy(g->A, g->Apc, SAME_NONZERO_PATTERN));
+    else
+      PetscCall(MatDuplicate(g->A, MAT_COPY_VALUES, &g->Apc));
+  }
   g->pc_age++;
   PetscCall(DMGlobalToLocal(g->dmP, g->P, INSERT_VALUES, g->Pl));
   PetscFunctionReturn(0);

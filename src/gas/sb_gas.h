@@ -44,6 +44,7 @@
 #pragma once
 #include "gas/sb_gas_options.h"
 #include "grid/sb_grid.h"
+#include "io/sb_checkpoint.h"
 
 typedef struct SbGas_ *SbGas;
 
@@ -157,3 +158,23 @@ PetscErrorCode sb_gas_get_velocity(SbGas g, Vec out);
 PetscErrorCode sb_gas_average_start(SbGas g);
 PetscErrorCode sb_gas_get_average(SbGas g, SbGasField f, Vec out);
 double sb_gas_average_time(SbGas g);
+
+/* Checkpoints (gas/sb_gas_checkpoint.c, io/sb_checkpoint.h): the whole state under
+ * "gas/"; read into a gas created from the same case and grid (the sizes are checked).
+ * Serial for now. */
+PetscErrorCode sb_gas_checkpoint_write(SbGas g, SbCheckpoint ck);
+PetscErrorCode sb_gas_checkpoint_read(SbGas g, SbCheckpoint ck);
+/* A monitor as SB_GAS_MONITOR_N doubles and back (checkpoints of the coupling's totals). */
+#define SB_GAS_MONITOR_N 21
+void sb_gas_monitor_pack(const SbGasMonitor *m, double v[SB_GAS_MONITOR_N]);
+void sb_gas_monitor_unpack(const double v[SB_GAS_MONITOR_N], SbGasMonitor *m);
+/* Guard: the first owned fluid cell (in k, j, i order) with a non-finite T, y, gas mass
+ * or pressure. */
+typedef struct {
+  int bad;
+  PetscInt cell[3];
+  const char *field;
+} SbGasBadCell;
+PetscErrorCode sb_gas_check_finite(SbGas g, SbGasBadCell *bad);
+/* The outflow Courant number of the last step (this rank; cheap, for the guards). */
+double sb_gas_last_cfl(SbGas g);

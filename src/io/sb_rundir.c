@@ -21,6 +21,7 @@ struct SbRunDir_ {
   int rank;
   char start[32], case_path[PETSC_MAX_PATH_LEN];
   char *cmdline;
+  int reopened; /* a restart: case.cfg is the original's */
 };
 
 static void sb_now(char *buf, size_t n) {
@@ -120,6 +121,19 @@ PetscErrorCode sb_rundir_create(const char *dir, PetscBool force, SbRunDir *rd) 
   MPI_Bcast(&bad, 1, MPI_INT, 0, PETSC_COMM_WORLD);
   MPI_Bcast(msg, sizeof msg, MPI_CHAR, 0, PETSC_COMM_WORLD);
   SB_USER_CHECK(!bad, "%s", msg);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_rundir_reopen(const char *dir, SbRunDir *rd) {
+  char rj[PETSC_MAX_PATH_LEN + 16];
+  PetscFunctionBegin;
+  SB_USER_CHECK(dir && *dir, "no run directory given");
+  snprintf(rj, sizeof rj, "%s/run.json", dir);
+  SB_USER_CHECK(!access(rj, R_OK), "%s is not a spraybed run directory (no run.json)", dir);
+  PetscCall(PetscNew(rd));
+  snprintf((*rd)->path, sizeof(*rd)->path, "%s", dir);
+  MPI_Comm_rank(PETSC_COMM_WORLD, &(*rd)->rank);
+  (*rd)->reopened = 1;
   PetscFunctionReturn(0);
 }
 
@@ -236,7 +250,7 @@ PetscErrorCode sb_rundir_start(SbRunDir rd, SbCase c, int argc, char **argv) {
     strcat(rd->cmdline, argv[i]);
   }
   if (!rd->rank) {
-    if (!access(sb_case_path(c), R_OK))
+    if (!rd->reopened && !access(sb_case_path(c), R_OK))
       PetscCall(sb_copy_file(sb_case_path(c), sb_rundir_file(rd, "case.cfg")));
     char *text = NULL;
     size_t tl = 0;

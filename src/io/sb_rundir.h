@@ -17,6 +17,9 @@ PetscErrorCode sb_rundir_create(const char *dir, PetscBool force, SbRunDir *rd);
 /* Full path of a file inside the run directory (valid until 8 more calls). */
 const char *sb_rundir_file(SbRunDir rd, const char *name);
 const char *sb_rundir_path(SbRunDir rd);
+/* An existing run directory (it must hold run.json), to continue its run: nothing is
+ * removed; sb_rundir_start then rewrites run.json and resolved.cfg (case.cfg stays). */
+PetscErrorCode sb_rundir_reopen(const char *dir, SbRunDir *rd);
 /* Record the case and the command line, status "running". */
 PetscErrorCode sb_rundir_start(SbRunDir rd, SbCase c, int argc, char **argv);
 /* Status "finished" or "failed" (with reason). */

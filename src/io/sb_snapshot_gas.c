@@ -1,4 +1,6 @@
 #include "io/sb_snapshot_gas.h"
+#include "core/sb_error.h"
+#include "io/sb_checkpoint.h"
 #include <petscviewerhdf5.h>
 #include <stdio.h>
 #include <string.h>
@@ -150,5 +152,41 @@ PetscErrorCode sb_snapshot_gas_write(SbGasSnapshot s, double t, int nf, const Sb
     PetscCall(sb_snap_xmf(s, -1));
   }
   if (index) *index = q;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_snapshot_gas_checkpoint_write(SbGasSnapshot s, SbCheckpoint ck,
+                                                const char *prefix) {
+  char name[256];
+  PetscFunctionBegin;
+  snprintf(name, sizeof name, "%s/times", prefix);
+  PetscCall(sb_checkpoint_write_doubles(ck, name, (size_t)s->count, s->times));
+  snprintf(name, sizeof name, "%s/ncomp", prefix);
+  PetscCall(sb_checkpoint_write_ints(ck, name, (size_t)s->nf, s->ncomp));
+  snprintf(name, sizeof name, "%s/names", prefix);
+  PetscCall(sb_checkpoint_write_bytes(ck, name, sizeof s->names, s->names));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_snapshot_gas_checkpoint_read(SbGasSnapshot s, SbCheckpoint ck,
+                                               const char *prefix) {
+  char name[256];
+  size_t n, nf;
+  PetscFunctionBegin;
+  snprintf(name, sizeof name, "%s/times", prefix);
+  PetscCall(sb_checkpoint_size(ck, name, &n));
+  PetscCall(PetscFree(s->times));
+  s->cap = (PetscInt)n + 16;
+  PetscCall(PetscMalloc1(s->cap, &s->times));
+  PetscCall(sb_checkpoint_read_doubles(ck, name, n, s->times));
+  s->count = (PetscInt)n;
+  snprintf(name, sizeof name, "%s/ncomp", prefix);
+  PetscCall(sb_checkpoint_size(ck, name, &nf));
+  SB_USER_CHECK(nf <= SB_SNAP_MAXF, "checkpoint %s: damaged %s", sb_checkpoint_path(ck), name);
+  PetscCall(sb_checkpoint_read_ints(ck, name, nf, s->ncomp));
+  s->nf = (int)nf;
+  snprintf(name, sizeof name, "%s/names", prefix);
+  PetscCall(sb_checkpoint_read_bytes(ck, name, sizeof s->names, s->names));
+  if (s->count > 0) PetscCall(sb_snap_xmf(s, -1));
   PetscFunctionReturn(0);
 }

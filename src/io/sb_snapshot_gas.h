@@ -26,3 +26,10 @@ PetscErrorCode sb_snapshot_gas_create(MPI_Comm comm, const char *dir, const char
 PetscErrorCode sb_snapshot_gas_write(SbGasSnapshot s, double t, int nf, const SbSnapshotField *f,
                                      PetscInt *index);
 PetscErrorCode sb_snapshot_gas_destroy(SbGasSnapshot *s);
+/* Checkpoints: the series so far under "<prefix>/" (io/sb_checkpoint.h); a restarted
+ * run's series continues it.  Serial. */
+typedef struct SbCheckpoint_ *SbCheckpoint;
+PetscErrorCode sb_snapshot_gas_checkpoint_write(SbGasSnapshot s, SbCheckpoint ck,
+                                                const char *prefix);
+PetscErrorCode sb_snapshot_gas_checkpoint_read(SbGasSnapshot s, SbCheckpoint ck,
+                                               const char *prefix);

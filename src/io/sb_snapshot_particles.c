@@ -1,5 +1,6 @@
 #include "io/sb_snapshot_particles.h"
 #include "core/sb_error.h"
+#include "io/sb_checkpoint.h"
 #include <hdf5.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -144,5 +145,48 @@ PetscErrorCode sb_snapshot_particles_destroy(SbParticleSnapshot *s) {
   if (!*s) PetscFunctionReturn(0);
   free((*s)->e);
   PetscCall(PetscFree(*s));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_snapshot_particles_checkpoint_write(SbParticleSnapshot s, SbCheckpoint ck,
+                                                      const char *prefix) {
+  char name[256];
+  PetscFunctionBegin;
+  snprintf(name, sizeof name, "%s/entries", prefix);
+  /* a clean copy: no uninitialised bytes after the names (equal states, equal files) */
+  SbSnapEntry *c = calloc((size_t)(s->n > 0 ? s->n : 1), sizeof *c);
+  PetscCheck(c, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  for (int k = 0; k < s->n; k++) {
+    c[k].t = s->e[k].t;
+    c[k].n = s->e[k].n;
+    c[k].nscalar = s->e[k].nscalar;
+    for (int q = 0; q < s->e[k].nscalar; q++)
+      strncpy(c[k].scalar[q], s->e[k].scalar[q], sizeof c[k].scalar[q] - 1);
+  }
+  PetscErrorCode ierr = sb_checkpoint_write_bytes(ck, name, (size_t)s->n * sizeof(SbSnapEntry), c);
+  free(c);
+  PetscCall(ierr);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_snapshot_particles_checkpoint_read(SbParticleSnapshot s, SbCheckpoint ck,
+                                                     const char *prefix) {
+  char name[256];
+  size_t bytes;
+  PetscFunctionBegin;
+  snprintf(name, sizeof name, "%s/entries", prefix);
+  PetscCall(sb_checkpoint_size(ck, name, &bytes));
+  SB_USER_CHECK(bytes % sizeof(SbSnapEntry) == 0, "checkpoint %s: damaged %s",
+                sb_checkpoint_path(ck), name);
+  int n = (int)(bytes / sizeof(SbSnapEntry));
+  if (n > s->cap) {
+    void *q = realloc(s->e, (size_t)n * sizeof *s->e);
+    PetscCheck(q, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+    s->e = q;
+    s->cap = n;
+  }
+  PetscCall(sb_checkpoint_read_bytes(ck, name, bytes, s->e));
+  s->n = n;
+  if (n > 0) PetscCall(write_xdmf(s));
   PetscFunctionReturn(0);
 }

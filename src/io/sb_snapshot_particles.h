@@ -32,3 +32,11 @@ PetscErrorCode sb_snapshot_particles_write(SbParticleSnapshot s, double t,
                                            const SbParticleFrame *f);
 int sb_snapshot_particles_count(SbParticleSnapshot s);
 PetscErrorCode sb_snapshot_particles_destroy(SbParticleSnapshot *s);
+/* Checkpoints: the series written so far under "<prefix>/" (io/sb_checkpoint.h); a
+ * restarted run's series continues it (the next index, the whole collection in the
+ * .xmf). */
+typedef struct SbCheckpoint_ *SbCheckpoint;
+PetscErrorCode sb_snapshot_particles_checkpoint_write(SbParticleSnapshot s, SbCheckpoint ck,
+                                                      const char *prefix);
+PetscErrorCode sb_snapshot_particles_checkpoint_read(SbParticleSnapshot s, SbCheckpoint ck,
+                                                     const char *prefix);

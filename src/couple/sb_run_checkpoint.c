@@ -1,0 +1,174 @@
+#define _XOPEN_SOURCE 700
+#include "couple/sb_run_checkpoint.h"
+#include "core/sb_error.h"
+#include "core/sb_log.h"
+#include <math.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+static volatile sig_atomic_t sb_stop_signal;
+static struct sigaction sb_old_int, sb_old_term;
+
+static void sb_on_signal(int sig) {
+  sb_stop_signal = sig;
+}
+
+void sb_run_signals_catch(void) {
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = sb_on_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  sb_stop_signal = 0;
+  sigaction(SIGINT, &sa, &sb_old_int);
+  sigaction(SIGTERM, &sa, &sb_old_term);
+}
+
+void sb_run_signals_restore(void) {
+  sigaction(SIGINT, &sb_old_int, NULL);
+  sigaction(SIGTERM, &sb_old_term, NULL);
+}
+
+int sb_run_signal(void) {
+  return (int)sb_stop_signal;
+}
+
+const char *sb_run_signal_name(int sig) {
+  return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal";
+}
+
+PetscErrorCode sb_run_control_setup(const SbSetup *s, const char *dir, double dt,
+                                    SbRunControl *rc) {
+  PetscFunctionBegin;
+  memset(rc, 0, sizeof *rc);
+  snprintf(rc->dir, sizeof rc->dir, "%s", dir);
+  rc->dt = dt;
+  rc->every = s->time.checkpoint_interval > 0 ? llround(s->time.checkpoint_interval / dt) : 0;
+  if (s->time.checkpoint_interval > 0 && rc->every < 1) rc->every = 1;
+  rc->wall = s->time.checkpoint_wall;
+  rc->keep = s->time.checkpoint_keep > 0 ? (int)s->time.checkpoint_keep : 2;
+  rc->w_last = sb_wtime();
+  rc->last = -1;
+  rc->max_overlap = s->time.max_overlap;
+  rc->max_cfl = s->time.max_cfl;
+  PetscMPIInt size;
+  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
+  rc->serial = size == 1;
+  if (!rc->serial && (rc->every > 0 || rc->wall > 0))
+    sb_warn("checkpoints are serial for now: with %d ranks none is written", (int)size);
+  PetscFunctionReturn(0);
+}
+
+int sb_run_control_due(SbRunControl *rc, long long n) {
+  if (!rc->serial) return 0;
+  if (sb_stop_signal) return 2;
+  if (rc->every > 0 && n % rc->every == 0) return 1;
+  if (rc->wall > 0 && sb_wtime() - rc->w_last >= rc->wall) return 1;
+  return 0;
+}
+
+PetscErrorCode sb_run_checkpoint_begin(SbRunControl *rc, long long n, double t, SbCheckpoint *ck) {
+  PetscFunctionBegin;
+  PetscCall(sb_checkpoint_open_write(rc->dir, n, ck));
+  PetscCall(sb_checkpoint_write_long(*ck, "run/step", n));
+  PetscCall(sb_checkpoint_write_double(*ck, "run/time", t));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_run_checkpoint_end(SbRunControl *rc, SbCheckpoint *ck) {
+  PetscFunctionBegin;
+  long long n = sb_checkpoint_step(*ck);
+  PetscCall(sb_checkpoint_close(ck));
+  PetscCall(sb_checkpoint_prune(rc->dir, rc->keep));
+  rc->last = n;
+  rc->w_last = sb_wtime();
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_run_checkpoint_open(const char *dir, SbCheckpoint *ck, long long *n, double *t) {
+  PetscFunctionBegin;
+  PetscCall(sb_checkpoint_open_latest(dir, ck));
+  PetscCall(sb_checkpoint_read_long(*ck, "run/step", n));
+  PetscCall(sb_checkpoint_read_double(*ck, "run/time", t));
+  sb_info("restart from %s (step %lld, t = %g s)", sb_checkpoint_path(*ck), *n, *t);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_run_monitors_resume(const char *path, double t, double dt, FILE **out) {
+  PetscFunctionBegin;
+  FILE *f = fopen(path, "r");
+  SB_USER_CHECK(f, "cannot read %s to continue it; a restart needs the run's monitors.csv", path);
+  char *text = NULL;
+  size_t len = 0;
+  FILE *m = open_memstream(&text, &len);
+  PetscCheck(m, PETSC_COMM_SELF, PETSC_ERR_MEM, "open_memstream failed");
+  char *line = NULL;
+  size_t cap = 0;
+  ssize_t nl;
+  int first = 1;
+  while ((nl = getline(&line, &cap, f)) > 0) {
+    /* the header, then the rows up to the checkpoint's time */
+    if (!first && strtod(line, NULL) > t + 0.5 * dt) break;
+    if (line[nl - 1] != '\n') break; /* a row cut short by the interruption */
+    fwrite(line, 1, (size_t)nl, m);
+    first = 0;
+  }
+  free(line);
+  fclose(f);
+  fclose(m);
+  f = fopen(path, "w");
+  if (f) {
+    fwrite(text, 1, len, f);
+    fflush(f);
+  }
+  free(text);
+  SB_USER_CHECK(f, "cannot write %s", path);
+  *out = f;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_run_guard_dem(const SbRunControl *rc, SbDem dem, long long n) {
+  SbParticles *p = sb_dem_particles(dem);
+  SbDemState st;
+  PetscFunctionBegin;
+  double sum = 0;
+  for (int i = 0; i < 3 * p->n_owned; i++)
+    sum += p->x[i] + p->v[i];
+  if (!isfinite(sum))
+    for (int i = 0; i < p->n_owned; i++)
+      for (int k = 0; k < 3; k++)
+        SB_USER_CHECK(isfinite(p->x[3 * i + k]) && isfinite(p->v[3 * i + k]),
+                      "step %lld (t = %g s): particle %lld has a non-finite %s; the integration "
+                      "is unstable: dem.timestep = %g s is %.2f of the Rayleigh step, reduce it",
+                      n, sb_dem_time(dem), (long long)p->id[i],
+                      isfinite(p->x[3 * i + k]) ? "velocity" : "position", sb_dem_params(dem)->dt,
+                      sb_dem_params(dem)->dt / sb_dem_rayleigh_dt(dem));
+  sb_dem_state_view(dem, &st);
+  SB_USER_CHECK(st.max_overlap_rel <= rc->max_overlap,
+                "step %lld (t = %g s): a particle overlap reached %.3g %% of the diameter, above "
+                "time.max_overlap = %g %%; the contacts are too soft for the impacts or "
+                "dem.timestep = %g s (%.2f of the Rayleigh step) is too long: reduce it",
+                n, sb_dem_time(dem), 100 * st.max_overlap_rel, 100 * rc->max_overlap,
+                sb_dem_params(dem)->dt, sb_dem_params(dem)->dt / sb_dem_rayleigh_dt(dem));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_run_guard_gas(const SbRunControl *rc, SbGas gas, long long n) {
+  SbGasBadCell bad;
+  PetscFunctionBegin;
+  PetscCall(sb_gas_check_finite(gas, &bad));
+  SB_USER_CHECK(!bad.bad,
+                "step %lld (t = %g s): the gas %s is not finite in cell (%" PetscInt_FMT
+                ", %" PetscInt_FMT ", %" PetscInt_FMT
+                "); the gas step is unstable: reduce gas.timestep (now %g s)",
+                n, n * rc->dt, bad.field, bad.cell[0], bad.cell[1], bad.cell[2], rc->dt);
+  double cfl = sb_gas_last_cfl(gas);
+  SB_USER_CHECK(cfl <= rc->max_cfl,
+                "step %lld (t = %g s): the gas' outflow Courant number is %.3g, above "
+                "time.max_cfl = %g: reduce gas.timestep (now %g s) or the gas velocities "
+                "(nozzle air, gas.flow_rate)",
+                n, n * rc->dt, cfl, rc->max_cfl, rc->dt);
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,58 @@
+/* Run control shared by both run loops: checkpoints on their schedules and on signals,
+ * the restart's bookkeeping, and the guards.
+ *
+ * Checkpoints (io/sb_checkpoint.h, docs/checkpoint.md) are written after step n when
+ *   n is a multiple of time.checkpoint_interval / dt (simulated time),
+ *   time.checkpoint_wall seconds of wall clock passed since the last one,
+ *   SIGINT or SIGTERM arrived (then the run stops: "interrupted"), or the run ends;
+ * the newest time.checkpoint_keep are kept.  Writing a checkpoint changes nothing in the
+ * run: a run restarted from any of them continues bit for bit as the uninterrupted run.
+ * Guards, checked after every step: a non-finite particle position or velocity, a
+ * particle overlap above time.max_overlap of the diameter, a non-finite gas field, the
+ * gas' outflow Courant number above time.max_cfl; each stops the run with a one-line
+ * user error naming the step, the particle or cell and the likely cause; the
+ * checkpoints written so far stay.  Checkpoints are serial: with more ranks none is
+ * written (a warning) and signals keep their default action.
+ */
+#pragma once
+#include "couple/sb_setup.h"
+#include "dem/sb_dem.h"
+#include "gas/sb_gas.h"
+#include "io/sb_checkpoint.h"
+#include <stdio.h>
+
+typedef struct {
+  char dir[PETSC_MAX_PATH_LEN];
+  long long every; /* steps between scheduled checkpoints, 0: none */
+  double wall;     /* s of wall clock between checkpoints, 0: none */
+  int keep;
+  double w_last;  /* wall clock of the last checkpoint (or the start) */
+  long long last; /* step of the last checkpoint, -1: none */
+  double dt;
+  double max_overlap, max_cfl;
+  int serial; /* one rank: checkpoints and signals handled (else neither, with a warning) */
+} SbRunControl;
+
+PetscErrorCode sb_run_control_setup(const SbSetup *s, const char *dir, double dt, SbRunControl *rc);
+/* Why a checkpoint is due after step n: 0 none, 1 schedule or wall clock, 2 a signal. */
+int sb_run_control_due(SbRunControl *rc, long long n);
+/* Open checkpoint n (run/step, run/time written) and, after the modules wrote theirs,
+ * commit it and drop the old ones. */
+PetscErrorCode sb_run_checkpoint_begin(SbRunControl *rc, long long n, double t, SbCheckpoint *ck);
+PetscErrorCode sb_run_checkpoint_end(SbRunControl *rc, SbCheckpoint *ck);
+/* The latest complete checkpoint of dir, its step and time. */
+PetscErrorCode sb_run_checkpoint_open(const char *dir, SbCheckpoint *ck, long long *n, double *t);
+
+/* monitors.csv of a restart: drop the rows after time t (+ half a step), open to append. */
+PetscErrorCode sb_run_monitors_resume(const char *path, double t, double dt, FILE **f);
+
+/* SIGINT/SIGTERM set a flag (sb_run_signal: the signal, 0 none) instead of ending the
+ * process; restore puts the previous handlers back. */
+void sb_run_signals_catch(void);
+void sb_run_signals_restore(void);
+int sb_run_signal(void);
+const char *sb_run_signal_name(int sig);
+
+/* Guards after step n (user errors). */
+PetscErrorCode sb_run_guard_dem(const SbRunControl *rc, SbDem dem, long long n);
+PetscErrorCode sb_run_guard_gas(const SbRunControl *rc, SbGas gas, long long n);

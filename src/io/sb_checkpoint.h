@@ -1,0 +1,57 @@
+/* Checkpoints: the complete state of a run in one HDF5 file, for a bitwise restart.
+ *
+ * A checkpoint is <dir>/checkpoint_<step>.h5 (step: the run's own step counter, coupled
+ * or DEM steps).  It is written as <dir>/checkpoint_<step>.h5.tmp, closed, fsync'ed and
+ * renamed, so a checkpoint either exists complete or not at all; the root attribute
+ * `complete` = 1 is written last.  Each module serialises its own state into named
+ * datasets ("dem/x", "gas/C", ...; a '/' makes groups), one-dimensional arrays of
+ * doubles, 64-bit integers, ints or bytes, written exactly (no conversion), so that
+ * reading them back gives the same bits.  Scalars are arrays of length 1.
+ * Serial: one rank writes and reads (the run refuses more).  docs/checkpoint.md lists
+ * the datasets of each module and how a new module adds its own.
+ */
+#pragma once
+#include <petscsys.h>
+#include <stdint.h>
+
+typedef struct SbCheckpoint_ *SbCheckpoint;
+
+/* Begin checkpoint `step` in dir (as the .tmp name). */
+PetscErrorCode sb_checkpoint_open_write(const char *dir, long long step, SbCheckpoint *ck);
+/* The latest complete checkpoint of dir (highest step whose file opens and is marked
+ * complete); a user error when there is none. */
+PetscErrorCode sb_checkpoint_open_latest(const char *dir, SbCheckpoint *ck);
+PetscErrorCode sb_checkpoint_open_read(const char *path, SbCheckpoint *ck);
+/* Writing: mark complete, close, rename to the final name.  Reading: close. Sets NULL. */
+PetscErrorCode sb_checkpoint_close(SbCheckpoint *ck);
+/* Remove all but the `keep` newest complete checkpoints of dir (and stale .tmp files). */
+PetscErrorCode sb_checkpoint_prune(const char *dir, int keep);
+
+long long sb_checkpoint_step(SbCheckpoint ck);
+const char *sb_checkpoint_path(SbCheckpoint ck);
+
+PetscErrorCode sb_checkpoint_write_doubles(SbCheckpoint ck, const char *name, size_t n,
+                                           const double *v);
+PetscErrorCode sb_checkpoint_write_int64(SbCheckpoint ck, const char *name, size_t n,
+                                         const int64_t *v);
+PetscErrorCode sb_checkpoint_write_ints(SbCheckpoint ck, const char *name, size_t n, const int *v);
+PetscErrorCode sb_checkpoint_write_bytes(SbCheckpoint ck, const char *name, size_t n,
+                                         const void *v);
+PetscErrorCode sb_checkpoint_write_double(SbCheckpoint ck, const char *name, double v);
+PetscErrorCode sb_checkpoint_write_long(SbCheckpoint ck, const char *name, long long v);
+/* A NUL-terminated string (stored as bytes). */
+PetscErrorCode sb_checkpoint_write_string(SbCheckpoint ck, const char *name, const char *s);
+
+/* Whether dataset `name` exists. */
+PetscBool sb_checkpoint_has(SbCheckpoint ck, const char *name);
+/* Number of elements of dataset `name` (user error when missing). */
+PetscErrorCode sb_checkpoint_size(SbCheckpoint ck, const char *name, size_t *n);
+/* Read exactly n elements (user error when the dataset is missing or of another length
+ * or type: the checkpoint belongs to another case or version). */
+PetscErrorCode sb_checkpoint_read_doubles(SbCheckpoint ck, const char *name, size_t n, double *v);
+PetscErrorCode sb_checkpoint_read_int64(SbCheckpoint ck, const char *name, size_t n, int64_t *v);
+PetscErrorCode sb_checkpoint_read_ints(SbCheckpoint ck, const char *name, size_t n, int *v);
+PetscErrorCode sb_checkpoint_read_bytes(SbCheckpoint ck, const char *name, size_t n, void *v);
+PetscErrorCode sb_checkpoint_read_double(SbCheckpoint ck, const char *name, double *v);
+PetscErrorCode sb_checkpoint_read_long(SbCheckpoint ck, const char *name, long long *v);
+PetscErrorCode sb_checkpoint_read_string(SbCheckpoint ck, const char *name, char *s, size_t cap);

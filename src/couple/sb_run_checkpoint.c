@@ -147,11 +147,11 @@ PetscErrorCode sb_run_guard_dem(const SbRunControl *rc, SbDem dem, long long n) 
                       sb_dem_params(dem)->dt / sb_dem_rayleigh_dt(dem));
   sb_dem_state_view(dem, &st);
   SB_USER_CHECK(st.max_overlap_rel <= rc->max_overlap,
-                "step %lld (t = %g s): a particle overlap reached %.3g %% of the diameter, above "
-                "time.max_overlap = %g %%; the contacts are too soft for the impacts or "
+                "step %lld (t = %g s): a particle overlap reached %.3g of the diameter, above "
+                "time.max_overlap = %g; the contacts are too soft for the impacts or "
                 "dem.timestep = %g s (%.2f of the Rayleigh step) is too long: reduce it",
-                n, sb_dem_time(dem), 100 * st.max_overlap_rel, 100 * rc->max_overlap,
-                sb_dem_params(dem)->dt, sb_dem_params(dem)->dt / sb_dem_rayleigh_dt(dem));
+                n, sb_dem_time(dem), st.max_overlap_rel, rc->max_overlap, sb_dem_params(dem)->dt,
+                sb_dem_params(dem)->dt / sb_dem_rayleigh_dt(dem));
   PetscFunctionReturn(0);
 }
 

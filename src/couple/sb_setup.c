@@ -54,7 +54,7 @@ static PetscErrorCode sb_setup_read_time(SbCase c, SbTimeOptions *t) {
                          &t->max_overlap));
   PetscCall(sb_case_real(c,
                          &(SbKey){.key = "time.max_cfl",
-                                  .def = "2",
+                                  .def = "1",
                                   .range = SB_POSITIVE,
                                   .help = "guard: the coupled run stops when the gas' outflow "
                                           "Courant number exceeds this"},

@@ -1,5 +1,6 @@
 #include "track/sb_tracker.h"
 #include "track/sb_track_h5.h"
+#include "io/sb_checkpoint.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -176,7 +177,13 @@ PetscErrorCode sb_tracker_impact(SbTracker tr, const SbImpact *e) {
   PetscCheck(isfinite(e->t) && isfinite(e->x_s) && isfinite(e->v) && isfinite(e->mass),
              PETSC_COMM_SELF, PETSC_ERR_FP,
              "impact on particle %lld: a non-finite time, x_s, v or mass", (long long)e->particle);
-  memcpy(tr->imp.buf + tr->imp.nbuf * sizeof *e, e, sizeof *e);
+  /* field by field into a zeroed record: no stray padding bytes in the file or in a
+   * checkpoint of the buffer */
+  SbImpact c;
+  memset(&c, 0, sizeof c);
+  c.t = e->t, c.particle = e->particle, c.x_s = e->x_s, c.v = e->v, c.mass = e->mass;
+  c.x[0] = e->x[0], c.x[1] = e->x[1], c.x[2] = e->x[2], c.wetting = e->wetting;
+  memcpy(tr->imp.buf + tr->imp.nbuf * sizeof c, &c, sizeof c);
   tr->imp.nbuf++;
   if (e->wetting) tr->wettings++;
   sample(tr, SB_TRACK_X_S_IMP, e->t, e->x_s);
@@ -299,5 +306,168 @@ PetscErrorCode sb_tracker_destroy(SbTracker *ptr) {
   if (!ierr) ierr = write_summary(tr);
   tracker_free(tr);
   PetscCall(ierr);
+  PetscFunctionReturn(0);
+}
+
+/* ---- checkpoints ----------------------------------------------------------------- */
+
+#define SB_TRACK_CK_M 12 /* doubles of one SbMomentsStream */
+
+static void stream_array(const SbMomentsStream *s, double v[SB_TRACK_CK_M]) {
+  moments_array(&s->total, v);
+  moments_array(&s->block, v + 6);
+}
+
+static void array_stream(const double v[SB_TRACK_CK_M], SbMomentsStream *s) {
+  s->total = (SbMoments){v[0], v[1], v[2], v[3], v[4], v[5]};
+  s->block = (SbMoments){v[6], v[7], v[8], v[9], v[10], v[11]};
+}
+
+PetscErrorCode sb_tracker_checkpoint_write(SbTracker tr, SbCheckpoint ck) {
+  double mom[SB_TRACK_NQ * 2 * SB_TRACK_CK_M], win[2 * SB_TRACK_NQ];
+  PetscFunctionBegin;
+  for (int q = 0; q < SB_TRACK_NQ; q++) {
+    stream_array(&tr->win[q], &mom[(2 * q) * SB_TRACK_CK_M]);
+    stream_array(&tr->all[q], &mom[(2 * q + 1) * SB_TRACK_CK_M]);
+    win[2 * q] = tr->window[q][0];
+    win[2 * q + 1] = tr->window[q][1];
+  }
+  PetscCall(sb_checkpoint_write_doubles(ck, "track/moments", sizeof mom / sizeof mom[0], mom));
+  PetscCall(sb_checkpoint_write_doubles(ck, "track/windows", 2 * SB_TRACK_NQ, win));
+  int nb = tr->hist[0].nbins;
+  int64_t *h;
+  PetscCall(PetscMalloc1((size_t)SB_TRACK_NQ * (nb + 2), &h));
+  for (int q = 0; q < SB_TRACK_NQ; q++) {
+    int64_t *o = &h[q * (nb + 2)];
+    for (int b = 0; b < nb; b++)
+      o[b] = (int64_t)tr->hist[q].count[b];
+    o[nb] = (int64_t)tr->hist[q].underflow;
+    o[nb + 1] = (int64_t)tr->hist[q].overflow;
+  }
+  PetscErrorCode ierr =
+      sb_checkpoint_write_int64(ck, "track/histograms", (size_t)SB_TRACK_NQ * (nb + 2), h);
+  PetscCall(PetscFree(h));
+  PetscCall(ierr);
+  int64_t cnt[4] = {(int64_t)tr->imp.nfile, (int64_t)tr->dry.nfile, tr->wettings, tr->open_films};
+  PetscCall(sb_checkpoint_write_int64(ck, "track/counters", 4, cnt));
+  PetscCall(sb_checkpoint_write_bytes(ck, "track/impacts_buffer", tr->imp.nbuf * tr->imp.size,
+                                      tr->imp.buf));
+  PetscCall(sb_checkpoint_write_bytes(ck, "track/dryouts_buffer", tr->dry.nbuf * tr->dry.size,
+                                      tr->dry.buf));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode table_reopen(SbTracker tr, SbTable *tb, const char *name, hid_t mtype,
+                                   size_t size, size_t cap, hsize_t rows) {
+  PetscFunctionBegin;
+  tb->name = name;
+  tb->mtype = mtype;
+  tb->size = size;
+  tb->cap = cap;
+  tb->buf = malloc(size * cap);
+  PetscCheck(tb->buf, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory for the track buffers");
+  tb->dset = H5Dopen2(tr->file, name, H5P_DEFAULT);
+  SB_USER_CHECK(tb->dset >= 0, "%s has no %s table; it cannot be resumed", tr->path, name);
+  hid_t sp = H5Dget_space(tb->dset);
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(sp, &n, NULL);
+  H5Sclose(sp);
+  SB_USER_CHECK(n >= rows,
+                "%s holds %llu %s, fewer than the %llu of the checkpoint; it belongs to another "
+                "run",
+                tr->path, (unsigned long long)n, name, (unsigned long long)rows);
+  SB_H5W(tr, H5Dset_extent(tb->dset, &rows));
+  tb->nfile = rows;
+  tb->nbuf = 0;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode tracker_resume(SbTracker tr, const SbTrackerSetup *s, SbCheckpoint ck) {
+  double mom[SB_TRACK_NQ * 2 * SB_TRACK_CK_M], win[2 * SB_TRACK_NQ];
+  int64_t cnt[4];
+  PetscFunctionBegin;
+  const SbTrackOptions *o = s->options;
+  double w[SB_TRACK_NQ] = {o->t_evap_window, o->impact_window, o->impact_window};
+  double top[SB_TRACK_NQ] = {o->hist_t_evap_max, 1, o->hist_v_imp_max};
+  PetscCall(sb_checkpoint_read_doubles(ck, "track/windows", 2 * SB_TRACK_NQ, win));
+  for (int q = 0; q < SB_TRACK_NQ; q++) {
+    tr->window[q][0] = w[q] > 0 ? PetscMax(s->t_start, s->t_end - w[q]) : s->t_start;
+    tr->window[q][1] = s->t_end;
+    SB_USER_CHECK(tr->window[q][0] == win[2 * q] && tr->window[q][1] == win[2 * q + 1],
+                  "checkpoint %s: the %s sampling window was [%g, %g] s, the restarted run's is "
+                  "[%g, %g] s; restart with the same time.end and track windows",
+                  sb_checkpoint_path(ck), quantity_name[q], win[2 * q], win[2 * q + 1],
+                  tr->window[q][0], tr->window[q][1]);
+    PetscCheck(!sb_histogram_init(&tr->hist[q], (int)o->hist_bins, 0, top[q]), PETSC_COMM_SELF,
+               PETSC_ERR_MEM, "cannot allocate the track histograms");
+  }
+  PetscCall(sb_checkpoint_read_doubles(ck, "track/moments", sizeof mom / sizeof mom[0], mom));
+  for (int q = 0; q < SB_TRACK_NQ; q++) {
+    array_stream(&mom[(2 * q) * SB_TRACK_CK_M], &tr->win[q]);
+    array_stream(&mom[(2 * q + 1) * SB_TRACK_CK_M], &tr->all[q]);
+  }
+  int nb = (int)o->hist_bins;
+  int64_t *h;
+  PetscCall(PetscMalloc1((size_t)SB_TRACK_NQ * (nb + 2), &h));
+  PetscErrorCode ierr =
+      sb_checkpoint_read_int64(ck, "track/histograms", (size_t)SB_TRACK_NQ * (nb + 2), h);
+  for (int q = 0; !ierr && q < SB_TRACK_NQ; q++) {
+    const int64_t *c = &h[q * (nb + 2)];
+    for (int b = 0; b < nb; b++)
+      tr->hist[q].count[b] = (uint64_t)c[b];
+    tr->hist[q].underflow = (uint64_t)c[nb];
+    tr->hist[q].overflow = (uint64_t)c[nb + 1];
+  }
+  PetscCall(PetscFree(h));
+  PetscCall(ierr);
+  PetscCall(sb_checkpoint_read_int64(ck, "track/counters", 4, cnt));
+  tr->wettings = cnt[2];
+  tr->open_films = cnt[3];
+  sb_track_h5_quiet();
+  tr->file = H5Fopen(tr->path, H5F_ACC_RDWR, H5P_DEFAULT);
+  SB_USER_CHECK(tr->file >= 0, "%s: cannot open the interrupted run's track file to resume it",
+                tr->path);
+  if (H5Lexists(tr->file, SB_TRACK_SUMMARY, H5P_DEFAULT) > 0)
+    SB_H5W(tr, H5Ldelete(tr->file, SB_TRACK_SUMMARY, H5P_DEFAULT));
+  SB_H5W(tr, sb_track_h5_put_int64(tr->file, "complete", 0));
+  hid_t it = sb_track_h5_impact_type(), dt = sb_track_h5_dryout_type();
+  SB_H5W(tr, it);
+  if (dt < 0) H5Tclose(it);
+  SB_H5W(tr, dt);
+  tr->imp.mtype = it;
+  tr->dry.mtype = dt;
+  PetscCall(table_reopen(tr, &tr->imp, SB_TRACK_IMPACTS, it, sizeof(SbImpact), (size_t)o->buffer,
+                         (hsize_t)cnt[0]));
+  PetscCall(table_reopen(tr, &tr->dry, SB_TRACK_DRYOUTS, dt, sizeof(SbDryout), (size_t)o->buffer,
+                         (hsize_t)cnt[1]));
+  size_t bi, bd;
+  PetscCall(sb_checkpoint_size(ck, "track/impacts_buffer", &bi));
+  PetscCall(sb_checkpoint_size(ck, "track/dryouts_buffer", &bd));
+  SB_USER_CHECK(bi % sizeof(SbImpact) == 0 && bi / sizeof(SbImpact) < tr->imp.cap &&
+                    bd % sizeof(SbDryout) == 0 && bd / sizeof(SbDryout) < tr->dry.cap,
+                "checkpoint %s: the track buffers do not fit track.buffer; restart with the run's "
+                "own case",
+                sb_checkpoint_path(ck));
+  PetscCall(sb_checkpoint_read_bytes(ck, "track/impacts_buffer", bi, tr->imp.buf));
+  PetscCall(sb_checkpoint_read_bytes(ck, "track/dryouts_buffer", bd, tr->dry.buf));
+  tr->imp.nbuf = bi / sizeof(SbImpact);
+  tr->dry.nbuf = bd / sizeof(SbDryout);
+  SB_H5W(tr, H5Fflush(tr->file, H5F_SCOPE_LOCAL));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_tracker_resume(const SbTrackerSetup *s, SbCheckpoint ck, SbTracker *out) {
+  PetscFunctionBegin;
+  *out = NULL;
+  SbTracker tr = calloc(1, sizeof *tr);
+  PetscCheck(tr, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory for the tracker");
+  tr->file = tr->imp.dset = tr->imp.mtype = tr->dry.dset = tr->dry.mtype = -1;
+  snprintf(tr->path, sizeof tr->path, "%s/track_%04d.h5", s->rundir, s->rank);
+  PetscErrorCode ierr = tracker_resume(tr, s, ck);
+  if (ierr) {
+    tracker_free(tr);
+    PetscCall(ierr);
+  }
+  *out = tr;
   PetscFunctionReturn(0);
 }

@@ -182,10 +182,20 @@ PetscErrorCode sb_checkpoint_prune(const char *dir, int keep) {
   int n;
   PetscFunctionBegin;
   PetscCall(sb_ck_list(dir, &steps, &n));
-  for (int i = 0; i < n - (keep > 0 ? keep : 1); i++) {
+  sb_ck_quiet();
+  /* newest first: keep `keep` complete ones; incomplete or unreadable files go */
+  int kept = 0;
+  if (keep < 1) keep = 1;
+  for (int i = n - 1; i >= 0; i--) {
     char path[PETSC_MAX_PATH_LEN];
     snprintf(path, sizeof path, "%s/checkpoint_%lld.h5", dir, steps[i]);
-    unlink(path);
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    int ok = f >= 0 && sb_ck_complete(f);
+    if (f >= 0) H5Fclose(f);
+    if (ok && kept < keep)
+      kept++;
+    else
+      unlink(path);
   }
   PetscCall(PetscFree(steps));
   /* .tmp files of interrupted writes */

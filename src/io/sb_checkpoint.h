@@ -24,7 +24,8 @@ PetscErrorCode sb_checkpoint_open_latest(const char *dir, SbCheckpoint *ck);
 PetscErrorCode sb_checkpoint_open_read(const char *path, SbCheckpoint *ck);
 /* Writing: mark complete, close, rename to the final name.  Reading: close. Sets NULL. */
 PetscErrorCode sb_checkpoint_close(SbCheckpoint *ck);
-/* Remove all but the `keep` newest complete checkpoints of dir (and stale .tmp files). */
+/* Keep the `keep` newest complete checkpoints of dir; remove the others, incomplete or
+ * unreadable checkpoint_<step>.h5 files and stale .tmp files. */
 PetscErrorCode sb_checkpoint_prune(const char *dir, int keep);
 
 long long sb_checkpoint_step(SbCheckpoint ck);

@@ -22,6 +22,7 @@ gf3="$SRC/cases/gf3/gf3-ref.cfg"
 "$SPRAYBED" run "$gf3" -o "$tmp/d2n" "${dem[@]}" --set 'time.end=0.1 s' 2>/dev/null
 "$SPRAYBED" run "$gf3" -o "$tmp/dn" "${dem[@]}" --set 'time.end=0.05 s' 2>/dev/null
 check "DEM: N steps leave checkpoint_500.h5" "[ -s '$tmp/dn/checkpoint_500.h5' ] && [ ! -e '$tmp/dn/checkpoint_500.h5.tmp' ]"
+echo "not a checkpoint" >"$tmp/dn/checkpoint_99999.h5" # a damaged newer file is passed over
 "$SPRAYBED" run --restart "$tmp/dn" --set 'time.end=0.1 s' 2>"$tmp/err"; rc=$?
 check "DEM: restart exits 0, names the checkpoint" "[ $rc -eq 0 ] && grep -q 'restart from .*checkpoint_500.h5 (step 500' '$tmp/err'"
 check "DEM: final checkpoints equal byte for byte" "same '$tmp/d2n/checkpoint_1000.h5' '$tmp/dn/checkpoint_1000.h5'"
@@ -29,6 +30,7 @@ check "DEM: monitors.csv equal (rows after the checkpoint appended once)" "same 
 check "DEM: particles_final.csv equal" "same '$tmp/d2n/particles_final.csv' '$tmp/dn/particles_final.csv'"
 check "DEM: snapshot collection continued (3 entries)" "same '$tmp/d2n/particles.xmf' '$tmp/dn/particles.xmf' && [ -s '$tmp/dn/particles_00002.h5' ]"
 check "DEM: run.json finished after the restart" "grep -q '\"status\": \"finished\"' '$tmp/dn/run.json'"
+check "DEM: the damaged file removed, checkpoints 500 and 1000 kept" "[ ! -e '$tmp/dn/checkpoint_99999.h5' ] && [ -s '$tmp/dn/checkpoint_500.h5' ]"
 check "DEM: the newest 2 checkpoints kept" "[ \$(ls '$tmp/d2n' | grep -c '^checkpoint_') -eq 2 ]"
 
 # --- coupled (demo, spray off): 100 steps versus 50 + restart + 50

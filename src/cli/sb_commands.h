@@ -191,12 +191,12 @@ PetscErrorCode sb_cmd_run(int argc, char **argv);
   "balance; gas snapshots gas_<k>.h5 + gas.xmf (p, T, y, rho, alpha, velocity) come with\n"        \
   "the particle ones; timings.json splits the time per step into DEM, coupling and gas.  A\n"      \
   "case with spray.rate > 0 is refused until the spray model exists; the coupled run is\n"         \
-  "serial.\n\n"                                                                                      \
+  "serial.\n\n"                                                                                    \
   "Checkpoints checkpoint_<step>.h5 (the complete state) are written every\n"                      \
   "time.checkpoint_interval simulated and time.checkpoint_wall wall seconds, at the end and\n"     \
   "on SIGINT/SIGTERM (then the run stops: run.json says \"interrupted\", exit status 2);\n"        \
-  "the newest time.checkpoint_keep stay.  --restart DIR continues DIR's run from its latest\n"    \
-  "checkpoint with DIR/restart.cfg (--set time.end extends it): the result is bit for bit\n"     \
-  "the uninterrupted run's.  Guards stop a run with a one-line error naming the step and the\n"  \
-  "particle or cell: non-finite particles or gas, overlaps above time.max_overlap of the\n"      \
+  "the newest time.checkpoint_keep stay.  --restart DIR continues DIR's run from its latest\n"     \
+  "checkpoint with DIR/restart.cfg (--set time.end extends it): the result is bit for bit\n"       \
+  "the uninterrupted run's.  Guards stop a run with a one-line error naming the step and the\n"    \
+  "particle or cell: non-finite particles or gas, overlaps above time.max_overlap of the\n"        \
   "diameter, a gas Courant number above time.max_cfl.  See docs/checkpoint.md.\n"

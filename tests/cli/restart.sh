@@ -33,6 +33,13 @@ check "DEM: run.json finished after the restart" "grep -q '\"status\": \"finishe
 check "DEM: the damaged file removed, checkpoints 500 and 1000 kept" "[ ! -e '$tmp/dn/checkpoint_99999.h5' ] && [ -s '$tmp/dn/checkpoint_500.h5' ]"
 check "DEM: the newest 2 checkpoints kept" "[ \$(ls '$tmp/d2n' | grep -c '^checkpoint_') -eq 2 ]"
 
+# --- checkpoints on the wall clock, at whatever steps they fall, change nothing
+"$SPRAYBED" run "$gf3" -o "$tmp/w0" "${dem[@]}" --set 'time.checkpoint_interval=0 s' --set 'time.end=0.03 s' 2>/dev/null
+"$SPRAYBED" run "$gf3" -o "$tmp/w1" "${dem[@]}" --set 'time.checkpoint_interval=0 s' --set 'time.checkpoint_wall=0.005 s' \
+  --set 'time.checkpoint_keep=3' --set 'time.end=0.03 s' 2>/dev/null
+check "wall clock: 3 checkpoints kept, the last at the end" "[ \$(ls '$tmp/w1' | grep -c '^checkpoint_') -eq 3 ] && [ -s '$tmp/w1/checkpoint_300.h5' ]"
+check "wall clock: the end state equals a run without them" "same '$tmp/w0/checkpoint_300.h5' '$tmp/w1/checkpoint_300.h5'"
+
 # --- coupled (demo, spray off): 100 steps versus 50 + restart + 50
 cpl=(--set 'time.monitor_interval=0.005 s' --set 'time.snapshot_interval=0.025 s' --set 'time.checkpoint_interval=0.025 s')
 demo="$SRC/cases/demo/demo.cfg"

@@ -208,7 +208,7 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
     if (!ierr && rc.serial && (due || n == total))
       ierr = sb_run_coupled_checkpoint(&rc, cpl, snap, &gout, n);
     if (!ierr) ierr = sb_progress_update(pg, n * dt);
-    if (due == 2) {
+    if (due == 2 && n < total) { /* a signal after the last step: the run is finished */
       res->interrupted = sb_run_signal();
       break;
     }

@@ -165,7 +165,7 @@ PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, PetscBool restart,
     int due = sb_run_control_due(&rc, done);
     if (!ierr && rc.serial && (due || done == total)) ierr = dem_checkpoint(&rc, dem, snap, done);
     if (!ierr) ierr = sb_progress_update(pg, sb_dem_time(dem));
-    if (due == 2) {
+    if (due == 2 && done < total) { /* a signal after the last step: the run is finished */
       res->interrupted = sb_run_signal();
       break;
     }

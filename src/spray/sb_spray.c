@@ -1,5 +1,6 @@
 #include "spray/sb_spray.h"
 #include "spray/sb_sizes.h"
+#include "spray/sb_spray_checkpoint.h"
 #include "closure/sb_closure.h"
 #include "core/sb_error.h"
 #include "core/sb_json.h"
@@ -757,4 +758,51 @@ long long sb_spray_open_films(SbSpray s) {
     n += p->wet[i] != 0;
   (void)s;
   return n;
+}
+
+/* ---- checkpoints (sb_spray_checkpoint.h) ---- */
+
+PetscErrorCode sb_spray_checkpoint_write(SbSpray s, SbCheckpoint ck) {
+  double noz[2 * SB_MAX_NOZZLES], ref[11];
+  PetscFunctionBegin;
+  PetscCheck(s->nf == 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONGSTATE,
+             "spray checkpoint with a film exchange pending");
+  for (int k = 0; k < s->nn; k++)
+    noz[2 * k] = s->noz[k].budget, noz[2 * k + 1] = s->noz[k].next_d;
+  ref[0] = s->have_ref, ref[1] = s->t0, ref[2] = s->E0, ref[3] = s->air0, ref[4] = s->sprayed0;
+  ref[5] = s->lost0, ref[6] = s->evap0, ref[7] = s->g0.energy_in, ref[8] = s->g0.energy_out;
+  ref[9] = s->g0.vapour_source, ref[10] = s->dt_last;
+  PetscCall(sb_checkpoint_write_long(ck, "spray/n", s->nd));
+  PetscCall(sb_checkpoint_write_doubles(ck, "spray/droplets",
+                                        (size_t)s->nd * sizeof(SbDroplet) / sizeof(double),
+                                        (const double *)s->d));
+  PetscCall(sb_checkpoint_write_doubles(ck, "spray/first", (size_t)s->nd, s->first));
+  PetscCall(sb_checkpoint_write_doubles(ck, "spray/nozzles", 2 * (size_t)s->nn, noz));
+  PetscCall(sb_checkpoint_write_bytes(ck, "spray/rng", sizeof s->rng, &s->rng));
+  PetscCall(sb_checkpoint_write_bytes(ck, "spray/totals", sizeof s->tot, &s->tot));
+  PetscCall(sb_checkpoint_write_doubles(ck, "spray/reference", 11, ref));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_spray_checkpoint_read(SbSpray s, SbCheckpoint ck) {
+  double noz[2 * SB_MAX_NOZZLES], ref[11];
+  long long n;
+  PetscFunctionBegin;
+  PetscCall(sb_checkpoint_read_long(ck, "spray/n", &n));
+  PetscCall(sb_spray_reserve(s, (int)n));
+  s->nd = (int)n;
+  PetscCall(sb_checkpoint_read_doubles(
+      ck, "spray/droplets", (size_t)n * sizeof(SbDroplet) / sizeof(double), (double *)s->d));
+  PetscCall(sb_checkpoint_read_doubles(ck, "spray/first", (size_t)n, s->first));
+  PetscCall(sb_checkpoint_read_doubles(ck, "spray/nozzles", 2 * (size_t)s->nn, noz));
+  for (int k = 0; k < s->nn; k++)
+    s->noz[k].budget = noz[2 * k], s->noz[k].next_d = noz[2 * k + 1];
+  PetscCall(sb_checkpoint_read_bytes(ck, "spray/rng", sizeof s->rng, &s->rng));
+  PetscCall(sb_checkpoint_read_bytes(ck, "spray/totals", sizeof s->tot, &s->tot));
+  PetscCall(sb_checkpoint_read_doubles(ck, "spray/reference", 11, ref));
+  s->have_ref = ref[0] != 0, s->t0 = ref[1], s->E0 = ref[2], s->air0 = ref[3];
+  s->sprayed0 = ref[4], s->lost0 = ref[5], s->evap0 = ref[6], s->g0.energy_in = ref[7];
+  s->g0.energy_out = ref[8], s->g0.vapour_source = ref[9], s->dt_last = ref[10];
+  s->nf = 0;
+  PetscFunctionReturn(0);
 }

@@ -1,5 +1,6 @@
 #include "analysis/sb_report.h"
 #include "analysis/sb_model.h"
+#include "analysis/sb_report_gas.h"
 #include "analysis/sb_report_plot.h"
 #include "analysis/sb_stats.h"
 #include "core/sb_csv.h"
@@ -28,6 +29,7 @@ typedef struct {
 typedef struct {
   char name[64], title[256], series[SB_REPORT_MAX_SERIES * 2][128];
   int nseries;
+  char data[96]; /* the figure's numbers as CSV, if any */
 } Made;
 
 typedef struct {
@@ -470,6 +472,104 @@ static int profile_run(const char *dir, const double *window, double *xc, double
   return rc;
 }
 
+/* ---- gas mid-plane ---- */
+
+/* One row per run with gas snapshots: mean gas temperature [degC] and vapour mass
+ * fraction [g/kg] in the mid-plane, and the same numbers in OUT/gas-midplane.csv. */
+static PetscErrorCode gas_midplane(Report *R) {
+  PetscFunctionBegin;
+  int nrun = R->in->nrun, nok = 0;
+  SbGasMidplane *g = calloc((size_t)(nrun ? nrun : 1), sizeof *g);
+  int *ok = calloc((size_t)(nrun ? nrun : 1), sizeof *ok);
+  PetscCheck(g && ok, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  for (int r = 0; r < nrun; r++) {
+    char why[600];
+    if (sb_report_gas_midplane(R->in->runs[r], R->in->window_set ? R->in->window : NULL, &g[r], why,
+                               sizeof why))
+      missing(R, "gas-midplane", R->names[r], "%s", why);
+    else
+      ok[r] = 1, nok++;
+  }
+  PetscErrorCode ierr = 0;
+  if (nok) {
+    SbFigure *f = NULL;
+    char path[4200];
+    snprintf(path, sizeof path, "%s/gas-midplane.csv", R->out);
+    FILE *csv = fopen(path, "w");
+    if (!csv) {
+      for (int r = 0; r < nrun; r++)
+        sb_report_gas_midplane_free(&g[r]);
+      free(g);
+      free(ok);
+    }
+    SB_USER_CHECK(csv, "%s: cannot write; check the output directory", path);
+    fprintf(csv, "# spraybed report: gas in the mid-plane, mean over the snapshots in the window\n"
+                 "run,x [m],y [m],z [m],snapshots,t0 [s],t1 [s],T [K],vapour mass fraction "
+                 "[kg/kg]\n");
+    ierr = sb_figure_create("gas-midplane",
+                            "Time-averaged gas temperature and vapour mass fraction in the "
+                            "mid-plane z = 0 (paper Fig. 10)",
+                            2, nok, &f);
+    int row = 0;
+    for (int r = 0; !ierr && r < nrun; r++) {
+      if (!ok[r]) continue;
+      const SbGasMidplane *m = &g[r];
+      size_t n = (size_t)m->nx * (size_t)m->ny;
+      double *v = malloc(sizeof *v * n);
+      if (!v) {
+        ierr = PETSC_ERR_MEM;
+        break;
+      }
+      char when[96], where[64];
+      if (m->nsnap == 1)
+        snprintf(when, sizeof when, "instantaneous, t = %g s", m->t0);
+      else
+        snprintf(when, sizeof when, "mean of %d snapshots %g-%g s", m->nsnap, m->t0, m->t1);
+      if (m->nlayer == 2)
+        snprintf(where, sizeof where, "z = 0 m (mean of 2 layers)");
+      else
+        snprintf(where, sizeof where, "z = %g m", fabs(m->z[0]) < 1e-9 * m->h ? 0 : m->z[0]);
+      for (int q = 0; q < 2 && !ierr; q++) {
+        SbPanel *P = &f->panel[2 * row + q];
+        for (size_t c = 0; c < n; c++)
+          v[c] = q == 0 ? m->T[c] - 273.15 : m->Y[c] * 1e3;
+        snprintf(P->title, sizeof P->title, "%s: %s, %s", R->names[r],
+                 q == 0 ? "gas temperature" : "vapour mass fraction", where);
+        snprintf(P->xlabel, sizeof P->xlabel, "x [m]");
+        snprintf(P->ylabel, sizeof P->ylabel, "y (height) [m]");
+        ierr = sb_figure_set_image(f, 2 * row + q, R->names[r], m->nx, m->ny, v, m->extent,
+                                   q == 0 ? "T#dgas#u [#uo#dC]" : "vapour y [g/kg]", when);
+      }
+      free(v);
+      for (int j = 0; !ierr && j < m->ny; j++)
+        for (int i = 0; i < m->nx; i++) {
+          size_t c = (size_t)j * (size_t)m->nx + (size_t)i;
+          if (!isfinite(m->T[c])) continue;
+          fprintf(csv, "%s,%.10g,%.10g,%.10g,%d,%.10g,%.10g,%.17g,%.17g\n", R->names[r],
+                  m->extent[0] + (i + 0.5) * m->h, m->extent[2] + (j + 0.5) * m->h,
+                  m->nlayer == 2 || fabs(m->z[0]) < 1e-9 * m->h ? 0 : m->z[0], m->nsnap, m->t0,
+                  m->t1, m->T[c], m->Y[c]);
+        }
+      row++;
+    }
+    if (f) f->height = 420 * nok + 60;
+    if (!ierr) ierr = emit(R, f);
+    if (!ierr) snprintf(R->made[R->nmade - 1].data, sizeof R->made[0].data, "gas-midplane.csv");
+    if (f) PetscCall(sb_figure_destroy(&f));
+    int bad = fclose(csv);
+    if (!ierr && bad) ierr = PETSC_ERR_FILE_WRITE;
+  } /* else every run is listed as missing, with its reason */
+  for (int r = 0; r < nrun; r++)
+    sb_report_gas_midplane_free(&g[r]);
+  free(g);
+  free(ok);
+  PetscCheck(ierr != PETSC_ERR_MEM, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  SB_USER_CHECK(ierr != PETSC_ERR_FILE_WRITE, "%s/gas-midplane.csv: cannot write; check free space",
+                R->out);
+  PetscCall(ierr);
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode snapshots(Report *R) {
   PetscFunctionBegin;
   sb_track_h5_quiet();
@@ -495,22 +595,7 @@ static PetscErrorCode snapshots(Report *R) {
   }
   if (f->panel[0].nseries) PetscCall(emit(R, f));
   PetscCall(sb_figure_destroy(&f));
-  for (int r = 0; r < R->in->nrun; r++) {
-    char **files;
-    int ng = list_snapshots(R->in->runs[r], "gas", &files);
-    for (int k = 0; k < ng; k++)
-      free(files[k]);
-    free(files);
-    if (ng == 0)
-      missing(R, "gas-midplane", R->names[r],
-              "no gas snapshots (gas_*.h5; the time-averaged mid-plane temperature and vapour "
-              "fraction, Fig. 10, need them)");
-    else
-      missing(R, "gas-midplane", R->names[r],
-              "%d gas snapshot files, but this report cannot read them yet (their field names "
-              "and grid are not fixed while the coupled solver is written)",
-              ng);
-  }
+  PetscCall(gas_midplane(R));
   PetscFunctionReturn(0);
 }
 
@@ -742,6 +827,7 @@ static PetscErrorCode write_index(Report *R) {
     sb_json_string(j, "svg", file);
     snprintf(file, sizeof file, "%s.png", m->name);
     sb_json_string(j, "png", file);
+    if (m->data[0]) sb_json_string(j, "data", m->data);
     sb_json_begin_array(j, "series");
     for (int s = 0; s < m->nseries; s++)
       sb_json_string(j, NULL, m->series[s]);

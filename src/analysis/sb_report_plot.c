@@ -42,6 +42,8 @@ PetscErrorCode sb_figure_destroy(SbFigure **f) {
       free(g->panel[p].series[s].y);
     }
     free(g->panel[p].series);
+    if (g->panel[p].image) free(g->panel[p].image->v);
+    free(g->panel[p].image);
   }
   free(g->panel);
   free(g);
@@ -74,11 +76,35 @@ PetscErrorCode sb_figure_add(SbFigure *f, int p, const char *name, SbSeriesKind 
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode sb_figure_set_image(SbFigure *f, int p, const char *name, int nx, int ny,
+                                   const double *v, const double extent[4], const char *label,
+                                   const char *note) {
+  PetscFunctionBegin;
+  SbPanel *P = &f->panel[p];
+  PetscCheck(!P->image && nx > 0 && ny > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
+             "one image of at least one cell per panel");
+  SbImage *im = calloc(1, sizeof *im);
+  double *w = malloc(sizeof *w * (size_t)nx * (size_t)ny);
+  if (!im || !w) free(im), free(w);
+  PetscCheck(im && w, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  memcpy(w, v, sizeof *w * (size_t)nx * (size_t)ny);
+  snprintf(im->name, sizeof im->name, "%s", name);
+  snprintf(im->label, sizeof im->label, "%s", label);
+  snprintf(im->note, sizeof im->note, "%s", note ? note : "");
+  im->nx = nx;
+  im->ny = ny;
+  im->v = w;
+  memcpy(im->extent, extent, sizeof im->extent);
+  P->image = im;
+  PetscFunctionReturn(0);
+}
+
 int sb_figure_series_names(const SbFigure *f, const char **names, int max) {
   int n = 0;
   for (int p = 0; p < f->npanel; p++)
-    for (int s = 0; s < f->panel[p].nseries; s++) {
-      const char *nm = f->panel[p].series[s].name;
+    for (int s = -1; s < f->panel[p].nseries; s++) {
+      if (s < 0 && !f->panel[p].image) continue;
+      const char *nm = s < 0 ? f->panel[p].image->name : f->panel[p].series[s].name;
       int seen = 0;
       for (int k = 0; k < n && !seen; k++)
         seen = !strcmp(names[k], nm);
@@ -181,6 +207,80 @@ static void draw_legend(void) {
 
 static int raster_fill;
 
+/* Colour map 1: viridis at five points. */
+static void viridis(void) {
+  static const PLFLT pos[5] = {0, 0.25, 0.5, 0.75, 1};
+  static const PLFLT r[5] = {68 / 255., 59 / 255., 33 / 255., 94 / 255., 253 / 255.};
+  static const PLFLT g[5] = {1 / 255., 82 / 255., 145 / 255., 201 / 255., 231 / 255.};
+  static const PLFLT b[5] = {84 / 255., 139 / 255., 140 / 255., 98 / 255., 37 / 255.};
+  plscmap1n(256);
+  plscmap1l(1, 5, pos, r, g, b, NULL);
+}
+
+static void draw_image(const SbPanel *P) {
+  const SbImage *im = P->image;
+  double lo = INFINITY, hi = -INFINITY;
+  for (int i = 0; i < im->nx * im->ny; i++)
+    if (isfinite(im->v[i])) lo = fmin(lo, im->v[i]), hi = fmax(hi, im->v[i]);
+  if (!(lo <= hi)) lo = 0, hi = 1;
+  double mag = fmax(fabs(lo), fabs(hi));
+  if (hi - lo <= 1e-9 * mag || hi <= lo) { /* constant: a range around it, [0, 1] for 0 */
+    double mid = 0.5 * (lo + hi), w = mag > 0 ? 0.1 * mag : 1;
+    lo = mag > 0 ? mid - 0.5 * w : 0;
+    hi = lo + w;
+  }
+  /* plimagefr reads idata[ix][iy] and leaves values outside [lo, hi] blank */
+  PLFLT *buf = malloc(sizeof *buf * (size_t)im->nx * (size_t)im->ny);
+  PLFLT **col = malloc(sizeof *col * (size_t)im->nx);
+  if (!buf || !col) {
+    free(buf);
+    free(col);
+    return;
+  }
+  double blank = lo - (hi - lo) - 1;
+  for (int i = 0; i < im->nx; i++) {
+    col[i] = buf + (size_t)i * (size_t)im->ny;
+    for (int j = 0; j < im->ny; j++) {
+      double v = im->v[(size_t)j * (size_t)im->nx + (size_t)i];
+      col[i][j] = isfinite(v) ? v : blank;
+    }
+  }
+  const double *e = im->extent;
+  viridis();
+  plcol0(1);
+  /* the image's viewport at equal aspect in the left 0.1-0.72 of the subpage (mm from
+   * plgspa), the colour bar right of it (plcolorbar misplaces bars on later subpages) */
+  PLFLT sx0, sx1, sy0, sy1;
+  plgspa(&sx0, &sx1, &sy0, &sy1);
+  double W = sx1 - sx0, H = sy1 - sy0, aw = 0.62 * W, ah = 0.74 * H,
+         A = (e[3] - e[2]) / (e[1] - e[0]), w = aw, hh = aw * A;
+  if (hh > ah) hh = ah, w = ah / A;
+  double vx0 = 0.1 + 0.5 * (0.62 - w / W), vy0 = 0.12 + 0.5 * (0.74 - hh / H);
+  double vx1 = vx0 + w / W, vy1 = vy0 + hh / H;
+  plvpor(vx0, vx1, vy0, vy1);
+  plwind(e[0], e[1], e[2], e[3]);
+  plimagefr((PLFLT_MATRIX)col, im->nx, im->ny, e[0], e[1], e[2], e[3], lo, hi, lo, hi, NULL, NULL);
+  plcol0(1);
+  plwidth(1.0);
+  plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
+  pllab(P->xlabel, P->ylabel, "");
+  plmtex("t", 3.2, 0.5, 0.5, P->title);
+  plmtex("t", 1.7, 0.5, 0.5, im->note);
+  /* colour bar: 128 steps from lo to hi, numbers and label on the right */
+  enum { NBAR = 128 };
+  PLFLT bar[2][NBAR], *bcol[2] = {bar[0], bar[1]}; /* two columns: plimagefr needs them */
+  for (int j = 0; j < NBAR; j++)
+    bar[0][j] = bar[1][j] = lo + (j + 0.5) / NBAR * (hi - lo);
+  plvpor(vx1 + 0.03, vx1 + 0.06, vy0, vy1);
+  plwind(0, 1, lo, hi);
+  plimagefr((PLFLT_MATRIX)bcol, 2, NBAR, 0, 1, lo, hi, lo, hi, lo, hi, NULL, NULL);
+  plcol0(1);
+  plbox("bc", 0.0, 0, "bcmstv", 0.0, 0);
+  plmtex("r", 5.5, 0.5, 0.5, im->label);
+  free(col);
+  free(buf);
+}
+
 static void draw_panel(const SbPanel *P, int legend) {
   double r[4];
   panel_range(P, r);
@@ -188,6 +288,10 @@ static void draw_panel(const SbPanel *P, int legend) {
   if (raster_fill) { /* the mem driver fills in software: lines 0.1 mm apart look solid */
     PLINT inc = 0, del = 100;
     plpat(1, &inc, &del);
+  }
+  if (P->image) {
+    draw_image(P);
+    return;
   }
   plcol0(1);
   plvsta();

@@ -15,9 +15,12 @@ for r in lab pilot empty; do mkdir -p "$tmp/$r"; echo '{"status": "finished"}' >
 python3 - "$tmp" <<'PY'
 import math, sys
 d = sys.argv[1]
+# lab: descriptive names; pilot: those of the coupled run and its spray (T_p, M_s_mean)
+heads = {"lab": "time [s],mean particle temperature [K],mean surface water per parcel [kg],bed height [m]",
+         "pilot": "t [s],T_p [K],M_s_mean [kg],bed_height [m]"}
 for name, T, M in (("lab", 347.0, 1.3e-9), ("pilot", 345.0, 2.5e-9)):
     with open(f"{d}/{name}/monitors.csv", "w") as f:
-        f.write("# synthetic monitors\ntime [s],mean particle temperature [K],mean surface water per parcel [kg],bed height [m]\n")
+        f.write(f"# synthetic monitors\n{heads[name]}\n")
         for i in range(121):
             t = 0.25 * i
             f.write(f"{t},{293.15 + (T - 293.15) * (1 - math.exp(-t / 4))},{M * (1 - math.exp(-t / 3))},0.1\n")
@@ -95,6 +98,72 @@ assert "profiles" not in {x["name"] for x in b["figures"]}
 assert any(m["figure"] == "profiles" and "window 5:6 s" in m["reason"] for m in b["missing"]), b["missing"]
 PY
 else bad "a DEM-only run of the demo failed"; fi
+
+# Fig. 10 from the gas snapshots of a short coupled run of the demo (the real writer): humid
+# inlet gas (10 g/kg) into dry 85 degC gas over a 60 degC bed, snapshots at 0, 5, ..., 20 ms;
+# a narrower container (an even number of cells across: z = 0 is a face) for two layers.
+gas=(--set 'spray.rate=0 g/min' --set 'bed.mass=0.01 kg' --set 'time.end=0.02 s' --set 'apparatus.height=0.156 m'
+     --set 'gas.inlet_humidity=0.01 kg/kg' --set 'time.snapshot_interval=0.005 s')
+if "$SPRAYBED" run "$SRC/cases/demo/demo.cfg" -o "$tmp/gas" "${gas[@]}" >/dev/null 2>&1 &&
+   "$SPRAYBED" run "$SRC/cases/demo/demo.cfg" -o "$tmp/even" "${gas[@]}" --set 'apparatus.base_diameter=0.062 m' \
+     --set 'time.end=0.01 s' --set 'time.snapshot_interval=0 s' >/dev/null 2>&1; then
+  for w in all 0.004:0.006 0.009:0.011 0.004:0.011; do
+    opt=(); [ $w = all ] || opt=(--window $w)
+    "$SPRAYBED" report "$tmp/gas" "$tmp/even" "$tmp/lab" -o "$tmp/g-$w" "${opt[@]}" >/dev/null 2>&1 || bad "report of gas snapshots ($w)"
+  done
+  python3 - "$tmp" <<'PY' && pass "gas-midplane (Fig. 10): PNG, SVG, colour maps of the gas cells, means over the window" || bad "gas-midplane"
+import csv, json, math, re, struct, sys, xml.etree.ElementTree as ET
+d = sys.argv[1]
+def load(w):
+    doc = json.load(open(f"{d}/g-{w}/figures.json"))
+    f = {x["name"]: x for x in doc["figures"]}["gas-midplane"]
+    assert f["data"] == "gas-midplane.csv", f
+    assert any(m["figure"] == "gas-midplane" and m["run"] == "lab" and "no gas snapshots" in m["reason"]
+               for m in doc["missing"]), doc["missing"]
+    rows = list(csv.reader(l for l in open(f"{d}/g-{w}/gas-midplane.csv") if not l.startswith("#")))
+    assert rows[0] == ["run", "x [m]", "y [m]", "z [m]", "snapshots", "t0 [s]", "t1 [s]", "T [K]",
+                       "vapour mass fraction [kg/kg]"], rows[0]
+    cells = {}
+    for r in rows[1:]:
+        cells[(r[0], round(float(r[1]), 6), round(float(r[2]), 6))] = [float(v) for v in r[3:]]
+    texts = ["".join(e.itertext()) for e in ET.parse(f"{d}/g-{w}/gas-midplane.svg").getroot().iter()
+             if e.tag.endswith("text")]
+    return f, cells, texts, doc
+f, cells, texts, doc = load("all")
+assert f["series"] == ["gas", "even"], f
+assert not any(m["figure"] == "gas-midplane" and m["run"] in ("gas", "even") for m in doc["missing"])
+png = open(f"{d}/g-all/gas-midplane.png", "rb").read()
+assert png[:8] == b"\x89PNG\r\n\x1a\n" and png[12:16] == b"IHDR", "PNG"
+assert struct.unpack(">II", png[16:24]) == (1200, 900), struct.unpack(">II", png[16:24])
+svg = open(f"{d}/g-all/gas-midplane.svg").read()
+fills = re.findall(r'fill="(#[0-9A-Fa-f]{6})"', svg)
+assert len(fills) > 2 * (220 + 160) and len(set(fills)) > 40, (len(fills), len(set(fills)))
+for t in ("gas: gas temperature, z = 0 m", "gas: vapour mass fraction, z = 0 m", "mean of 5 snapshots 0-0.02 s",
+          "even: gas temperature, z = 0 m (mean of 2 layers)", "instantaneous, t = 0.01 s", "x [m]", "y (height) [m]"):
+    assert t in texts, (t, texts)
+assert any(t.startswith("T") and "C]" in t for t in texts) and "vapour y [g/kg]" in texts, texts
+# the gas cells of the mid-plane and only those: centres inside the container (R = 0.04 m at z = 0;
+# R = 0.031 m at z = +-h/2 for the narrow one), below the outlet at 0.156 m (20 rows of h = 7.8 mm)
+h = 0.0078
+for run, n, R, z in (("gas", 13, 0.04, 0.0), ("even", 10, 0.031, h / 2)):
+    want = {(run, round(-n * h / 2 + (i + 0.5) * h, 6), round((j + 0.5) * h, 6)) for i in range(n) for j in range(20)
+            if (-n * h / 2 + (i + 0.5) * h) ** 2 + z * z < R * R}
+    got = {k for k in cells if k[0] == run}
+    assert got == want, (run, sorted(got ^ want)[:5], len(got), len(want))
+for k, (zc, ns, t0, t1, T, Y) in cells.items():
+    assert zc == 0 and 333.15 - 1e-9 <= T <= 358.15 + 1e-9 and -1e-12 <= Y <= 0.01 + 1e-12, (k, T, Y)
+    assert (ns, t0, t1) == ((5, 0, 0.02) if k[0] == "gas" else (1, 0.01, 0.01)), (k, ns, t0, t1)
+assert max(v[5] for v in cells.values()) > 0.005 and min(v[4] for v in cells.values()) < 350, "the fields vary"
+# one snapshot: instantaneous; two: their mean, cell by cell
+_, c1, t1x, _ = load("0.004:0.006"); _, c2, _, _ = load("0.009:0.011"); _, c12, t12, _ = load("0.004:0.011")
+assert "instantaneous, t = 0.005 s" in t1x and "mean of 2 snapshots 0.005-0.01 s" in t12, (t1x, t12)
+for k in c12:
+    if k[0] != "gas": continue
+    for q in (4, 5):
+        assert math.isclose(c12[k][q], 0.5 * (c1[k][q] + c2[k][q]), rel_tol=1e-12, abs_tol=1e-15), (k, q)
+print(f"     {len(cells)} gas cells in 2 runs, {len(set(fills))} colours; window means = means of the snapshots")
+PY
+else bad "a coupled run of the demo failed"; fi
 
 "$SPRAYBED" report "$tmp/lab" --fit "$SRC/models/paper-eq32.json" -o "$tmp/o2" >/dev/null 2>"$tmp/e1"
 [ $? = 2 ] && [ "$(wc -l <"$tmp/e1")" = 1 ] && grep -q "has no --table" "$tmp/e1" && pass "--fit without --table: one-line error" || bad "--fit alone: $(cat "$tmp/e1")"

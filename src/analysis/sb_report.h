@@ -10,8 +10,10 @@
  *   moments         mu0, mu1, mu2 of each quantity, (22)-(24), one bar per run (Fig. 15)
  *   profiles        time-averaged particle surface water and temperature along the
  *                   apparatus length (x), from particle snapshots (Fig. 13)
- *   gas-midplane    time-averaged mid-plane gas temperature and vapour fraction, from gas
- *                   snapshots (Fig. 10): not drawn yet, always listed as missing
+ *   gas-midplane    the mean gas temperature and vapour mass fraction of the cell layer at
+ *                   z = 0 over the gas snapshots in the window, colour maps over x and y
+ *                   (Fig. 10; analysis/sb_report_gas.h), one row of two panels per run,
+ *                   the numbers also in OUT/gas-midplane.csv
  * From a model and a table (Fig. 18, 19): parity-<k>, the measured target against the
  * model's prediction for every row (features and target from the table), and the median
  * of each id's replicates.
@@ -24,7 +26,8 @@
  * Profiles: DIR/particles_*.h5 (src/io/sb_snapshot_particles.h: position n x 3, and
  * temperature, m_surface of n), every snapshot (or those whose time in DIR/particles.xmf
  * lies in the window), 40 slices of x between the smallest and largest particle x; the
- * mean of the particles in each slice over those snapshots.
+ * mean of the particles in each slice over those snapshots.  Gas: DIR/gas_*.h5 with their
+ * .xmf files (src/io/sb_snapshot_gas.h), timed by the .xmf.
  * A figure a run cannot give is listed as missing with the reason (in index.html and in
  * figures.json), never dropped silently.  Reads files only.
  */
@@ -45,6 +48,6 @@ typedef struct {
 } SbReportInput;
 
 /* Writes OUT/<figure>.svg, OUT/<figure>.png, OUT/index.html and OUT/figures.json
- * ({"figures": [{name, title, svg, png, series: [...]}], "missing": [{figure, run,
- * reason}]}); OUT must exist. */
+ * ({"figures": [{name, title, svg, png, [data,] series: [...]}], "missing": [{figure, run,
+ * reason}]}; data: a CSV file of the figure's numbers); OUT must exist. */
 PetscErrorCode sb_report_make(const SbReportInput *in, const char *out);

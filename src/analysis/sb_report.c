@@ -781,8 +781,10 @@ static PetscErrorCode write_index(Report *R) {
     html(f, t);
     fprintf(f,
             "</h3>\n<p><a href=\"%s.svg\"><img src=\"%s.svg\" alt=\"%s\"></a><br>"
-            "<a href=\"%s.svg\">SVG</a> | <a href=\"%s.png\">PNG</a> | series: ",
+            "<a href=\"%s.svg\">SVG</a> | <a href=\"%s.png\">PNG</a> | ",
             m->name, m->name, m->name, m->name, m->name);
+    if (m->data[0]) fprintf(f, "<a href=\"%s\">CSV</a> | ", m->data);
+    fputs("series: ", f);
     for (int s = 0; s < m->nseries; s++) {
       fputs(s ? ", " : "", f);
       html(f, m->series[s]);

@@ -1,4 +1,5 @@
 #include "couple/sb_monitor.h"
+#include "core/sb_geom.h"
 #include <math.h>
 
 /* Area-mean p of rows 0 and 1 over the gas cells of row 0. */
@@ -37,6 +38,37 @@ static PetscErrorCode sb_distributor_pressure(SbGas gas, double *p0, double *pro
   PetscFunctionReturn(0);
 }
 
+/* Sum over the parcels of m g (1 - rho_g/rho_p) / (gas area of the row holding the centre). */
+static PetscErrorCode sb_weight_over_area(SbGrid g, const SbParticles *p, double gas_mass,
+                                          double *out) {
+  PetscInt ny = g->n[1];
+  double *area, vol = 0, loc, all;
+  PetscFunctionBegin;
+  PetscCall(PetscCalloc1(ny, &area));
+  for (PetscInt k = g->xs[2]; k < g->xs[2] + g->xm[2]; k++)
+    for (PetscInt j = g->xs[1]; j < g->xs[1] + g->xm[1]; j++)
+      for (PetscInt i = g->xs[0]; i < g->xs[0] + g->xm[0]; i++)
+        if (sb_grid_cell_type(g, i, j, k) == SB_CELL_FLUID) area[j] += g->h * g->h;
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, area, (PetscMPIInt)ny, MPI_DOUBLE, MPI_SUM, g->comm));
+  for (int i = 0; i < p->n_owned; i++)
+    vol += sb_sphere_volume(p->radius[i]);
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &vol, 1, MPI_DOUBLE, MPI_SUM, g->comm));
+  double rho_g = gas_mass / fmax((double)g->n_fluid * g->h * g->h * g->h - vol, 1e-30);
+  loc = 0;
+  for (int i = 0; i < p->n_owned; i++) {
+    PetscInt j = (PetscInt)floor((p->x[3 * i + 1] - g->origin[1]) / g->h);
+    j = PetscMin(PetscMax(j, 0), ny - 1);
+    while (j > 0 && area[j] == 0)
+      j--;
+    double rho_p = p->mass[i] / sb_sphere_volume(p->radius[i]);
+    if (area[j] > 0) loc += p->mass[i] * 9.81 * (1 - rho_g / rho_p) / area[j];
+  }
+  PetscCall(MPIU_Allreduce(&loc, &all, 1, MPI_DOUBLE, MPI_SUM, g->comm));
+  *out = all;
+  PetscCall(PetscFree(area));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode sb_couple_monitor(SbCouple c, SbCoupleMonitor *m) {
   SbGas gas = sb_couple_gas(c);
   SbParticles *p = sb_dem_particles(sb_couple_dem(c));
@@ -51,6 +83,7 @@ PetscErrorCode sb_couple_monitor(SbCouple c, SbCoupleMonitor *m) {
   m->dp_bed = m->p_row0 + (A > 0 ? tot.drag_low / (A * alpha0) : 0);
   m->dp_extrapolated = pex;
   m->dp_gas = A > 0 ? gm.mass * 9.81 / A : 0;
+  PetscCall(sb_weight_over_area(sb_gas_grid(gas), p, gm.mass, &m->dp_weight));
   double loc[3] = {0, 0, 0}, all[3], tmin = INFINITY, tmax = -INFINITY;
   for (int i = 0; i < p->n_owned; i++) {
     loc[0] += p->mass[i];
@@ -87,14 +120,14 @@ PetscErrorCode sb_couple_monitor(SbCouple c, SbCoupleMonitor *m) {
 }
 
 void sb_couple_monitor_header(FILE *f) {
-  fprintf(
-      f,
-      "t [s],dp_bed [Pa],dp_gas [Pa],bed_height [m],T_p [K],T_p_min [K],T_p_max [K],T_out [K],"
-      "alpha_min [-],heat_to_particles [J],energy_error [-],cfl [-],ksp_its [-],uncoupled [-]\n");
+  fprintf(f,
+          "t [s],dp_bed [Pa],dp_gas [Pa],bed_height [m],T_p [K],T_p_min [K],T_p_max [K],T_out [K],"
+          "alpha_min [-],heat_to_particles [J],energy_error [-],cfl [-],ksp_its [-],uncoupled [-],"
+          "dp_weight [Pa]\n");
 }
 
 void sb_couple_monitor_row(FILE *f, const SbCoupleMonitor *m) {
-  fprintf(f, "%.6g,%.6g,%.6g,%.6g,%.6f,%.6f,%.6f,%.6f,%.5f,%.8e,%.3e,%.4f,%d,%d\n", m->t, m->dp_bed,
-          m->dp_gas, m->bed_height, m->T_p, m->T_p_min, m->T_p_max, m->T_out, m->alpha_min, m->heat,
-          m->energy_error, m->cfl, m->ksp_its, m->uncoupled);
+  fprintf(f, "%.6g,%.6g,%.6g,%.6g,%.6f,%.6f,%.6f,%.6f,%.5f,%.8e,%.3e,%.4f,%d,%d,%.6g\n", m->t,
+          m->dp_bed, m->dp_gas, m->bed_height, m->T_p, m->T_p_min, m->T_p_max, m->T_out,
+          m->alpha_min, m->heat, m->energy_error, m->cfl, m->ksp_its, m->uncoupled, m->dp_weight);
 }

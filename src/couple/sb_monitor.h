@@ -7,6 +7,10 @@
  *               weight of the gas column (rho_g g H, a few Pa).  The linear extrapolation
  *               1.5 p_0 - 0.5 p_1 overshoots by a few % in a shallow bed (dp_extrapolated);
  *   dp_gas      the gas column's part of it: gas mass in the domain times g / inlet area;
+ *   dp_weight   what a fluidised bed's dp_bed - dp_gas should be: the buoyant weight of
+ *               each parcel, m g (1 - rho_g/rho_p), over the gas area of the grid row it is
+ *               in, summed (W / A in a duct; less in a frustum widening upwards, where the
+ *               bed's weight per height grows with the section), rho_g the domain's mean;
  *   bed_height  twice the mean parcel height (exact for a uniform bed), m;
  *   T_p         mass-mean particle temperature, K;  T_out the gas leaving, K.
  */
@@ -17,6 +21,7 @@ typedef struct {
   double t;               /* s */
   double dp_bed;          /* Pa */
   double dp_gas;          /* Pa */
+  double dp_weight;       /* Pa */
   double p_row0;          /* Pa, area-mean p of the bottom gas row (at h/2) */
   double dp_extrapolated; /* Pa, 1.5 p_0 - 0.5 p_1 */
   double bed_height;      /* m */

@@ -6,8 +6,21 @@
  *       `bed` m settled height-equivalent is fluidised at 2 u_mf (Wen-Yu), then the gas
  *       velocity steps down; per point the time means over the last t_avg of t_point of
  *       the distributor pressure (less the gas column) and of the fluid force on the
- *       parcels, both less the parcels' momentum change over the window (Pa).  CSV on
- *       stdout, used by scripts/validate-couple.sh.
+ *       parcels, both less the parcels' momentum change over the window (Pa).  Per point
+ *       also the bed's measured voidage and what the drag law predicts from it (sharper
+ *       references for u_mf than Wen-Yu's correlation):
+ *         eps_bulk   1 - N V_p / (A L), L = 2 <y> (the bed height column);
+ *         eps_core   the time-mean gas fraction of the rows wholly inside the bed (row 1
+ *                    up to the rows below L - h/2: no floor row, no surface row), all
+ *                    columns; eps_inner, eps_wall: the same rows, cells that touch no side
+ *                    wall and cells that do;
+ *         umf_law, umf_ergun  u_mf of a uniform bed at eps_core by the drag law and by
+ *                    Ergun: dp/L(eps, U) = (1 - eps)(rho_p - rho_g) g, with the model-A
+ *                    form dp/L = (1 - eps) beta(eps, U/eps) U / (V eps^2);
+ *         dp_rows    the drag law's fixed-bed dp at this U over the time-mean row
+ *                    voidages, sum_j h dp/L(eps_j, U) (the grid's own fixed-bed
+ *                    prediction, floor and surface rows included).
+ *       CSV on stdout, used by scripts/validate-couple.sh.
  *   bench_couple cells CASE
  *       gas cells and parcels of a case (for extrapolating timings by counts).
  * Timings of whole runs come from `spraybed run` (timings.json): bench/couple/run.sh. */
@@ -29,6 +42,66 @@ static double momentum_y(SbDem dem) {
   for (int i = 0; i < p->n_owned; i++)
     s += p->mass[i] * p->v[3 * i + 1];
   return s;
+}
+
+/* Model-A pressure gradient of a uniform fixed bed: (1 - eps) beta U / (V eps^2), Pa/m. */
+static double law_dpdy(SbDragLaw law, double eps, double U, double d, double rho, double mu) {
+  SbDragInput in = {.eps_g = eps, .slip = U / eps, .d = d, .rho_g = rho, .mu_g = mu, .cg = 1};
+  return (1 - eps) * law(&in) * U / (M_PI / 6 * d * d * d * eps * eps);
+}
+
+/* u_mf of a uniform bed at eps: law_dpdy = (1 - eps)(rho_p - rho) g, by bisection. */
+static double law_umf(SbDragLaw law, double eps, double d, double rho_p, double rho, double mu) {
+  double lo = 0, hi = 10, W = (1 - eps) * (rho_p - rho) * 9.81;
+  for (int it = 0; it < 100; it++) {
+    double U = 0.5 * (lo + hi);
+    if (law_dpdy(law, eps, U, d, rho, mu) > W)
+      hi = U;
+    else
+      lo = U;
+  }
+  return 0.5 * (lo + hi);
+}
+
+/* Ergun (1952) for spheres in the model-A form of sb_closure_drag_gidaspow (eps <= 0.8). */
+static double ergun_beta(const SbDragInput *in) {
+  double e = in->eps_g, d = in->d;
+  return M_PI / 6 * d * d * d *
+         (150 * (1 - e) * in->mu_g / (e * d * d) + 1.75 * in->rho_g * fabs(in->slip) / d);
+}
+
+#define MAXROWS 256
+
+/* Add the area-mean gas fraction of every gas row to rows[], and the sums over the cells
+ * touching a side wall and over the others to wall[] and inner[] (counts in nw[], ni[]). */
+static PetscErrorCode row_alpha(SbGas gas, double *rows, double *wall, double *inner, int *nw,
+                                int *ni) {
+  SbGrid g = sb_gas_grid(gas);
+  const PetscScalar ***A;
+  PetscFunctionBegin;
+  PetscCall(DMDAVecGetArrayRead(g->da, sb_gas_alpha(gas), &A));
+  for (PetscInt j = 0; j < g->ny_fluid && j < MAXROWS; j++) {
+    double s = 0;
+    int n = 0;
+    for (PetscInt k = 0; k < g->n[2]; k++)
+      for (PetscInt i = 0; i < g->n[0]; i++) {
+        if (sb_grid_cell_type(g, i, j, k) != SB_CELL_FLUID) continue;
+        int at_wall = 0;
+        for (int q = 0; q < 4; q++) {
+          PetscInt a = i + (q == 0) - (q == 1), b = k + (q == 2) - (q == 3);
+          at_wall |= a < 0 || b < 0 || a >= g->n[0] || b >= g->n[2] ||
+                     sb_grid_cell_type(g, a, j, b) != SB_CELL_FLUID;
+        }
+        s += A[k][j][i], n++;
+        if (at_wall)
+          wall[j] += A[k][j][i], nw[j]++;
+        else
+          inner[j] += A[k][j][i], ni[j]++;
+      }
+    rows[j] += n ? s / n : 1;
+  }
+  PetscCall(DMDAVecRestoreArrayRead(g->da, sb_gas_alpha(gas), &A));
+  PetscFunctionReturn(0);
 }
 
 static PetscErrorCode curve(void) {
@@ -105,7 +178,9 @@ static PetscErrorCode curve(void) {
   double W = M * 9.81 * (1 - rho / rho_p) / A;
   printf("# drag %s cg %d parcels %lld duct %.4f m; u_mf(Wen-Yu) %.5f m/s; buoyant W/A %.4f Pa\n",
          drag, (int)cg, N, ax, umf, W);
-  printf("U [m/s],U/u_mf_wenyu [-],dp [Pa],fluid_force [Pa],bed_height [m],W/A [Pa]\n");
+  printf("U [m/s],U/u_mf_wenyu [-],dp [Pa],fluid_force [Pa],bed_height [m],W/A [Pa],"
+         "eps_bulk [-],eps_core [-],eps_inner [-],eps_wall [-],umf_law [m/s],umf_ergun [m/s],"
+         "dp_rows [Pa]\n");
   fflush(stdout);
   const double fr[] = {2.0, 1.6, 1.3, 1.15, 1.0, 0.9, 0.8, 0.6, 0.4, 0.2};
   int na = (int)llround(t_avg / cc.dt), np = (int)llround(t_point / cc.dt);
@@ -113,7 +188,9 @@ static PetscErrorCode curve(void) {
     double U = fr[q] * umf;
     PetscCall(sb_gas_set_inlet(gas, rho * U * A, T85, 0));
     int n = q == 0 ? 2 * np : np, k = 0;
-    double s = 0, P0 = 0, I0 = 0, hb = 0;
+    double s = 0, P0 = 0, I0 = 0, hb = 0, rows[MAXROWS] = {0}, wall[MAXROWS] = {0},
+           inner[MAXROWS] = {0};
+    int nw[MAXROWS] = {0}, ni[MAXROWS] = {0};
     for (int step = 0; step < n; step++) {
       PetscCall(sb_couple_step(cpl));
       if (step == n - na) {
@@ -127,6 +204,7 @@ static PetscErrorCode curve(void) {
         PetscCall(sb_couple_monitor(cpl, &m));
         s += m.dp_bed - m.dp_gas;
         hb += m.bed_height;
+        PetscCall(row_alpha(gas, rows, wall, inner, nw, ni));
         k++;
       }
     }
@@ -134,7 +212,20 @@ static PetscErrorCode curve(void) {
     sb_couple_totals(cpl, &t);
     double dP = (momentum_y(dem) - P0) / (A * t_avg);
     double Ff = (t.impulse_particles[1] - I0) / (A * t_avg);
-    printf("%.5f,%.3f,%.4f,%.4f,%.5f,%.4f\n", U, fr[q], s / k - dP, Ff - dP, hb / k, W);
+    double L = hb / k, eb = 1 - N * M_PI / 6 * dpar * dpar * dpar / (A * L);
+    double sc = 0, sw = 0, si = 0, dpr = 0;
+    int nc = 0, cw = 0, ci = 0;
+    for (PetscInt j = 0; j < grid->ny_fluid && j < MAXROWS; j++) {
+      double e = rows[j] / k;
+      if (e < 1) dpr += h * law_dpdy(cc.drag, e, U, dp, rho, mu);
+      if (j >= 1 && (j + 1) * h <= L - 0.5 * h)
+        sc += e, nc++, sw += wall[j], cw += nw[j], si += inner[j], ci += ni[j];
+    }
+    double ec = nc ? sc / nc : eb;
+    printf("%.5f,%.3f,%.4f,%.4f,%.5f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f\n", U, fr[q],
+           s / k - dP, Ff - dP, L, W, eb, ec, ci ? si / ci : ec, cw ? sw / cw : ec,
+           law_umf(cc.drag, ec, dp, rho_p, rho, mu), law_umf(ergun_beta, ec, dp, rho_p, rho, mu),
+           dpr);
     fflush(stdout);
   }
   PetscCall(sb_couple_destroy(&cpl));

@@ -9,9 +9,15 @@
  *   fluidised at U = 1.6 u_mf: the mean vertical fluid force (drag + pressure gradient)
  *     on the parcels, less their momentum change over the window (the bed slugs in this
  *     narrow duct), equals the buoyant bed weight within 3 %; the gas-side distributor
- *     pressure (monitors' dp_bed, time mean less the same momentum term) within 5 %: the
- *     gas momentum faces start h/2 above the plate and the strip below is modelled (see
- *     sb_monitor.h); the gap between the two sides is printed (about 3 %, open).
+ *     pressure (monitors' dp_bed, time mean less the same momentum term) within 5 %, not
+ *     the 3 % of the issue: the gas takes more momentum from the bed than the parcels
+ *     receive.  Its face drag is af^2 times the mean of K/alpha^2 of the two cells
+ *     (sb_gas.c, exact Ergun over a packed layer), while the parcels' drag at the cell
+ *     centres sums to the arithmetic mean of K; where alpha jumps (the bed surface, the
+ *     floor row) a face takes up to (af/alpha)^2 times the parcels' share.  With the
+ *     arithmetic mean in sb_gas.c the gap is -0.9 % (gas side 0.7 % from W/A) and this
+ *     fixed bed falls 5.1 % below Ergun over the rows (docs/coupling.md, "Known
+ *     problems"; not the strip below the first momentum faces).  The gap is printed.
  * The measured dp is the distributor pressure less the gas column's weight (monitors).
  * A 5.46 cm square duct, 7 x 7 cells of 7.8 mm (3 parcel diameters), 6000 parcels. */
 #include <setjmp.h>

@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
 #include <unistd.h>
 
 static char *dupstr(const char *s) {
@@ -134,8 +135,26 @@ void sb_campaign_run_dir(const char *dir, const char *id, char *buf, size_t n) {
 }
 
 const char *sb_campaign_state_name(SbRunState s) {
-  static const char *names[] = {"absent", "running", "finished", "failed"};
+  static const char *names[] = {"absent", "running", "finished", "failed", "interrupted"};
   return names[s];
+}
+
+int sb_campaign_can_restart(const char *rundir, SbRunState s) {
+  if (s != SB_RUN_INTERRUPTED && s != SB_RUN_RUNNING) return 0;
+  char path[4096];
+  snprintf(path, sizeof path, "%s/restart.cfg", rundir);
+  if (access(path, R_OK)) return 0;
+  DIR *d = opendir(rundir);
+  if (!d) return 0;
+  int found = 0;
+  for (struct dirent *e; !found && (e = readdir(d));) {
+    long long step;
+    int end = 0;
+    found =
+        sscanf(e->d_name, "checkpoint_%lld.h5%n", &step, &end) == 1 && end > 0 && !e->d_name[end];
+  }
+  closedir(d);
+  return found;
 }
 
 static char *slurp(const char *path) {
@@ -172,6 +191,8 @@ SbRunState sb_campaign_run_state(const char *rundir) {
         s = SB_RUN_FINISHED;
       else if (!strcmp(st->string, "running"))
         s = SB_RUN_RUNNING;
+      else if (!strcmp(st->string, "interrupted"))
+        s = SB_RUN_INTERRUPTED;
     }
   } else
     sb_error_clear(); /* an unreadable run.json: the run is redone */

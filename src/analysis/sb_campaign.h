@@ -24,10 +24,11 @@ typedef struct {
 } SbPlan;
 
 typedef enum {
-  SB_RUN_ABSENT = 0,   /* no run directory or no run.json */
-  SB_RUN_RUNNING = 1,  /* status "running": interrupted, or going elsewhere */
-  SB_RUN_FINISHED = 2, /* status "finished" */
-  SB_RUN_FAILED = 3    /* status "failed", or a run.json that cannot be read */
+  SB_RUN_ABSENT = 0,     /* no run directory or no run.json */
+  SB_RUN_RUNNING = 1,    /* status "running": interrupted, or going elsewhere */
+  SB_RUN_FINISHED = 2,   /* status "finished" */
+  SB_RUN_FAILED = 3,     /* status "failed", or a run.json that cannot be read */
+  SB_RUN_INTERRUPTED = 4 /* status "interrupted": stopped by a signal after a checkpoint */
 } SbRunState;
 
 /* Read and check a plan: user errors name the file and line (bad id, duplicate id,
@@ -41,6 +42,10 @@ void sb_campaign_run_dir(const char *dir, const char *id, char *buf, size_t n);
 /* The state of a run directory from its run.json. */
 SbRunState sb_campaign_run_state(const char *rundir);
 const char *sb_campaign_state_name(SbRunState s);
+/* Whether `spraybed run --restart rundir` can continue the run: it was interrupted (or
+ * stopped without a word: "running" and nobody at it) and the directory holds its
+ * restart.cfg and at least one checkpoint_<step>.h5 (the run picks the newest complete). */
+int sb_campaign_can_restart(const char *rundir, SbRunState s);
 /* Join the stats.csv of every finished run of the plan into `out` (written atomically:
  * out.tmp, then rename; not written while no run has finished).  A finished run without
  * stats.csv gets one from its track files first (sb_stats_write_run_csv).  Runs not

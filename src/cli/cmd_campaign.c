@@ -123,9 +123,19 @@ static PetscErrorCode mkdirs(const char *path) {
   PetscFunctionReturn(0);
 }
 
+typedef enum { ROW_NEW, ROW_AGAIN, ROW_CONTINUE } RowMode;
+
+/* How row r's run goes on from the state of its directory: absent, a new run; interrupted
+ * with a checkpoint, `run --restart` continues it; failed (or interrupted before its first
+ * checkpoint), it runs again from the start with --force. */
+static RowMode row_mode(const char *rundir, SbRunState st) {
+  if (st == SB_RUN_ABSENT) return ROW_NEW;
+  return sb_campaign_can_restart(rundir, st) ? ROW_CONTINUE : ROW_AGAIN;
+}
+
 /* The command line of row r (an argv of strings owned by the caller: free with free_argv). */
 static char **row_argv(const Args *a, const char *program, const SbPlan *p, int r,
-                       const char *rundir, int force) {
+                       const char *rundir, RowMode mode) {
   int n = 0, cap = 16 + 2 * (a->sets.n + p->nkey);
   char **v = calloc((size_t)cap, sizeof *v), np[32], as[2048];
   if (!v) return NULL;
@@ -138,18 +148,23 @@ static char **row_argv(const Args *a, const char *program, const SbPlan *p, int 
   }
   PUSH(program);
   PUSH("run");
-  PUSH(a->base);
-  PUSH("-o");
-  PUSH(rundir);
-  if (force) PUSH("--force");
-  for (int k = 0; k < a->sets.n; k++) {
-    PUSH("--set");
-    PUSH(a->sets.v[k]);
-  }
-  for (int k = 0; k < p->nkey; k++) {
-    sb_campaign_assignment(p, r, k, as, sizeof as);
-    PUSH("--set");
-    PUSH(as);
+  if (mode == ROW_CONTINUE) { /* the resolved case with the row's values is in restart.cfg */
+    PUSH("--restart");
+    PUSH(rundir);
+  } else {
+    PUSH(a->base);
+    PUSH("-o");
+    PUSH(rundir);
+    if (mode == ROW_AGAIN) PUSH("--force");
+    for (int k = 0; k < a->sets.n; k++) {
+      PUSH("--set");
+      PUSH(a->sets.v[k]);
+    }
+    for (int k = 0; k < p->nkey; k++) {
+      sb_campaign_assignment(p, r, k, as, sizeof as);
+      PUSH("--set");
+      PUSH(as);
+    }
   }
 #undef PUSH
   for (int i = 0; i < n; i++)
@@ -217,7 +232,8 @@ static PetscErrorCode run_all(const Args *a, const char *program, const SbPlan *
       SbRunState st = sb_campaign_run_state(rundir);
       if (st == SB_RUN_ABSENT) rmdir(rundir); /* an empty leftover; a full one the run refuses */
       free_argv(jobs[s].argv);
-      jobs[s].argv = row_argv(a, program, p, r, rundir, st != SB_RUN_ABSENT);
+      RowMode mode = row_mode(rundir, st);
+      jobs[s].argv = row_argv(a, program, p, r, rundir, mode);
       jobs[s].row = r;
       snprintf(jobs[s].log, sizeof jobs[s].log, "%s/run-%s.log", logs, p->id[r]);
       if (!jobs[s].argv) ierr = PETSC_ERR_MEM;
@@ -225,9 +241,10 @@ static PetscErrorCode run_all(const Args *a, const char *program, const SbPlan *
       if (ierr) break;
       t->running++;
       sb_info("campaign: started  run-%s%s (%d running, %d of %d done)", p->id[r],
-              st == SB_RUN_ABSENT    ? ""
-              : st == SB_RUN_RUNNING ? ", interrupted before: again"
-                                     : ", failed before: again",
+              mode == ROW_NEW        ? ""
+              : mode == ROW_CONTINUE ? ", interrupted before: continues from its checkpoint"
+              : st == SB_RUN_FAILED  ? ", failed before: again"
+                                     : ", interrupted before its first checkpoint: again",
               t->running, t->finished + t->skipped, t->total);
     }
     if (ierr) break;
@@ -327,7 +344,7 @@ PetscErrorCode sb_cmd_campaign(int argc, char **argv) {
     } else
       todo[ntodo++] = r;
     if (a.dry_run) {
-      char **v = row_argv(&a, program, p, r, rundir, st != SB_RUN_ABSENT);
+      char **v = row_argv(&a, program, p, r, rundir, row_mode(rundir, st));
       if (!v) {
         ierr = PETSC_ERR_MEM;
         break;

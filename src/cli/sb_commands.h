@@ -145,8 +145,9 @@ PetscErrorCode sb_cmd_campaign(int argc, char **argv);
   "names the run DIR/run-<id>, every other column is a case key whose values (with units)\n"       \
   "are applied to BASE_CASE like --set, after the command line's --set.  Every row's full\n"       \
   "case is validated before anything runs.  Resumable: rows whose run.json says\n"                 \
-  "\"finished\" are skipped, runs left \"running\" or \"failed\" are run again (--force; no\n"     \
-  "restart from checkpoints yet).  DIR/stats.csv joins the finished runs' stats.csv, one\n"        \
+  "\"finished\" are skipped; interrupted ones with a checkpoint continue from it ('run\n"          \
+  "--restart'); failed ones, or ones stopped before their first checkpoint, run again\n"           \
+  "(--force).  DIR/stats.csv joins the finished runs' stats.csv, one\n"                            \
   "row per plan row with the plan's id (the input of 'fit'); DIR/logs/run-<id>.log holds\n"        \
   "each run's output.  SIGINT/SIGTERM stop the runs and keep the table consistent.\n"              \
   "  --jobs N       N runs at a time (default 1)\n"                                                \
@@ -166,7 +167,8 @@ PetscErrorCode sb_cmd_report(int argc, char **argv);
   "  moments             mu0, mu1, mu2 (22)-(24) of each quantity, a bar per run (Fig. 15)\n"      \
   "  profiles            time-averaged surface water and temperature along x, from\n"              \
   "                      particles_*.h5 snapshots (Fig. 13)\n"                                     \
-  "  gas-midplane        (Fig. 10) not drawn yet: listed as missing\n"                             \
+  "  gas-midplane        time-averaged gas T and vapour fraction of the cell layer at z = 0\n"     \
+  "                      from gas_*.h5 snapshots (Fig. 10)\n"                                      \
   "  parity-K            MODEL's prediction against the measured target of CSV's rows (the\n"      \
   "                      model's feature columns, its target and an id column --id) (Fig.\n"       \
   "                      18, 19)\n"                                                                \

@@ -14,8 +14,18 @@ bad() { echo "FAIL $1"; fail=$((fail + 1)); }
 
 cat >"$tmp/fake-run" <<'EOF'
 #!/usr/bin/env bash
-# fake 'spraybed run CASE -o DIR [--force] [--set K=V]...'
+# fake 'spraybed run CASE -o DIR [--force] [--set K=V]...' and 'spraybed run --restart DIR':
+# like the real one, SIGTERM leaves a checkpoint, restart.cfg (here: the --set values) and
+# run.json "interrupted"; --restart continues from there
 [ "$1" = run ] || { echo "fake: not run" >&2; exit 2; }
+S=$FAKE_STATE
+if [ "$2" = --restart ]; then
+  dir=$3; [ $# = 3 ] || { echo "fake: --restart takes no more arguments" >&2; exit 2; }
+  [ -e "$dir/restart.cfg" ] && ls "$dir"/checkpoint_*.h5 >/dev/null 2>&1 || { echo "fake: $dir cannot restart" >&2; exit 2; }
+  mapfile -t sets <"$dir/restart.cfg"
+  id=${dir##*/run-}
+  echo "restart $id" >>"$S/log"
+else
 shift; base=$1; shift; dir=""; force=0; sets=()
 while [ $# -gt 0 ]; do
   case $1 in
@@ -26,15 +36,16 @@ while [ $# -gt 0 ]; do
   esac
 done
 id=${dir##*/run-}
-S=$FAKE_STATE
 if [ -e "$dir/run.json" ] && [ $force = 0 ]; then echo "fake: $dir exists" >&2; exit 2; fi
 [ -e "$dir" ] && [ ! -e "$dir/run.json" ] && { echo "fake: $dir is no run directory" >&2; exit 2; }
 rm -rf "$dir"; mkdir -p "$dir"
-echo $$ >>"$S/pids"
 echo "start $id" >>"$S/log"
-touch "$S/running/$id"; ls "$S/running" | wc -l >>"$S/concurrency"
+fi
+echo $$ >>"$S/pids"
 echo '{"status": "running"}' >"$dir/run.json"
-trap 'rm -f "$S/running/$id"; echo "{\"status\": \"failed\", \"reason\": \"SIGTERM\"}" >"$dir/run.json"; exit 143' TERM
+[ -e "$dir/restart.cfg" ] || printf '%s\n' "${sets[@]}" >"$dir/restart.cfg"
+trap 'rm -f "$S/running/$id"; touch "$dir/checkpoint_1.h5"; echo "{\"status\": \"interrupted\", \"reason\": \"SIGTERM\"}" >"$dir/run.json"; exit 2' TERM
+touch "$S/running/$id"; ls "$S/running" | wc -l >>"$S/concurrency" # after the trap: a running job leaves a checkpoint
 sleep "${FAKE_SLEEP:-0.2}" &
 wait $!
 rm -f "$S/running/$id"
@@ -125,11 +136,17 @@ n1=$(grep -c '^end' "$S/log")
 table_ok "$tmp/term" && [ "$(($(wc -l <"$tmp/term/stats.csv") - 1))" = "$n1" ] && pass "table after SIGTERM: the $n1 finished runs ($done1)" || bad "table after SIGTERM"
 nfin=$(grep -l '"finished"' "$tmp"/term/run-*/run.json 2>/dev/null | wc -l)
 [ "$nfin" = "$n1" ] && pass "no interrupted run counts as finished ($nfin finished)" || bad "finished run.json: $nfin, ends: $n1"
+intids=$(grep -l '"interrupted"' "$tmp"/term/run-*/run.json 2>/dev/null | sed 's|.*/run-||; s|/run.json||' | tr '\n' ' ')
+nint=$(echo $intids | wc -w)
+[ "$nint" -ge 1 ] && pass "$nint runs interrupted with a checkpoint" || bad "no run.json says interrupted"
 FAKE_STATE=$S FAKE_SLEEP=0.1 "$SPRAYBED" campaign "$tmp/plan.csv" "$base" -o "$tmp/term" --jobs 2 --program "$tmp/fake-run" >/dev/null 2>"$tmp/term2.err" \
   && pass "restart finished" || { bad "restart"; cat "$tmp/term2.err"; }
 rep=0; for id in $done1; do [ "$(starts "$S" "$id")" = 1 ] || rep=$((rep + 1)); done
 [ $rep = 0 ] && pass "no finished row repeated" || bad "$rep finished rows repeated"
-[ "$(grep -c '^start' "$S/log")" -ge 6 ] && [ "$(grep -c '^end' "$S/log")" = 6 ] && pass "every row finished exactly once" || bad "ends: $(grep -c '^end' "$S/log")"
+[ "$(grep -c '^end' "$S/log")" = 6 ] && pass "every row finished exactly once" || bad "ends: $(grep -c '^end' "$S/log")"
+cont=0; for id in $intids; do [ "$(starts "$S" "$id")" = 1 ] && [ "$(grep -c "^restart $id\$" "$S/log")" = 1 ] && cont=$((cont + 1)); done
+[ "$cont" = "$nint" ] && grep -q "interrupted before: continues from its checkpoint" "$tmp/term2.err" \
+  && pass "the $nint interrupted runs ($intids) continued from their checkpoints (run --restart), not from the start" || bad "continued: $cont of $nint; $(cat "$S/log")"
 cmp -s "$tmp/term/stats.csv" "$tmp/ref/stats.csv" && pass "the table equals the uninterrupted campaign's" || { bad "tables differ"; diff "$tmp/term/stats.csv" "$tmp/ref/stats.csv"; }
 
 # --- SIGINT (Ctrl-C) stops it the same way
@@ -142,8 +159,8 @@ wait $cpid
 rc=$?
 alive=0; while read -r p; do kill -0 "$p" 2>/dev/null && alive=$((alive + 1)); done <"$S/pids"
 [ $rc = 2 ] && grep -q "interrupt: stopping 3 runs" "$tmp/int.err" && [ $alive = 0 ] && pass "SIGINT: the 3 runs stopped, none left" || bad "SIGINT: rc $rc alive $alive $(tail -2 "$tmp/int.err")"
-FAKE_STATE=$S FAKE_SLEEP=0.05 "$SPRAYBED" campaign "$tmp/plan.csv" "$base" -o "$tmp/int" --jobs 3 --program "$tmp/fake-run" >/dev/null 2>&1 \
-  && cmp -s "$tmp/int/stats.csv" "$tmp/ref/stats.csv" && pass "after SIGINT, a restart gives the uninterrupted table" || bad "restart after SIGINT"
+FAKE_STATE=$S FAKE_SLEEP=0.05 "$SPRAYBED" campaign "$tmp/plan.csv" "$base" -o "$tmp/int" --jobs 3 --program "$tmp/fake-run" >/dev/null 2>"$tmp/int2.err" \
+  && cmp -s "$tmp/int/stats.csv" "$tmp/ref/stats.csv" && pass "after SIGINT, a restart gives the uninterrupted table" || { bad "restart after SIGINT"; cat "$tmp/int2.err"; }
 
 # --- a run that finishes without statistics: left out, named, the others joined
 S=$(newstate nostats)
@@ -208,6 +225,23 @@ done
   && pass "reduced GF3 plan: 9 valid rows" || bad "reduced GF3 plan"
 "$SPRAYBED" campaign "$SRC/cases/gf25/reduced/plan.csv" "$SRC/cases/gf25/reduced/gf25-reduced-120gmin-n1.cfg" -o "$tmp/r25" --dry-run 2>&1 | grep -q "^# 3 of 3 rows" \
   && pass "reduced GF25 nozzle plan: 3 valid rows" || bad "reduced GF25 plan"
+
+# --- the real program: a spraying demo run interrupted by SIGTERM after its first checkpoint
+# continues from it when the campaign is started again; the table equals an uninterrupted one
+printf 'id,spray.rate\nr,2.4 g/min\n' >"$tmp/real.csv"
+real=(--set 'time.end=0.1 s' --set 'time.checkpoint_interval=0.02 s' --set 'time.snapshot_interval=0.1 s')
+"$SPRAYBED" campaign "$tmp/real.csv" "$SRC/cases/demo/demo.cfg" -o "$tmp/real0" "${real[@]}" >/dev/null 2>&1
+"$SPRAYBED" campaign "$tmp/real.csv" "$SRC/cases/demo/demo.cfg" -o "$tmp/real1" "${real[@]}" >/dev/null 2>"$tmp/real1.err" &
+cpid=$!
+for _ in $(seq 1 600); do ls "$tmp"/real1/run-r/checkpoint_*.h5 >/dev/null 2>&1 && break; sleep 0.05; done
+kill -TERM $cpid; wait $cpid; rc=$?
+st=$(grep -o '"status": "[a-z]*"' "$tmp/real1/run-r/run.json" 2>/dev/null)
+[ $rc = 2 ] && [ "$st" = '"status": "interrupted"' ] && pass "real run: SIGTERM leaves run.json interrupted" || bad "real run: rc $rc, $st"
+"$SPRAYBED" campaign "$tmp/real.csv" "$SRC/cases/demo/demo.cfg" -o "$tmp/real1" "${real[@]}" >/dev/null 2>"$tmp/real2.err"; rc=$?
+[ $rc = 0 ] && grep -q "run-r, interrupted before: continues from its checkpoint" "$tmp/real2.err" \
+  && grep -q "restart from .*checkpoint_" "$tmp/real1/logs/run-r.log" && pass "real run: continued with run --restart" || bad "real run continued: rc $rc $(cat "$tmp/real2.err")"
+[ -s "$tmp/real0/stats.csv" ] && cmp -s "$tmp/real0/stats.csv" "$tmp/real1/stats.csv" \
+  && pass "real run: the table equals the uninterrupted campaign's" || bad "real run: tables differ"
 
 echo "$ok passed, $fail failed"
 [ $fail = 0 ]

@@ -4,11 +4,13 @@
  * (0 success, 2 user error, 1 internal failure). */
 #include "cli/sb_cli.h"
 #include "core/sb_error.h"
+#include "io/sb_h5files.h"
 #include "sb_version.h"
 #include <ftw.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 static void sb_usage(FILE *f) {
   fprintf(f, "usage: spraybed COMMAND [options]\n\n"
@@ -103,6 +105,12 @@ int main(int argc, char **argv) {
   if (!ierr) ierr = sb_main(argc, argv);
   int status = sb_error_report(ierr);
   fflush(stdout);
+  if (ierr && sb_h5_close_all() > 0) {
+    /* a file that cannot be flushed (disk full): HDF5 would crash finalising it */
+    fflush(stderr);
+    if (session[0]) nftw(session, sb_remove_entry, 16, FTW_DEPTH | FTW_PHYS);
+    _exit(status);
+  }
   PetscFinalize();
   if (session[0]) nftw(session, sb_remove_entry, 16, FTW_DEPTH | FTW_PHYS);
   return status;

@@ -44,6 +44,11 @@ int sb_error_report(PetscErrorCode ierr) {
     if (rank == 0) fprintf(stderr, "spraybed: error: %s\n", sb_err_msg);
     return 2;
   }
+  if (ierr == PETSC_ERR_FILE_WRITE || sb_err_code == PETSC_ERR_FILE_WRITE) {
+    /* the environment (disk full, no permission), not a bug: one line, on the rank it hit */
+    fprintf(stderr, "spraybed: error: %s\n", sb_err_msg);
+    return 2;
+  }
   const char *what = NULL;
   PetscErrorMessage(ierr, &what, NULL);
   fprintf(stderr, "spraybed: internal error: %s%s%s (in %s); please report it\n",

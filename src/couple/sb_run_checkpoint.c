@@ -72,8 +72,10 @@ int sb_run_control_due(SbRunControl *rc, long long n) {
 PetscErrorCode sb_run_checkpoint_begin(SbRunControl *rc, long long n, double t, SbCheckpoint *ck) {
   PetscFunctionBegin;
   PetscCall(sb_checkpoint_open_write(rc->dir, n, ck));
-  PetscCall(sb_checkpoint_write_long(*ck, "run/step", n));
-  PetscCall(sb_checkpoint_write_double(*ck, "run/time", t));
+  PetscErrorCode ierr = sb_checkpoint_write_long(*ck, "run/step", n);
+  if (!ierr) ierr = sb_checkpoint_write_double(*ck, "run/time", t);
+  if (ierr) sb_checkpoint_abandon(ck);
+  PetscCall(ierr);
   PetscFunctionReturn(0);
 }
 

@@ -153,13 +153,11 @@ static void sb_run_print_balance(SbSpray spray, const char *dir) {
   sb_info("balances written to %s/balance.json", dir);
 }
 
-/* Checkpoint after step n: DEM, coupling, gas and the snapshot series. */
-static PetscErrorCode sb_run_coupled_checkpoint(SbRunControl *rc, SbCouple cpl, SbSpray spray,
-                                                SbTracker tracker, SbParticleSnapshot snap,
-                                                SbGasOut *gout, long long n) {
-  SbCheckpoint ck;
+/* Checkpoint after step n: DEM, coupling, gas, the snapshot series, spray and tracker. */
+static PetscErrorCode sb_run_coupled_checkpoint_fill(SbCheckpoint ck, SbCouple cpl, SbSpray spray,
+                                                     SbTracker tracker, SbParticleSnapshot snap,
+                                                     SbGasOut *gout) {
   PetscFunctionBegin;
-  PetscCall(sb_run_checkpoint_begin(rc, n, n * rc->dt, &ck));
   PetscCall(sb_dem_checkpoint_write(sb_couple_dem(cpl), ck));
   PetscCall(sb_couple_checkpoint_write(cpl, ck));
   PetscCall(sb_gas_checkpoint_write(sb_couple_gas(cpl), ck));
@@ -167,6 +165,18 @@ static PetscErrorCode sb_run_coupled_checkpoint(SbRunControl *rc, SbCouple cpl, 
   PetscCall(sb_snapshot_gas_checkpoint_write(gout->snap, ck, "snapshots/gas"));
   if (spray) PetscCall(sb_spray_checkpoint_write(spray, ck));
   if (tracker) PetscCall(sb_tracker_checkpoint_write(tracker, ck));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode sb_run_coupled_checkpoint(SbRunControl *rc, SbCouple cpl, SbSpray spray,
+                                                SbTracker tracker, SbParticleSnapshot snap,
+                                                SbGasOut *gout, long long n) {
+  SbCheckpoint ck;
+  PetscFunctionBegin;
+  PetscCall(sb_run_checkpoint_begin(rc, n, n * rc->dt, &ck));
+  PetscErrorCode ierr = sb_run_coupled_checkpoint_fill(ck, cpl, spray, tracker, snap, gout);
+  if (ierr) sb_checkpoint_abandon(&ck); /* no .tmp left, no open file at exit */
+  PetscCall(ierr);
   if (spray) PetscCall(sb_run_write_balance(spray, rc->dir, n * rc->dt));
   PetscCall(sb_run_checkpoint_end(rc, &ck));
   PetscFunctionReturn(0);

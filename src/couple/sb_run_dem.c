@@ -97,8 +97,10 @@ static PetscErrorCode dem_checkpoint(SbRunControl *rc, SbDem dem, SbParticleSnap
   SbCheckpoint ck;
   PetscFunctionBegin;
   PetscCall(sb_run_checkpoint_begin(rc, n, sb_dem_time(dem), &ck));
-  PetscCall(sb_dem_checkpoint_write(dem, ck));
-  PetscCall(sb_snapshot_particles_checkpoint_write(snap, ck, "snapshots/particles"));
+  PetscErrorCode ierr = sb_dem_checkpoint_write(dem, ck);
+  if (!ierr) ierr = sb_snapshot_particles_checkpoint_write(snap, ck, "snapshots/particles");
+  if (ierr) sb_checkpoint_abandon(&ck); /* no .tmp left, no open file at exit */
+  PetscCall(ierr);
   PetscCall(sb_run_checkpoint_end(rc, &ck));
   PetscFunctionReturn(0);
 }

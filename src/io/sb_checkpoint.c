@@ -1,5 +1,6 @@
 #define _XOPEN_SOURCE 700
 #include "io/sb_checkpoint.h"
+#include "io/sb_h5files.h"
 #include "core/sb_error.h"
 #include <dirent.h>
 #include <errno.h>
@@ -175,6 +176,19 @@ PetscErrorCode sb_checkpoint_close(SbCheckpoint *pck) {
                 "previous checkpoint",
                 path);
   PetscFunctionReturn(0);
+}
+
+void sb_checkpoint_abandon(SbCheckpoint *pck) {
+  SbCheckpoint ck = *pck;
+  if (!ck) return;
+  *pck = NULL;
+  sb_ck_quiet();
+  if (ck->writing)
+    sb_h5_lost(ck->file); /* HDF5 cannot close a file whose write failed */
+  else
+    H5Fclose(ck->file);
+  if (ck->writing) unlink(ck->tmp);
+  PetscFree(ck);
 }
 
 PetscErrorCode sb_checkpoint_prune(const char *dir, int keep) {

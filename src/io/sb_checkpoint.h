@@ -24,6 +24,9 @@ PetscErrorCode sb_checkpoint_open_latest(const char *dir, SbCheckpoint *ck);
 PetscErrorCode sb_checkpoint_open_read(const char *path, SbCheckpoint *ck);
 /* Writing: mark complete, close, rename to the final name.  Reading: close. Sets NULL. */
 PetscErrorCode sb_checkpoint_close(SbCheckpoint *ck);
+/* Give up a checkpoint being written (after a failed write): close it, remove the .tmp
+ * file; never fails.  Reading: close.  Sets NULL. */
+void sb_checkpoint_abandon(SbCheckpoint *ck);
 /* Keep the `keep` newest complete checkpoints of dir; remove the others, incomplete or
  * unreadable checkpoint_<step>.h5 files and stale .tmp files. */
 PetscErrorCode sb_checkpoint_prune(const char *dir, int keep);

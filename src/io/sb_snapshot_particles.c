@@ -1,10 +1,12 @@
 #include "io/sb_snapshot_particles.h"
 #include "core/sb_error.h"
 #include "io/sb_checkpoint.h"
+#include "io/sb_h5files.h"
 #include <hdf5.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #define SB_SNAP_MAX_SCALARS 16
 
@@ -41,7 +43,7 @@ static PetscErrorCode write_dataset(hid_t file, const char *name, hid_t type, in
   herr_t st = n > 0 ? H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) : 0;
   H5Dclose(ds);
   H5Sclose(space);
-  PetscCheck(st >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "HDF5: cannot write dataset %s", name);
+  PetscCheck(st >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write dataset %s", name);
   PetscFunctionReturn(0);
 }
 
@@ -117,9 +119,14 @@ PetscErrorCode sb_snapshot_particles_write(SbParticleSnapshot s, double t,
   for (int q = 0; q < fr->nscalar && !err; q++)
     err = write_dataset(file, fr->scalar[q].name, H5T_NATIVE_DOUBLE, fr->n, 1, fr->scalar[q].v);
   free(diam);
+  if (err) { /* HDF5 cannot close a file whose write failed; the partial file goes */
+    sb_h5_lost(file);
+    unlink(path);
+  }
+  PetscCheck(!err, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s (disk full?)", path);
   herr_t st = H5Fclose(file);
-  PetscCall(err);
-  PetscCheck(st >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "HDF5: cannot close %s", path);
+  if (st < 0) unlink(path);
+  PetscCheck(st >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s (disk full?)", path);
   if (s->n == s->cap) {
     s->cap = s->cap ? 2 * s->cap : 16;
     void *q = realloc(s->e, (size_t)s->cap * sizeof *s->e);

@@ -1,6 +1,7 @@
 #include "track/sb_tracker.h"
 #include "track/sb_track_h5.h"
 #include "io/sb_checkpoint.h"
+#include "io/sb_h5files.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -37,11 +38,13 @@ const char *sb_track_quantity_unit(SbTrackQuantity q) {
 
 #define SB_H5W(tr, call)                                                                           \
   do {                                                                                             \
-    if ((call) < 0)                                                                                \
+    if ((call) < 0) {                                                                              \
+      sb_h5_lost((tr)->file);                                                                      \
       SETERRQ(PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE,                                               \
-              "%s: cannot write the track file (%s); check the "                                   \
-              "disk space and permissions",                                                        \
-              (tr)->path, #call);                                                                  \
+              "cannot write the track file %s (disk full?); free space and restart from the "      \
+              "last checkpoint",                                                                   \
+              (tr)->path);                                                                         \
+    }                                                                                              \
   } while (0)
 
 static PetscErrorCode table_create(SbTracker tr, SbTable *tb, const char *name, hid_t mtype,

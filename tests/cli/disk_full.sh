@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# A full disk during a run (issue 11): the file size limit (ulimit -f, SIGXFSZ ignored, so
+# that a write fails with EFBIG like ENOSPC) stops each writer in turn: a particle
+# snapshot, a checkpoint, the track file.  Each time: exit 2 and one error line naming the
+# file, run.json "failed" with that reason, no checkpoint_*.h5.tmp or partial snapshot
+# left, every checkpoint_*.h5 left complete (a restart reads it), no crash.
+set -u
+SPRAYBED=${SPRAYBED:?path of the spraybed program}
+SRC=${SB_SOURCE_DIR:-.}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
+demo="$SRC/cases/demo/demo.cfg"
+# run LIMIT_KB DIR SETS...: the demo for 0.05 s under a file size limit
+run() {
+  local lim=$1 dir=$2; shift 2
+  (trap '' XFSZ; ulimit -f "$lim"; exec "$SPRAYBED" run "$demo" -o "$dir" --set 'time.end=0.05 s' "$@") \
+    2>"$dir.err" >/dev/null
+}
+errors() { grep -v -e '^spraybed: ' -e '^\s*$' "$1"; grep -e '^spraybed: error' -e '^spraybed: internal' "$1"; } # all but progress and info
+clean() { ! ls "$1" | grep -q '\.tmp$'; }
+
+# the first particle snapshot (0.7 MB) does not fit
+run 300 "$tmp/snap" --set 'time.snapshot_interval=0.01 s' --set 'time.checkpoint_interval=0.025 s'; rc=$?
+check "snapshot: exit 2, one line naming the file" "[ $rc -eq 2 ] && [ \$(errors '$tmp/snap.err' | wc -l) -eq 1 ] && errors '$tmp/snap.err' | grep -q '^spraybed: error: cannot write .*snap/particles_00000.h5 (disk full?)'"
+check "snapshot: run.json failed with the reason" "grep -q '\"status\": \"failed\"' '$tmp/snap/run.json' && grep -q 'particles_00000.h5 (disk full' '$tmp/snap/run.json'"
+check "snapshot: the partial snapshot removed" "[ ! -e '$tmp/snap/particles_00000.h5' ] && clean '$tmp/snap'"
+
+# snapshots fit, the first checkpoint (2.3 MB) does not
+run 1500 "$tmp/ck" --set 'time.snapshot_interval=0.025 s' --set 'time.checkpoint_interval=0.025 s'; rc=$?
+check "checkpoint: exit 2, one line naming the checkpoint" "[ $rc -eq 2 ] && [ \$(errors '$tmp/ck.err' | wc -l) -eq 1 ] && errors '$tmp/ck.err' | grep -q 'into checkpoint .*ck/checkpoint_50.h5.tmp (disk full?)'"
+check "checkpoint: run.json failed, no .tmp, no checkpoint_50.h5" "grep -q '\"status\": \"failed\"' '$tmp/ck/run.json' && clean '$tmp/ck' && [ ! -e '$tmp/ck/checkpoint_50.h5' ]"
+check "checkpoint: the snapshots written before stay (2 in the series)" "[ -s '$tmp/ck/particles_00001.h5' ] && [ \$(grep -c '<Time ' '$tmp/ck/particles.xmf') -eq 2 ]"
+
+# no snapshots; the checkpoints (6.3 MB) fit, the growing track file does not (at 7 MB,
+# about 0.29 s): the last complete checkpoint stays.  The failed write may have left the
+# track file's HDF5 metadata half written: then a restart cannot append to it and says so
+# in one line (a known limit, docs/checkpoint.md); otherwise it continues and the events
+# account for the deposits.  Never a crash, never a mix.
+run 7000 "$tmp/tr" --set 'time.snapshot_interval=0 s' --set 'time.checkpoint_interval=0.02 s' --set 'time.checkpoint_keep=1' \
+  --set 'time.end=0.4 s'; rc=$?
+check "track file: exit 2, one line naming it" "[ $rc -eq 2 ] && [ \$(errors '$tmp/tr.err' | wc -l) -eq 1 ] && errors '$tmp/tr.err' | grep -q 'cannot write the track file .*tr/track_0000.h5 (disk full?)'"
+check "track file: run.json failed, no .tmp, a complete checkpoint left" "grep -q '\"status\": \"failed\"' '$tmp/tr/run.json' && clean '$tmp/tr' && ls '$tmp/tr'/checkpoint_*.h5 >/dev/null 2>&1"
+"$SPRAYBED" run --restart "$tmp/tr" >/dev/null 2>"$tmp/trr.err"; rc=$?
+if [ $rc -eq 0 ]; then
+  check "track file: the restart finishes, the events account for the deposits" "grep -q 'they account for the deposited water and solids' '$tmp/trr.err' && grep -q '\"status\": \"finished\"' '$tmp/tr/run.json'"
+else
+  check "track file: a restart refuses the damaged track file in one line" "[ $rc -eq 2 ] && [ \$(errors '$tmp/trr.err' | wc -l) -eq 1 ] && grep -q 'track_0000.h5: cannot open the interrupted run' '$tmp/trr.err'"
+fi
+
+[ $fail -eq 0 ]

@@ -6,6 +6,7 @@
 #include "core/sb_error.h"
 #include "io/sb_h5files.h"
 #include "sb_version.h"
+#include <errno.h>
 #include <ftw.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -104,7 +105,12 @@ int main(int argc, char **argv) {
     }
   if (!ierr) ierr = sb_main(argc, argv);
   int status = sb_error_report(ierr);
-  fflush(stdout);
+  if ((fflush(stdout) || ferror(stdout)) && !status) {
+    /* results that did not reach their file are a failure, whatever the command */
+    fprintf(stderr, "spraybed: error: standard output: write failed (%s); check the disk space\n",
+            strerror(errno));
+    status = 2;
+  }
   if (ierr && sb_h5_close_all() > 0) {
     /* a file that cannot be flushed (disk full): HDF5 would crash finalising it */
     fflush(stderr);

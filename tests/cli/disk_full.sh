@@ -49,4 +49,16 @@ else
   check "track file: a restart refuses the damaged track file in one line" "[ $rc -eq 2 ] && [ \$(errors '$tmp/trr.err' | wc -l) -eq 1 ] && grep -q 'track_0000.h5: cannot open the interrupted run' '$tmp/trr.err'"
 fi
 
+# unwritable outputs: a run directory under a file or in /proc, results to a full device
+touch "$tmp/afile"
+"$SPRAYBED" run "$demo" -o "$tmp/afile/run" >/dev/null 2>"$tmp/u1.err"; rc=$?
+check "run -o under a file: exit 2, one line" "[ $rc -eq 2 ] && [ \$(wc -l <'$tmp/u1.err') -eq 1 ] && grep -q 'cannot create run directory .*afile/run (Not a directory)' '$tmp/u1.err'"
+"$SPRAYBED" run "$demo" -o /proc/sys/spraybed-run >/dev/null 2>"$tmp/u2.err"; rc=$?
+check "run -o in /proc: exit 2, one line" "[ $rc -eq 2 ] && [ \$(wc -l <'$tmp/u2.err') -eq 1 ]"
+for cmd in "props --T 85degC" "estimate $SRC/cases/gf3/gf3-ref.cfg" "check $demo --explain"; do
+  # shellcheck disable=SC2086
+  "$SPRAYBED" $cmd >/dev/full 2>"$tmp/u3.err"; rc=$?
+  check "$cmd >/dev/full: exit 2, 'write failed'" "[ $rc -eq 2 ] && grep -q 'write failed' '$tmp/u3.err'"
+done
+
 [ $fail -eq 0 ]

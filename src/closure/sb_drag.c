@@ -19,9 +19,11 @@ static double sb_cg3(const SbDragInput *in) {
 double sb_closure_beetstra_f(double eps_g, double re) {
   double phi = 1.0 - eps_g, e2 = eps_g * eps_g;
   double f = 10.0 * phi / e2 + e2 * (1.0 + 1.5 * sqrt(phi));
-  if (re > 0.0)
-    f += 0.413 * re / (24.0 * e2) * (1.0 / eps_g + 3.0 * eps_g * phi + 8.4 * pow(re, -0.343)) /
-         (1.0 + pow(10.0, 3.0 * phi) * pow(re, -0.5 * (1.0 + 4.0 * phi)));
+  if (re > 0.0) { /* the powers as exponentials of one ln Re */
+    double lr = log(re);
+    f += 0.413 * re / (24.0 * e2) * (1.0 / eps_g + 3.0 * eps_g * phi + 8.4 * exp(-0.343 * lr)) /
+         (1.0 + exp(3.0 * phi * M_LN10 - 0.5 * (1.0 + 4.0 * phi) * lr));
+  }
   return f;
 }
 

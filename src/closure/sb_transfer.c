@@ -8,8 +8,9 @@
  */
 double sb_closure_gunn_nu(double eps_g, double re, double pr) {
   double e = eps_g, pr3 = pow(pr, 0.33);
-  return (7.0 - 10.0 * e + 5.0 * e * e) * (1.0 + 0.7 * pow(re, 0.2) * pr3) +
-         (1.33 - 2.4 * e + 1.2 * e * e) * pow(re, 0.7) * pr3;
+  double lr = log(re); /* Re^a = exp(a ln Re): one logarithm for both powers (Re = 0: 0) */
+  return (7.0 - 10.0 * e + 5.0 * e * e) * (1.0 + 0.7 * exp(0.2 * lr) * pr3) +
+         (1.33 - 2.4 * e + 1.2 * e * e) * exp(0.7 * lr) * pr3;
 }
 
 /* Corrected (5)-(6): alpha = Nu k_g / d. */

@@ -80,8 +80,8 @@ static int cmp_span(const void *pa, const void *pb) {
 
 static void match(SbBalanceCtx *c) {
   SbTrackBalance *b = c->b;
-  qsort(c->wet, c->nwet, sizeof *c->wet, cmp_span);
-  qsort(c->dry, c->ndry, sizeof *c->dry, cmp_span);
+  if (c->nwet) qsort(c->wet, c->nwet, sizeof *c->wet, cmp_span); /* NULL when empty */
+  if (c->ndry) qsort(c->dry, c->ndry, sizeof *c->dry, cmp_span);
   for (size_t i = 0; i < c->nwet; i++)
     if (i == 0 || c->wet[i].particle != c->wet[i - 1].particle) b->particles++;
   size_t j = 0; /* walks the wettings */

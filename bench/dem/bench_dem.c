@@ -164,6 +164,15 @@ static PetscErrorCode run(const char *file, long long steps) {
          100 * (t1.integrate - t0.integrate) / wall, s.contacts, t1.pairs_in_list);
   printf("spraybed_psps %.6g\nspraybed_cpu_psps %.6g\n", (double)n * steps / wall,
          (double)n * steps / cpu);
+  /* the final state, to the last bit: an optimisation that keeps the physics keeps it */
+  const SbParticles *p = sb_dem_particles(dem);
+  double cx = 0, cv = 0, cw = 0;
+  for (int i = 0; i < 3 * n; i++) {
+    cx += p->x[i] * (1 + i % 7);
+    cv += p->v[i] * (1 + i % 5);
+    cw += p->omega[i] * (1 + i % 3);
+  }
+  printf("spraybed state checksum %.17g %.17g %.17g\n", cx, cv, cw);
   PetscCall(sb_dem_destroy(&dem));
   PetscFunctionReturn(0);
 }

@@ -536,15 +536,23 @@ static void wall_contacts(SbDem d, int i, double *elastic, double *maxov, double
     }
 }
 
-/* Contacts are processed in batches: the geometry and the square roots of a batch first (a
- * loop without dependences between contacts, so the latencies of sqrt and division overlap),
- * then the force law.  The scalar one-contact-at-a-time loop was latency bound. */
+/* Contacts are processed in batches of structure-of-arrays: the list loop appends every
+ * candidate pair branch free (a touching one advances the count), then for a batch: the
+ * geometry and square roots (a loop without dependences, vectorised), the gather of the
+ * velocities and of the history (scalar), the force law (vectorised: branch-free Coulomb
+ * and rolling limits), and the scatter of forces, torques and history (scalar).  The
+ * scalar one-contact-at-a-time loop was latency bound and its contact test mispredicted. */
 #define SB_BATCH 128
 typedef struct {
   int n;
   int q[SB_BATCH], i[SB_BATCH], j[SB_BATCH];
-  double dx[3][SB_BATCH], r2[SB_BATCH], rs[SB_BATCH], reff[SB_BATCH], meff[SB_BATCH];
-  double ir[SB_BATCH], delta[SB_BATCH], s[SB_BATCH], sm[SB_BATCH];
+  unsigned char fresh[SB_BATCH]; /* the pair was not touching at the previous step */
+  double dx[3][SB_BATCH], r2[SB_BATCH], ri[SB_BATCH], rj[SB_BATCH], reff[SB_BATCH], meff[SB_BATCH];
+  /* per contact, filled by pair_batch */
+  double nrm[3][SB_BATCH], delta[SB_BATCH], s[SB_BATCH], sm[SB_BATCH], ai[SB_BATCH], aj[SB_BATCH];
+  double vr[3][SB_BATCH], wr[3][SB_BATCH], ws[3][SB_BATCH];
+  double xs[3][SB_BATCH], mr[3][SB_BATCH]; /* history in, updated */
+  double fc[3][SB_BATCH], tc[3][SB_BATCH];
 } SbBatch;
 
 typedef struct {
@@ -552,68 +560,90 @@ typedef struct {
   int contacts;
 } SbPairAcc;
 
-static void pair_batch(SbDem d, SbBatch *b, double dt, SbPairAcc *acc) {
+static void pair_batch(SbDem d, SbBatch *restrict b, double dt, int stats, SbPairAcc *acc) {
   SbParticles *p = &d->p;
   const int m = b->n;
   for (int k = 0; k < m; k++) {
-    double r = sqrt(b->r2[k]);
-    b->ir[k] = 1.0 / r;
-    b->delta[k] = b->rs[k] - r;
+    const double r = sqrt(b->r2[k]), ir = 1.0 / r;
+    const double delta = b->ri[k] + b->rj[k] - r, s = sqrt(b->reff[k] * delta);
+    b->delta[k] = delta;
+    b->nrm[0][k] = b->dx[0][k] * ir;
+    b->nrm[1][k] = b->dx[1][k] * ir;
+    b->nrm[2][k] = b->dx[2][k] * ir;
+    b->s[k] = s;
+    b->sm[k] = sqrt(s * b->meff[k]);
+    b->ai[k] = b->ri[k] - 0.5 * delta; /* lever arms */
+    b->aj[k] = b->rj[k] - 0.5 * delta;
   }
-  for (int k = 0; k < m; k++)
-    b->s[k] = sqrt(b->reff[k] * b->delta[k]);
-  for (int k = 0; k < m; k++)
-    b->sm[k] = sqrt(b->s[k] * b->meff[k]);
-  const double *restrict V = p->v, *restrict W = p->omega, *restrict RAD = p->radius;
+  const double *restrict V = p->v, *restrict W = p->omega;
   double *restrict F = p->f, *restrict T = p->torque;
   SbPair *restrict H = d->pairs;
   for (int k = 0; k < m; k++) {
     const int i = b->i[k], j = b->j[k];
-    const double ri = RAD[i], rj = RAD[j], delta = b->delta[k], ir = b->ir[k];
     SbPair *e = &H[b->q[k]];
-    SbContactIn in;
-    in.n[0] = b->dx[0][k] * ir;
-    in.n[1] = b->dx[1][k] * ir;
-    in.n[2] = b->dx[2][k] * ir;
-    in.delta = delta;
-    in.r_eff = b->reff[k];
-    in.m_eff = b->meff[k];
-    in.s = b->s[k];
-    in.sm = b->sm[k];
-    in.dt = dt;
-    in.mat = &d->mpp;
-    const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta; /* lever arms */
-    double wsum[3];
+    if (b->fresh[k]) memset(e, 0, sizeof *e);
     for (int c = 0; c < 3; c++) {
-      in.vrel[c] = V[3 * i + c] - V[3 * j + c];
-      in.wrel[c] = W[3 * i + c] - W[3 * j + c];
-      wsum[c] = ai * W[3 * i + c] + aj * W[3 * j + c];
+      b->vr[c][k] = V[3 * i + c] - V[3 * j + c];
+      b->wr[c][k] = W[3 * i + c] - W[3 * j + c];
+      b->ws[c][k] = b->ai[k] * W[3 * i + c] + b->aj[k] * W[3 * j + c];
+      b->xs[c][k] = e->shear[c];
+      b->mr[c][k] = e->roll[c];
     }
-    cross_add(1.0, wsum, in.n, in.vrel);
-    in.shear = e->shear;
-    in.roll = e->roll;
-    SbContactOut out;
-    sb_dem_contact(&in, &out);
-    double tc[3] = {0, 0, 0};
-    cross_add(1.0, in.n, out.ft, tc);
+  }
+  const SbContactMat *mat = &d->mpp;
+  const double kn_c = mat->kn_c, kt_c = mat->kt_c, gn_c = mat->gn_c, gt_c = mat->gt_c;
+  const double mu = mat->mu, mur = mat->mur;
+#pragma GCC ivdep
+  for (int k = 0; k < m; k++) {
+    SbContactVals v;
+    v.n0 = b->nrm[0][k], v.n1 = b->nrm[1][k], v.n2 = b->nrm[2][k];
+    const double w0 = b->ws[0][k], w1 = b->ws[1][k], w2 = b->ws[2][k];
+    v.v0 = b->vr[0][k] + (w1 * v.n2 - w2 * v.n1);
+    v.v1 = b->vr[1][k] + (w2 * v.n0 - w0 * v.n2);
+    v.v2 = b->vr[2][k] + (w0 * v.n1 - w1 * v.n0);
+    v.w0 = b->wr[0][k], v.w1 = b->wr[1][k], v.w2 = b->wr[2][k];
+    v.x0 = b->xs[0][k], v.x1 = b->xs[1][k], v.x2 = b->xs[2][k];
+    v.m0 = b->mr[0][k], v.m1 = b->mr[1][k], v.m2 = b->mr[2][k];
+    sb_dem_contact_vals(&v, b->delta[k], b->reff[k], b->s[k], b->sm[k], dt, kn_c, kt_c, gn_c, gt_c,
+                        mu, mur);
+    b->fc[0][k] = -v.fn * v.n0 + v.f0;
+    b->fc[1][k] = -v.fn * v.n1 + v.f1;
+    b->fc[2][k] = -v.fn * v.n2 + v.f2;
+    b->tc[0][k] = v.n1 * v.f2 - v.n2 * v.f1;
+    b->tc[1][k] = v.n2 * v.f0 - v.n0 * v.f2;
+    b->tc[2][k] = v.n0 * v.f1 - v.n1 * v.f0;
+    b->xs[0][k] = v.x0, b->xs[1][k] = v.x1, b->xs[2][k] = v.x2;
+    b->mr[0][k] = v.m0, b->mr[1][k] = v.m1, b->mr[2][k] = v.m2;
+  }
+  for (int k = 0; k < m; k++) {
+    const int i = b->i[k], j = b->j[k];
+    SbPair *e = &H[b->q[k]];
+    const double ai = b->ai[k], aj = b->aj[k];
     for (int c = 0; c < 3; c++) {
-      const double fc = -out.fn * in.n[c] + out.ft[c];
+      const double fc = b->fc[c][k], tc = b->tc[c][k], mr = b->mr[c][k];
       F[3 * i + c] += fc;
       F[3 * j + c] -= fc;
-      T[3 * i + c] += ai * tc[c] + e->roll[c];
-      T[3 * j + c] += aj * tc[c] - e->roll[c];
+      T[3 * i + c] += ai * tc + mr;
+      T[3 * j + c] += aj * tc - mr;
+      e->shear[c] = b->xs[c][k];
+      e->roll[c] = mr;
     }
-    acc->elastic += out.elastic;
-    if (delta > acc->maxov) acc->maxov = delta;
-    const double dmin = 2 * (ri < rj ? ri : rj);
-    if (delta > acc->maxrel * dmin) acc->maxrel = delta / dmin;
-    acc->sumrel += delta / b->rs[k];
-    acc->contacts++;
   }
+  /* diagnostics (sb_dem_stats) only where they are reported: the last step of a run */
+  for (int k = 0; stats && k < m; k++) {
+    const double delta = b->delta[k], rs = b->ri[k] + b->rj[k];
+    acc->elastic += 0.4 * (kn_c * b->s[k]) * delta * delta;
+    if (delta > acc->maxov) acc->maxov = delta;
+    const double dmin = 2 * (b->ri[k] < b->rj[k] ? b->ri[k] : b->rj[k]);
+    if (delta > acc->maxrel * dmin) acc->maxrel = delta / dmin;
+    acc->sumrel += delta / rs;
+  }
+  acc->contacts += m;
   b->n = 0;
 }
 
-static PetscErrorCode compute_forces(SbDem d) {
+/* Contact, wall and hook forces; stats: also the diagnostics of sb_dem_stats. */
+static PetscErrorCode compute_forces(SbDem d, int stats) {
   SbParticles *p = &d->p;
   int n = p->n_owned + p->n_halo;
   const double *g = d->par.gravity;
@@ -631,8 +661,9 @@ static PetscErrorCode compute_forces(SbDem d) {
   const double *restrict X = p->x, *restrict RAD = p->radius, *restrict MASS = p->mass;
   const int *restrict NJ = d->nb_j;
   unsigned char *restrict TOUCH = d->nb_touch;
-  SbBatch b;
-  b.n = 0;
+  SbBatch batch;
+  SbBatch *b = &batch;
+  b->n = 0;
   SbPairAcc acc = {0, 0, 0, 0, 0};
   double t0 = sb_wtime();
   for (int i = 0; i < n; i++) {
@@ -643,31 +674,26 @@ static PetscErrorCode compute_forces(SbDem d) {
       const int j = NJ[q];
       const double dx0 = X[3 * j] - xi0, dx1 = X[3 * j + 1] - xi1, dx2 = X[3 * j + 2] - xi2;
       const double r2 = dx0 * dx0 + dx1 * dx1 + dx2 * dx2;
-      const double rj = RAD[j], rs = ri + rj;
-      if (r2 >= rs * rs) {
-        if (TOUCH[q]) {
-          memset(&d->pairs[q], 0, sizeof(SbPair));
-          TOUCH[q] = 0;
-        }
-        continue;
-      }
-      TOUCH[q] = 1;
-      int k = b.n++;
-      b.q[k] = q;
-      b.i[k] = i;
-      b.j[k] = j;
-      b.dx[0][k] = dx0;
-      b.dx[1][k] = dx1;
-      b.dx[2][k] = dx2;
-      b.r2[k] = r2;
-      b.rs[k] = rs;
-      const double mj = MASS[j];
-      b.reff[k] = ri == rj ? 0.5 * ri : ri * rj / rs;
-      b.meff[k] = mi == mj ? 0.5 * mi : mi * mj / (mi + mj);
-      if (b.n == SB_BATCH) pair_batch(d, &b, dt, &acc);
+      const double rj = RAD[j], rs = ri + rj, mj = MASS[j];
+      const int touch = r2 < rs * rs, k = b->n;
+      b->q[k] = q;
+      b->i[k] = i;
+      b->j[k] = j;
+      b->fresh[k] = !TOUCH[q];
+      b->dx[0][k] = dx0;
+      b->dx[1][k] = dx1;
+      b->dx[2][k] = dx2;
+      b->r2[k] = r2;
+      b->ri[k] = ri;
+      b->rj[k] = rj;
+      b->reff[k] = ri == rj ? 0.5 * ri : ri * rj / rs;
+      b->meff[k] = mi == mj ? 0.5 * mi : mi * mj / (mi + mj);
+      TOUCH[q] = (unsigned char)touch;
+      b->n += touch;
+      if (b->n == SB_BATCH) pair_batch(d, b, dt, stats, &acc);
     }
   }
-  if (b.n) pair_batch(d, &b, dt, &acc);
+  if (b->n) pair_batch(d, b, dt, stats, &acc);
   elastic += acc.elastic;
   maxov = acc.maxov;
   maxrel = acc.maxrel;
@@ -699,7 +725,7 @@ PetscErrorCode sb_dem_run(SbDem d, long long nsteps) {
   const double lim = 0.25 * d->par.skin * d->par.skin;
   PetscFunctionBegin;
   if (d->need_build) PetscCall(build_lists(d));
-  if (!d->forces_valid) PetscCall(compute_forces(d));
+  if (!d->forces_valid) PetscCall(compute_forces(d, 1));
   double t0 = sb_wtime();
   for (long long s = 0; s < nsteps; s++) {
     int n = p->n_owned + p->n_halo;
@@ -726,7 +752,7 @@ PetscErrorCode sb_dem_run(SbDem d, long long nsteps) {
       d->time_lists += sb_wtime() - t1;
     }
     d->time_integrate += t1 - t0;
-    PetscCall(compute_forces(d));
+    PetscCall(compute_forces(d, s == nsteps - 1));
     t0 = sb_wtime();
     for (int i = 0; i < n; i++) {
       double im = hdt * p->inv_mass[i], ii = hdt * p->inv_inertia[i];

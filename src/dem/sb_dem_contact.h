@@ -36,55 +36,99 @@ typedef struct {
   double elastic; /* J, 2/5 k_n delta^2 */
 } SbContactOut;
 
-static inline __attribute__((always_inline)) void sb_dem_contact(const SbContactIn *in,
-                                                                 SbContactOut *out) {
-  const SbContactMat *m = in->mat;
-  const double n0 = in->n[0], n1 = in->n[1], n2 = in->n[2], delta = in->delta;
-  const double v0 = in->vrel[0], v1 = in->vrel[1], v2 = in->vrel[2], dt = in->dt;
-  const double s = in->s, sm = in->sm;
-  double kn = m->kn_c * s, kt = m->kt_c * s;
-  double un = v0 * n0 + v1 * n1 + v2 * n2;
-  double fn = kn * delta + m->gn_c * sm * un;
-  double t0 = v0 - un * n0, t1 = v1 - un * n1, t2 = v2 - un * n2;
+/* The law on scalars (one lane of the vectorised pair loop): in: n, v (contact-point
+ * velocity of i relative to j), w (omega_i - omega_j), x (shear history), m (rolling
+ * torque); out: fn, f (tangential force on i), x and m updated, elastic. */
+typedef struct {
+  double n0, n1, n2, v0, v1, v2, w0, w1, w2, x0, x1, x2, m0, m1, m2;
+  double fn, f0, f1, f2, elastic;
+} SbContactVals;
+
+static inline __attribute__((always_inline)) void
+sb_dem_contact_vals(SbContactVals *c, double delta, double r_eff, double s, double sm, double dt,
+                    double kn_c, double kt_c, double gn_c, double gt_c, double mu, double mur) {
+  const double n0 = c->n0, n1 = c->n1, n2 = c->n2;
+  const double v0 = c->v0, v1 = c->v1, v2 = c->v2;
+  const double kn = kn_c * s, kt = kt_c * s;
+  const double un = v0 * n0 + v1 * n1 + v2 * n2;
+  const double fn = kn * delta + gn_c * sm * un;
+  const double t0 = v0 - un * n0, t1 = v1 - un * n1, t2 = v2 - un * n2;
   /* shear history: integrate, then project on the tangent plane */
-  double *restrict xi = in->shear;
-  double x0 = xi[0] + t0 * dt, x1 = xi[1] + t1 * dt, x2 = xi[2] + t2 * dt;
-  double xn = x0 * n0 + x1 * n1 + x2 * n2;
+  double x0 = c->x0 + t0 * dt, x1 = c->x1 + t1 * dt, x2 = c->x2 + t2 * dt;
+  const double xn = x0 * n0 + x1 * n1 + x2 * n2;
   x0 -= xn * n0;
   x1 -= xn * n1;
   x2 -= xn * n2;
-  double ft2 = kt * kt * (x0 * x0 + x1 * x1 + x2 * x2);
-  double fmax = m->mu * fabs(fn);
-  /* branch free: sliding and sticking contacts mix unpredictably in a bed */
+  const double ft2 = kt * kt * (x0 * x0 + x1 * x1 + x2 * x2);
+  const double fmax = mu * fabs(fn);
+  /* branch free (sliding and sticking contacts mix unpredictably in a bed, and the pair
+   * loop is vectorised): the square root and the division are always evaluated, of a
+   * positive number */
   const int slide = ft2 > fmax * fmax;
-  const double ratio = slide ? fmax / sqrt(ft2) : 1.0;
-  const double gt = slide ? 0.0 : m->gt_c * sm;
+  const double q = fmax / sqrt(slide ? ft2 : 1.0);
+  const double ratio = slide ? q : 1.0;
+  const double gt = slide ? 0.0 : gt_c * sm;
   x0 *= ratio;
   x1 *= ratio;
   x2 *= ratio;
-  out->ft[0] = -kt * x0 - gt * t0;
-  out->ft[1] = -kt * x1 - gt * t1;
-  out->ft[2] = -kt * x2 - gt * t2;
-  xi[0] = x0;
-  xi[1] = x1;
-  xi[2] = x2;
-  if (m->mur > 0) {
-    const double w0 = in->wrel[0], w1 = in->wrel[1], w2 = in->wrel[2];
-    double wn = w0 * n0 + w1 * n1 + w2 * n2;
-    double kr = kt * in->r_eff * in->r_eff * dt;
-    double *restrict mr = in->roll;
-    double m0 = mr[0] - kr * (w0 - wn * n0), m1 = mr[1] - kr * (w1 - wn * n1),
-           m2 = mr[2] - kr * (w2 - wn * n2);
-    double mr2 = m0 * m0 + m1 * m1 + m2 * m2;
-    double mmax = m->mur * in->r_eff * fabs(fn);
-    const double rr = mr2 > mmax * mmax ? mmax / sqrt(mr2) : 1.0;
-    m0 *= rr;
-    m1 *= rr;
-    m2 *= rr;
-    mr[0] = m0;
-    mr[1] = m1;
-    mr[2] = m2;
-  }
-  out->fn = fn;
-  out->elastic = 0.4 * kn * delta * delta;
+  c->f0 = -kt * x0 - gt * t0;
+  c->f1 = -kt * x1 - gt * t1;
+  c->f2 = -kt * x2 - gt * t2;
+  c->x0 = x0;
+  c->x1 = x1;
+  c->x2 = x2;
+  /* rolling, always evaluated: with mu_r = 0 the limit is 0 and the torque stays 0 */
+  const double w0 = c->w0, w1 = c->w1, w2 = c->w2;
+  const double wn = w0 * n0 + w1 * n1 + w2 * n2;
+  const double kr = kt * r_eff * r_eff * dt;
+  double m0 = c->m0 - kr * (w0 - wn * n0), m1 = c->m1 - kr * (w1 - wn * n1),
+         m2 = c->m2 - kr * (w2 - wn * n2);
+  const double mr2 = m0 * m0 + m1 * m1 + m2 * m2;
+  const double mmax = mur * r_eff * fabs(fn);
+  const int limit = mr2 > mmax * mmax;
+  const double qr = mmax / sqrt(limit ? mr2 : 1.0);
+  const double rr = limit ? qr : 1.0;
+  c->m0 = m0 * rr;
+  c->m1 = m1 * rr;
+  c->m2 = m2 * rr;
+  c->fn = fn;
+  c->elastic = 0.4 * kn * delta * delta;
+}
+
+static inline __attribute__((always_inline)) void sb_dem_contact(const SbContactIn *in,
+                                                                 SbContactOut *out) {
+  const SbContactMat *m = in->mat;
+  SbContactVals c = {in->n[0],
+                     in->n[1],
+                     in->n[2],
+                     in->vrel[0],
+                     in->vrel[1],
+                     in->vrel[2],
+                     in->wrel[0],
+                     in->wrel[1],
+                     in->wrel[2],
+                     in->shear[0],
+                     in->shear[1],
+                     in->shear[2],
+                     in->roll[0],
+                     in->roll[1],
+                     in->roll[2],
+                     0,
+                     0,
+                     0,
+                     0,
+                     0};
+  sb_dem_contact_vals(&c, in->delta, in->r_eff, in->s, in->sm, in->dt, m->kn_c, m->kt_c, m->gn_c,
+                      m->gt_c, m->mu, m->mur);
+  in->shear[0] = c.x0;
+  in->shear[1] = c.x1;
+  in->shear[2] = c.x2;
+  in->roll[0] = c.m0;
+  in->roll[1] = c.m1;
+  in->roll[2] = c.m2;
+  out->fn = c.fn;
+  out->ft[0] = c.f0;
+  out->ft[1] = c.f1;
+  out->ft[2] = c.f2;
+  out->elastic = c.elastic;
 }

@@ -62,9 +62,10 @@ sb_module(grid     sb_closure)
 sb_module(gas      sb_grid)
 sb_module(dem      sb_closure)
 # The DEM pair kernel is written for the vectoriser (docs/dem.md): -O3 vectorises its
-# batch loops; -fno-trapping-math lets it evaluate both arms of the branch-free limits.
+# batch loops, -fno-math-errno lets it vectorise the square roots, -fno-trapping-math lets
+# it evaluate both arms of the branch-free limits.
 set_source_files_properties(src/dem/sb_dem.c PROPERTIES COMPILE_OPTIONS
-  "$<$<NOT:$<CONFIG:Debug>>:-O3;-fno-trapping-math>")
+  "$<$<NOT:$<CONFIG:Debug>>:-O3;-fno-math-errno;-fno-trapping-math>")
 sb_module(track    sb_core PkgConfig::HDF5)
 sb_module(spray    sb_gas sb_dem sb_track)
 sb_module(io       sb_core PkgConfig::HDF5)

@@ -542,7 +542,7 @@ static void wall_contacts(SbDem d, int i, double *elastic, double *maxov, double
  * velocities and of the history (scalar), the force law (vectorised: branch-free Coulomb
  * and rolling limits), and the scatter of forces, torques and history (scalar).  The
  * scalar one-contact-at-a-time loop was latency bound and its contact test mispredicted. */
-#define SB_BATCH 128
+#define SB_BATCH 32
 typedef struct {
   int n;
   int q[SB_BATCH], i[SB_BATCH], j[SB_BATCH];
@@ -560,6 +560,15 @@ typedef struct {
   int contacts;
 } SbPairAcc;
 
+/* Compiled twice on x86-64 (GCC, clang): for the baseline (SSE2) and for x86-64-v3 (AVX2,
+ * FMA), chosen when the program starts by what the processor has. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(SB_NO_TARGET_CLONES)
+#define SB_DEM_CLONES __attribute__((target_clones("default", "arch=x86-64-v3")))
+#else
+#define SB_DEM_CLONES
+#endif
+
+SB_DEM_CLONES
 static void pair_batch(SbDem d, SbBatch *restrict b, double dt, int stats, SbPairAcc *acc) {
   SbParticles *p = &d->p;
   const int m = b->n;

@@ -388,37 +388,51 @@ static PetscErrorCode build_lists(SbDem d) {
     d->cappairs = tc;
   }
   GROW(d->nb_start, n + 1);
+  /* Branch free: every candidate is written, an accepted one advances the count.  The
+   * history of a new entry is not zeroed here: a pair that starts touching zeroes its own
+   * (pair_batch), and the touching ones get theirs from the old list below. */
   long np = 0;
   d->nb_start[0] = 0;
+  const double *restrict X = p->x, *restrict RAD = p->radius;
   for (int i = 0; i < n; i++) {
     int c = d->cell_of[i];
     long cz = c / (nc[0] * nc[1]), cy = (c / nc[0]) % nc[1], cx = c % nc[0];
-    const double *xi = &p->x[3 * i];
-    double ri = p->radius[i];
+    const double xi0 = X[3 * i], xi1 = X[3 * i + 1], xi2 = X[3 * i + 2];
+    const double ri = RAD[i];
     /* half stencil: the own cell (j > i) and the 13 cells after it */
+    int lo_q[14], hi_q[14];
+    long cand = 0;
     for (int o = 0; o < 14; o++) {
       long z = cz + SB_STENCIL[o][0], y = cy + SB_STENCIL[o][1], x = cx + SB_STENCIL[o][2];
+      lo_q[o] = hi_q[o] = 0;
       if (z < 0 || z >= nc[2] || y < 0 || y >= nc[1] || x < 0 || x >= nc[0]) continue;
       long cc = (z * nc[1] + y) * nc[0] + x;
-      for (int q = d->cell_start[cc]; q < d->cell_start[cc + 1]; q++) {
-        int j = d->cell_items[q];
-        if (o == 0 && j <= i) continue;
-        double dx = p->x[3 * j] - xi[0], dy = p->x[3 * j + 1] - xi[1], dz = p->x[3 * j + 2] - xi[2];
-        double cut = ri + p->radius[j] + skin;
-        if (dx * dx + dy * dy + dz * dz >= cut * cut) continue;
-        if (np == d->cappairs) {
-          d->cappairs = d->cappairs ? 2 * d->cappairs : 8L * n;
-          GROW(d->pairs, d->cappairs);
-          GROW(d->nb_j, d->cappairs);
-          GROW(d->nb_touch, d->cappairs);
-        }
-        memset(&d->pairs[np], 0, sizeof(SbPair));
-        d->nb_touch[np] = 0;
-        d->nb_j[np++] = j;
+      lo_q[o] = d->cell_start[cc];
+      hi_q[o] = d->cell_start[cc + 1];
+      cand += hi_q[o] - lo_q[o];
+    }
+    if (np + cand > d->cappairs) {
+      long cap = d->cappairs ? 2 * d->cappairs : 8L * n;
+      d->cappairs = cap > np + cand ? cap : np + cand;
+      GROW(d->pairs, d->cappairs);
+      GROW(d->nb_j, d->cappairs);
+      GROW(d->nb_touch, d->cappairs);
+    }
+    int *restrict NJ = d->nb_j;
+    const int *restrict ITEMS = d->cell_items;
+    for (int o = 0; o < 14; o++) {
+      for (int q = lo_q[o]; q < hi_q[o]; q++) {
+        const int j = ITEMS[q];
+        const double dx = X[3 * j] - xi0, dy = X[3 * j + 1] - xi1, dz = X[3 * j + 2] - xi2;
+        const double cut = ri + RAD[j] + skin;
+        const int near = dx * dx + dy * dy + dz * dz < cut * cut;
+        NJ[np] = j;
+        np += near & (o > 0 || j > i);
       }
     }
     d->nb_start[i + 1] = (int)np;
   }
+  memset(d->nb_touch, 0, (size_t)np);
   d->npairs = np;
   /* carry the history of touching pairs over */
   if (d->old_start && old_n > 0) {

@@ -481,90 +481,22 @@ static inline void cross_add(double s, const double a[3], const double b[3], dou
   out[2] += s * (a[0] * b[1] - a[1] * b[0]);
 }
 
-static void wall_contacts(SbDem d, int i, double *elastic, double *maxov, double *maxrel,
-                          int *count) {
-  SbParticles *p = &d->p;
-  uint32_t mask = d->wall_mask[i];
-  SbWallHist *slots = &p->wall_hist[SB_WALL_SLOTS * i];
-  double ri = p->radius[i];
-  const double *xi = &p->x[3 * i], *vi = &p->v[3 * i], *wi = &p->omega[3 * i];
-  int seen[SB_WALL_SLOTS] = {0};
-  while (mask) {
-    int w = __builtin_ctz(mask);
-    mask &= mask - 1;
-    SbContactIn in;
-    double dist = sb_dem_wall_distance_inline(&d->walls[w], xi, in.n);
-    if (dist >= ri) continue;
-    int s = -1, free_s = -1;
-    for (int k = 0; k < SB_WALL_SLOTS; k++) {
-      if (slots[k].wall == w) s = k;
-      if (slots[k].wall < 0 && free_s < 0) free_s = k;
-    }
-    SbWallHist scratch;
-    SbWallHist *h;
-    if (s >= 0) {
-      h = &slots[s];
-      seen[s] = 1;
-    } else if (free_s >= 0) {
-      h = &slots[free_s];
-      memset(h, 0, sizeof *h);
-      h->wall = w;
-      seen[free_s] = 1;
-    } else {
-      memset(&scratch, 0, sizeof scratch);
-      h = &scratch;
-      d->slot_overflow++;
-    }
-    in.delta = ri - dist;
-    double arm = ri - 0.5 * in.delta; /* lever arm to the contact point, as LIGGGHTS */
-    in.r_eff = ri;
-    in.m_eff = p->mass[i];
-    in.s = sqrt(ri * in.delta);
-    in.sm = sqrt(in.s * in.m_eff);
-    in.dt = d->par.dt;
-    in.mat = &d->mpw;
-    for (int k = 0; k < 3; k++) {
-      in.vrel[k] = vi[k];
-      in.wrel[k] = wi[k];
-    }
-    cross_add(arm, wi, in.n, in.vrel);
-    in.shear = h->shear;
-    in.roll = h->roll;
-    SbContactOut out;
-    sb_dem_contact(&in, &out);
-    double *f = &p->f[3 * i], *t = &p->torque[3 * i];
-    for (int k = 0; k < 3; k++) {
-      f[k] += -out.fn * in.n[k] + out.ft[k];
-      t[k] += h->roll[k];
-    }
-    cross_add(arm, in.n, out.ft, t);
-    *elastic += out.elastic;
-    if (in.delta > *maxov) *maxov = in.delta;
-    if (in.delta / (2 * ri) > *maxrel) *maxrel = in.delta / (2 * ri);
-    (*count)++;
-  }
-  for (int k = 0; k < SB_WALL_SLOTS; k++)
-    if (!seen[k] && slots[k].wall >= 0) {
-      memset(&slots[k], 0, sizeof slots[k]);
-      slots[k].wall = -1;
-    }
-}
-
 /* Contacts are processed in batches of structure-of-arrays: the list loop appends every
  * candidate pair branch free (a touching one advances the count), then for a batch: the
  * geometry and square roots (a loop without dependences, vectorised), the gather of the
  * velocities and of the history (scalar), the force law (vectorised: branch-free Coulomb
  * and rolling limits), and the scatter of forces, torques and history (scalar).  The
  * scalar one-contact-at-a-time loop was latency bound and its contact test mispredicted. */
-#define SB_BATCH 32
+#define SB_BATCH 64
 typedef struct {
   int n;
   int q[SB_BATCH], i[SB_BATCH], j[SB_BATCH];
   unsigned char fresh[SB_BATCH]; /* the pair was not touching at the previous step */
-  double dx[3][SB_BATCH], r2[SB_BATCH], ri[SB_BATCH], rj[SB_BATCH], reff[SB_BATCH], meff[SB_BATCH];
+  double dx[3][SB_BATCH], r2[SB_BATCH];
   /* per contact, filled by pair_batch */
-  double nrm[3][SB_BATCH], delta[SB_BATCH], s[SB_BATCH], sm[SB_BATCH], ai[SB_BATCH], aj[SB_BATCH];
-  double vr[3][SB_BATCH], wr[3][SB_BATCH], ws[3][SB_BATCH];
+  double ri[SB_BATCH], rj[SB_BATCH], reff[SB_BATCH], meff[SB_BATCH];
+  double delta[SB_BATCH], s[SB_BATCH], ai[SB_BATCH], aj[SB_BATCH];
+  double vr[3][SB_BATCH], wi[3][SB_BATCH], wj[3][SB_BATCH];
   double xs[3][SB_BATCH], mr[3][SB_BATCH]; /* history in, updated */
   double fc[3][SB_BATCH], tc[3][SB_BATCH];
 } SbBatch;
@@ -586,29 +518,23 @@ SB_DEM_CLONES
 static void pair_batch(SbDem d, SbBatch *restrict b, double dt, int stats, SbPairAcc *acc) {
   SbParticles *p = &d->p;
   const int m = b->n;
-  for (int k = 0; k < m; k++) {
-    const double r = sqrt(b->r2[k]), ir = 1.0 / r;
-    const double delta = b->ri[k] + b->rj[k] - r, s = sqrt(b->reff[k] * delta);
-    b->delta[k] = delta;
-    b->nrm[0][k] = b->dx[0][k] * ir;
-    b->nrm[1][k] = b->dx[1][k] * ir;
-    b->nrm[2][k] = b->dx[2][k] * ir;
-    b->s[k] = s;
-    b->sm[k] = sqrt(s * b->meff[k]);
-    b->ai[k] = b->ri[k] - 0.5 * delta; /* lever arms */
-    b->aj[k] = b->rj[k] - 0.5 * delta;
-  }
   const double *restrict V = p->v, *restrict W = p->omega;
+  const double *restrict RAD = p->radius, *restrict MASS = p->mass;
   double *restrict F = p->f, *restrict T = p->torque;
   SbPair *restrict H = d->pairs;
   for (int k = 0; k < m; k++) {
     const int i = b->i[k], j = b->j[k];
+    const double ri = RAD[i], rj = RAD[j], mi = MASS[i], mj = MASS[j];
+    b->ri[k] = ri;
+    b->rj[k] = rj;
+    b->reff[k] = ri == rj ? 0.5 * ri : ri * rj / (ri + rj);
+    b->meff[k] = mi == mj ? 0.5 * mi : mi * mj / (mi + mj);
     SbPair *e = &H[b->q[k]];
     if (b->fresh[k]) memset(e, 0, sizeof *e);
     for (int c = 0; c < 3; c++) {
       b->vr[c][k] = V[3 * i + c] - V[3 * j + c];
-      b->wr[c][k] = W[3 * i + c] - W[3 * j + c];
-      b->ws[c][k] = b->ai[k] * W[3 * i + c] + b->aj[k] * W[3 * j + c];
+      b->wi[c][k] = W[3 * i + c];
+      b->wj[c][k] = W[3 * j + c];
       b->xs[c][k] = e->shear[c];
       b->mr[c][k] = e->roll[c];
     }
@@ -618,17 +544,26 @@ static void pair_batch(SbDem d, SbBatch *restrict b, double dt, int stats, SbPai
   const double mu = mat->mu, mur = mat->mur;
 #pragma GCC ivdep
   for (int k = 0; k < m; k++) {
+    const double r = sqrt(b->r2[k]), ir = 1.0 / r;
+    const double delta = b->ri[k] + b->rj[k] - r, s = sqrt(b->reff[k] * delta);
+    const double sm = sqrt(s * b->meff[k]);
+    const double ai = b->ri[k] - 0.5 * delta, aj = b->rj[k] - 0.5 * delta; /* lever arms */
     SbContactVals v;
-    v.n0 = b->nrm[0][k], v.n1 = b->nrm[1][k], v.n2 = b->nrm[2][k];
-    const double w0 = b->ws[0][k], w1 = b->ws[1][k], w2 = b->ws[2][k];
+    v.n0 = b->dx[0][k] * ir, v.n1 = b->dx[1][k] * ir, v.n2 = b->dx[2][k] * ir;
+    const double w0 = ai * b->wi[0][k] + aj * b->wj[0][k], w1 = ai * b->wi[1][k] + aj * b->wj[1][k],
+                 w2 = ai * b->wi[2][k] + aj * b->wj[2][k];
     v.v0 = b->vr[0][k] + (w1 * v.n2 - w2 * v.n1);
     v.v1 = b->vr[1][k] + (w2 * v.n0 - w0 * v.n2);
     v.v2 = b->vr[2][k] + (w0 * v.n1 - w1 * v.n0);
-    v.w0 = b->wr[0][k], v.w1 = b->wr[1][k], v.w2 = b->wr[2][k];
+    v.w0 = b->wi[0][k] - b->wj[0][k], v.w1 = b->wi[1][k] - b->wj[1][k],
+    v.w2 = b->wi[2][k] - b->wj[2][k];
     v.x0 = b->xs[0][k], v.x1 = b->xs[1][k], v.x2 = b->xs[2][k];
     v.m0 = b->mr[0][k], v.m1 = b->mr[1][k], v.m2 = b->mr[2][k];
-    sb_dem_contact_vals(&v, b->delta[k], b->reff[k], b->s[k], b->sm[k], dt, kn_c, kt_c, gn_c, gt_c,
-                        mu, mur);
+    sb_dem_contact_vals(&v, delta, b->reff[k], s, sm, dt, kn_c, kt_c, gn_c, gt_c, mu, mur);
+    b->delta[k] = delta;
+    b->s[k] = s;
+    b->ai[k] = ai;
+    b->aj[k] = aj;
     b->fc[0][k] = -v.fn * v.n0 + v.f0;
     b->fc[1][k] = -v.fn * v.n1 + v.f1;
     b->fc[2][k] = -v.fn * v.n2 + v.f2;
@@ -665,6 +600,131 @@ static void pair_batch(SbDem d, SbBatch *restrict b, double dt, int stats, SbPai
   b->n = 0;
 }
 
+/* Particle-wall contacts in batches too: the distance and the history slot of each
+ * candidate (scalar), the law (vectorised), the forces, torques and history (scalar). */
+typedef struct {
+  int n;
+  int i[SB_BATCH];
+  SbWallHist *h[SB_BATCH];
+  SbWallHist scratch[SB_BATCH]; /* history of contacts that found no free slot */
+  double nrm[3][SB_BATCH], delta[SB_BATCH], r[SB_BATCH], m[SB_BATCH], arm[SB_BATCH];
+  double s[SB_BATCH], sm[SB_BATCH];
+  double vr[3][SB_BATCH], wr[3][SB_BATCH], xs[3][SB_BATCH], mr[3][SB_BATCH];
+  double fn[SB_BATCH], ft[3][SB_BATCH];
+} SbWallBatch;
+
+SB_DEM_CLONES
+static void wall_batch(SbDem d, SbWallBatch *restrict b, double dt, int stats, SbPairAcc *acc) {
+  SbParticles *p = &d->p;
+  const int m = b->n;
+  for (int k = 0; k < m; k++) {
+    const double s = sqrt(b->r[k] * b->delta[k]);
+    b->s[k] = s;
+    b->sm[k] = sqrt(s * b->m[k]);
+  }
+  const SbContactMat *mat = &d->mpw;
+  const double kn_c = mat->kn_c, kt_c = mat->kt_c, gn_c = mat->gn_c, gt_c = mat->gt_c;
+  const double mu = mat->mu, mur = mat->mur;
+#pragma GCC ivdep
+  for (int k = 0; k < m; k++) {
+    SbContactVals v;
+    v.n0 = b->nrm[0][k], v.n1 = b->nrm[1][k], v.n2 = b->nrm[2][k];
+    v.v0 = b->vr[0][k], v.v1 = b->vr[1][k], v.v2 = b->vr[2][k];
+    v.w0 = b->wr[0][k], v.w1 = b->wr[1][k], v.w2 = b->wr[2][k];
+    v.x0 = b->xs[0][k], v.x1 = b->xs[1][k], v.x2 = b->xs[2][k];
+    v.m0 = b->mr[0][k], v.m1 = b->mr[1][k], v.m2 = b->mr[2][k];
+    sb_dem_contact_vals(&v, b->delta[k], b->r[k], b->s[k], b->sm[k], dt, kn_c, kt_c, gn_c, gt_c, mu,
+                        mur);
+    b->fn[k] = v.fn;
+    b->ft[0][k] = v.f0, b->ft[1][k] = v.f1, b->ft[2][k] = v.f2;
+    b->xs[0][k] = v.x0, b->xs[1][k] = v.x1, b->xs[2][k] = v.x2;
+    b->mr[0][k] = v.m0, b->mr[1][k] = v.m1, b->mr[2][k] = v.m2;
+  }
+  double *restrict F = p->f, *restrict T = p->torque;
+  for (int k = 0; k < m; k++) {
+    const int i = b->i[k];
+    SbWallHist *h = b->h[k];
+    const double n[3] = {b->nrm[0][k], b->nrm[1][k], b->nrm[2][k]};
+    const double ft[3] = {b->ft[0][k], b->ft[1][k], b->ft[2][k]};
+    double *f = &F[3 * i], *t = &T[3 * i];
+    for (int c = 0; c < 3; c++) {
+      h->shear[c] = b->xs[c][k];
+      h->roll[c] = b->mr[c][k];
+      f[c] += -b->fn[k] * n[c] + ft[c];
+      t[c] += h->roll[c];
+    }
+    cross_add(b->arm[k], n, ft, t);
+  }
+  for (int k = 0; stats && k < m; k++) {
+    const double delta = b->delta[k], d2 = 2 * b->r[k];
+    acc->elastic += 0.4 * (kn_c * b->s[k]) * delta * delta;
+    if (delta > acc->maxov) acc->maxov = delta;
+    if (delta / d2 > acc->maxrel) acc->maxrel = delta / d2;
+  }
+  acc->contacts += m;
+  b->n = 0;
+}
+
+/* Candidate walls of particle i: contacts into the batch, history slots kept. */
+static void wall_candidates(SbDem d, int i, SbWallBatch *b, double dt, int stats, SbPairAcc *acc) {
+  SbParticles *p = &d->p;
+  uint32_t mask = d->wall_mask[i];
+  SbWallHist *slots = &p->wall_hist[SB_WALL_SLOTS * i];
+  const double ri = p->radius[i];
+  const double *xi = &p->x[3 * i], *vi = &p->v[3 * i], *wi = &p->omega[3 * i];
+  int seen[SB_WALL_SLOTS] = {0};
+  while (mask) {
+    int w = __builtin_ctz(mask);
+    mask &= mask - 1;
+    double n[3];
+    double dist = sb_dem_wall_distance_inline(&d->walls[w], xi, n);
+    if (dist >= ri) continue;
+    int s = -1, free_s = -1;
+    for (int k = 0; k < SB_WALL_SLOTS; k++) {
+      if (slots[k].wall == w) s = k;
+      if (slots[k].wall < 0 && free_s < 0) free_s = k;
+    }
+    const int k = b->n;
+    SbWallHist *h;
+    if (s >= 0) {
+      h = &slots[s];
+      seen[s] = 1;
+    } else if (free_s >= 0) {
+      h = &slots[free_s];
+      memset(h, 0, sizeof *h);
+      h->wall = w;
+      seen[free_s] = 1;
+    } else {
+      h = &b->scratch[k];
+      memset(h, 0, sizeof *h);
+      d->slot_overflow++;
+    }
+    const double delta = ri - dist;
+    const double arm = ri - 0.5 * delta; /* lever arm to the contact point, as LIGGGHTS */
+    double vrel[3] = {vi[0], vi[1], vi[2]};
+    cross_add(arm, wi, n, vrel);
+    b->i[k] = i;
+    b->h[k] = h;
+    b->delta[k] = delta;
+    b->r[k] = ri;
+    b->m[k] = p->mass[i];
+    b->arm[k] = arm;
+    for (int c = 0; c < 3; c++) {
+      b->nrm[c][k] = n[c];
+      b->vr[c][k] = vrel[c];
+      b->wr[c][k] = wi[c];
+      b->xs[c][k] = h->shear[c];
+      b->mr[c][k] = h->roll[c];
+    }
+    if (++b->n == SB_BATCH) wall_batch(d, b, dt, stats, acc);
+  }
+  for (int k = 0; k < SB_WALL_SLOTS; k++)
+    if (!seen[k] && slots[k].wall >= 0) {
+      memset(&slots[k], 0, sizeof slots[k]);
+      slots[k].wall = -1;
+    }
+}
+
 /* Contact, wall and hook forces; stats: also the diagnostics of sb_dem_stats. */
 static PetscErrorCode compute_forces(SbDem d, int stats) {
   SbParticles *p = &d->p;
@@ -681,7 +741,7 @@ static PetscErrorCode compute_forces(SbDem d, int stats) {
     }
   }
   const double dt = d->par.dt;
-  const double *restrict X = p->x, *restrict RAD = p->radius, *restrict MASS = p->mass;
+  const double *restrict X = p->x, *restrict RAD = p->radius;
   const int *restrict NJ = d->nb_j;
   unsigned char *restrict TOUCH = d->nb_touch;
   SbBatch batch;
@@ -691,13 +751,13 @@ static PetscErrorCode compute_forces(SbDem d, int stats) {
   double t0 = sb_wtime();
   for (int i = 0; i < n; i++) {
     const double xi0 = X[3 * i], xi1 = X[3 * i + 1], xi2 = X[3 * i + 2];
-    const double ri = RAD[i], mi = MASS[i];
+    const double ri = RAD[i];
     const int qend = d->nb_start[i + 1];
     for (int q = d->nb_start[i]; q < qend; q++) {
       const int j = NJ[q];
       const double dx0 = X[3 * j] - xi0, dx1 = X[3 * j + 1] - xi1, dx2 = X[3 * j + 2] - xi2;
       const double r2 = dx0 * dx0 + dx1 * dx1 + dx2 * dx2;
-      const double rj = RAD[j], rs = ri + rj, mj = MASS[j];
+      const double rs = ri + RAD[j];
       const int touch = r2 < rs * rs, k = b->n;
       b->q[k] = q;
       b->i[k] = i;
@@ -707,10 +767,6 @@ static PetscErrorCode compute_forces(SbDem d, int stats) {
       b->dx[1][k] = dx1;
       b->dx[2][k] = dx2;
       b->r2[k] = r2;
-      b->ri[k] = ri;
-      b->rj[k] = rj;
-      b->reff[k] = ri == rj ? 0.5 * ri : ri * rj / rs;
-      b->meff[k] = mi == mj ? 0.5 * mi : mi * mj / (mi + mj);
       TOUCH[q] = (unsigned char)touch;
       b->n += touch;
       if (b->n == SB_BATCH) pair_batch(d, b, dt, stats, &acc);
@@ -723,8 +779,18 @@ static PetscErrorCode compute_forces(SbDem d, int stats) {
   sumrel = acc.sumrel;
   contacts = acc.contacts;
   double t1 = sb_wtime();
-  for (int i = 0; i < n; i++)
-    if (d->wall_mask[i]) wall_contacts(d, i, &elastic, &maxov, &maxrel, &wcontacts);
+  {
+    SbWallBatch wb;
+    wb.n = 0;
+    SbPairAcc wacc = {0, 0, 0, 0, 0};
+    for (int i = 0; i < n; i++)
+      if (d->wall_mask[i]) wall_candidates(d, i, &wb, dt, stats, &wacc);
+    if (wb.n) wall_batch(d, &wb, dt, stats, &wacc);
+    elastic += wacc.elastic;
+    maxov = fmax(maxov, wacc.maxov);
+    maxrel = fmax(maxrel, wacc.maxrel);
+    wcontacts = wacc.contacts;
+  }
   double t2 = sb_wtime();
   d->time_pairs += t1 - t0;
   d->time_walls += t2 - t1;

@@ -396,37 +396,51 @@ static PetscErrorCode build_lists(SbDem d) {
     d->cappairs = tc;
   }
   GROW(d->nb_start, n + 1);
+  /* Branch free: every candidate is written, an accepted one advances the count.  The
+   * history of a new entry is not zeroed here: a pair that starts touching zeroes its own
+   * (pair_batch), and the touching ones get theirs from the old list below. */
   long np = 0;
   d->nb_start[0] = 0;
+  const double *restrict X = p->x, *restrict RAD = p->radius;
   for (int i = 0; i < n; i++) {
     int c = d->cell_of[i];
     long cz = c / (nc[0] * nc[1]), cy = (c / nc[0]) % nc[1], cx = c % nc[0];
-    const double *xi = &p->x[3 * i];
-    double ri = p->radius[i];
+    const double xi0 = X[3 * i], xi1 = X[3 * i + 1], xi2 = X[3 * i + 2];
+    const double ri = RAD[i];
     /* half stencil: the own cell (j > i) and the 13 cells after it */
+    int lo_q[14], hi_q[14];
+    long cand = 0;
     for (int o = 0; o < 14; o++) {
       long z = cz + SB_STENCIL[o][0], y = cy + SB_STENCIL[o][1], x = cx + SB_STENCIL[o][2];
+      lo_q[o] = hi_q[o] = 0;
       if (z < 0 || z >= nc[2] || y < 0 || y >= nc[1] || x < 0 || x >= nc[0]) continue;
       long cc = (z * nc[1] + y) * nc[0] + x;
-      for (int q = d->cell_start[cc]; q < d->cell_start[cc + 1]; q++) {
-        int j = d->cell_items[q];
-        if (o == 0 && j <= i) continue;
-        double dx = p->x[3 * j] - xi[0], dy = p->x[3 * j + 1] - xi[1], dz = p->x[3 * j + 2] - xi[2];
-        double cut = ri + p->radius[j] + skin;
-        if (dx * dx + dy * dy + dz * dz >= cut * cut) continue;
-        if (np == d->cappairs) {
-          d->cappairs = d->cappairs ? 2 * d->cappairs : 8L * n;
-          GROW(d->pairs, d->cappairs);
-          GROW(d->nb_j, d->cappairs);
-          GROW(d->nb_touch, d->cappairs);
-        }
-        memset(&d->pairs[np], 0, sizeof(SbPair));
-        d->nb_touch[np] = 0;
-        d->nb_j[np++] = j;
+      lo_q[o] = d->cell_start[cc];
+      hi_q[o] = d->cell_start[cc + 1];
+      cand += hi_q[o] - lo_q[o];
+    }
+    if (np + cand > d->cappairs) {
+      long cap = d->cappairs ? 2 * d->cappairs : 8L * n;
+      d->cappairs = cap > np + cand ? cap : np + cand;
+      GROW(d->pairs, d->cappairs);
+      GROW(d->nb_j, d->cappairs);
+      GROW(d->nb_touch, d->cappairs);
+    }
+    int *restrict NJ = d->nb_j;
+    const int *restrict ITEMS = d->cell_items;
+    for (int o = 0; o < 14; o++) {
+      for (int q = lo_q[o]; q < hi_q[o]; q++) {
+        const int j = ITEMS[q];
+        const double dx = X[3 * j] - xi0, dy = X[3 * j + 1] - xi1, dz = X[3 * j + 2] - xi2;
+        const double cut = ri + RAD[j] + skin;
+        const int near = dx * dx + dy * dy + dz * dz < cut * cut;
+        NJ[np] = j;
+        np += near & (o > 0 || j > i);
       }
     }
     d->nb_start[i + 1] = (int)np;
   }
+  memset(d->nb_touch, 0, (size_t)np);
   d->npairs = np;
   /* carry the history of touching pairs over */
   if (d->old_start && old_n > 0) {
@@ -475,26 +489,210 @@ static inline void cross_add(double s, const double a[3], const double b[3], dou
   out[2] += s * (a[0] * b[1] - a[1] * b[0]);
 }
 
-static void wall_contacts(SbDem d, int i, double *elastic, double *maxov, double *maxrel,
-                          int *count) {
+/* Contacts are processed in batches of structure-of-arrays: the list loop appends every
+ * candidate pair branch free (a touching one advances the count), then for a batch: the
+ * geometry and square roots (a loop without dependences, vectorised), the gather of the
+ * velocities and of the history (scalar), the force law (vectorised: branch-free Coulomb
+ * and rolling limits), and the scatter of forces, torques and history (scalar).  The
+ * scalar one-contact-at-a-time loop was latency bound and its contact test mispredicted. */
+#define SB_BATCH 64
+typedef struct {
+  int n;
+  int q[SB_BATCH], i[SB_BATCH], j[SB_BATCH];
+  unsigned char fresh[SB_BATCH]; /* the pair was not touching at the previous step */
+  double dx[3][SB_BATCH], r2[SB_BATCH];
+  /* per contact, filled by pair_batch */
+  double ri[SB_BATCH], rj[SB_BATCH], reff[SB_BATCH], meff[SB_BATCH];
+  double delta[SB_BATCH], s[SB_BATCH], ai[SB_BATCH], aj[SB_BATCH];
+  double vr[3][SB_BATCH], wi[3][SB_BATCH], wj[3][SB_BATCH];
+  double xs[3][SB_BATCH], mr[3][SB_BATCH]; /* history in, updated */
+  double fc[3][SB_BATCH], tc[3][SB_BATCH];
+} SbBatch;
+
+typedef struct {
+  double elastic, maxov, maxrel, sumrel;
+  int contacts;
+} SbPairAcc;
+
+/* Compiled twice on x86-64 (GCC, clang): for the baseline (SSE2) and for x86-64-v3 (AVX2,
+ * FMA), chosen when the program starts by what the processor has. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(SB_NO_TARGET_CLONES)
+#define SB_DEM_CLONES __attribute__((target_clones("default", "arch=x86-64-v3")))
+#else
+#define SB_DEM_CLONES
+#endif
+
+SB_DEM_CLONES
+static void pair_batch(SbDem d, SbBatch *restrict b, double dt, int stats, SbPairAcc *acc) {
+  SbParticles *p = &d->p;
+  const int m = b->n;
+  const double *restrict V = p->v, *restrict W = p->omega;
+  const double *restrict RAD = p->radius, *restrict MASS = p->mass;
+  double *restrict F = p->f, *restrict T = p->torque;
+  SbPair *restrict H = d->pairs;
+  for (int k = 0; k < m; k++) {
+    const int i = b->i[k], j = b->j[k];
+    const double ri = RAD[i], rj = RAD[j], mi = MASS[i], mj = MASS[j];
+    b->ri[k] = ri;
+    b->rj[k] = rj;
+    b->reff[k] = ri == rj ? 0.5 * ri : ri * rj / (ri + rj);
+    b->meff[k] = mi == mj ? 0.5 * mi : mi * mj / (mi + mj);
+    SbPair *e = &H[b->q[k]];
+    if (b->fresh[k]) memset(e, 0, sizeof *e);
+    for (int c = 0; c < 3; c++) {
+      b->vr[c][k] = V[3 * i + c] - V[3 * j + c];
+      b->wi[c][k] = W[3 * i + c];
+      b->wj[c][k] = W[3 * j + c];
+      b->xs[c][k] = e->shear[c];
+      b->mr[c][k] = e->roll[c];
+    }
+  }
+  const SbContactMat *mat = &d->mpp;
+  const double kn_c = mat->kn_c, kt_c = mat->kt_c, gn_c = mat->gn_c, gt_c = mat->gt_c;
+  const double mu = mat->mu, mur = mat->mur;
+#pragma GCC ivdep
+  for (int k = 0; k < m; k++) {
+    const double r = sqrt(b->r2[k]), ir = 1.0 / r;
+    const double delta = b->ri[k] + b->rj[k] - r, s = sqrt(b->reff[k] * delta);
+    const double sm = sqrt(s * b->meff[k]);
+    const double ai = b->ri[k] - 0.5 * delta, aj = b->rj[k] - 0.5 * delta; /* lever arms */
+    SbContactVals v;
+    v.n0 = b->dx[0][k] * ir, v.n1 = b->dx[1][k] * ir, v.n2 = b->dx[2][k] * ir;
+    const double w0 = ai * b->wi[0][k] + aj * b->wj[0][k], w1 = ai * b->wi[1][k] + aj * b->wj[1][k],
+                 w2 = ai * b->wi[2][k] + aj * b->wj[2][k];
+    v.v0 = b->vr[0][k] + (w1 * v.n2 - w2 * v.n1);
+    v.v1 = b->vr[1][k] + (w2 * v.n0 - w0 * v.n2);
+    v.v2 = b->vr[2][k] + (w0 * v.n1 - w1 * v.n0);
+    v.w0 = b->wi[0][k] - b->wj[0][k], v.w1 = b->wi[1][k] - b->wj[1][k],
+    v.w2 = b->wi[2][k] - b->wj[2][k];
+    v.x0 = b->xs[0][k], v.x1 = b->xs[1][k], v.x2 = b->xs[2][k];
+    v.m0 = b->mr[0][k], v.m1 = b->mr[1][k], v.m2 = b->mr[2][k];
+    sb_dem_contact_vals(&v, delta, b->reff[k], s, sm, dt, kn_c, kt_c, gn_c, gt_c, mu, mur);
+    b->delta[k] = delta;
+    b->s[k] = s;
+    b->ai[k] = ai;
+    b->aj[k] = aj;
+    b->fc[0][k] = -v.fn * v.n0 + v.f0;
+    b->fc[1][k] = -v.fn * v.n1 + v.f1;
+    b->fc[2][k] = -v.fn * v.n2 + v.f2;
+    b->tc[0][k] = v.n1 * v.f2 - v.n2 * v.f1;
+    b->tc[1][k] = v.n2 * v.f0 - v.n0 * v.f2;
+    b->tc[2][k] = v.n0 * v.f1 - v.n1 * v.f0;
+    b->xs[0][k] = v.x0, b->xs[1][k] = v.x1, b->xs[2][k] = v.x2;
+    b->mr[0][k] = v.m0, b->mr[1][k] = v.m1, b->mr[2][k] = v.m2;
+  }
+  for (int k = 0; k < m; k++) {
+    const int i = b->i[k], j = b->j[k];
+    SbPair *e = &H[b->q[k]];
+    const double ai = b->ai[k], aj = b->aj[k];
+    for (int c = 0; c < 3; c++) {
+      const double fc = b->fc[c][k], tc = b->tc[c][k], mr = b->mr[c][k];
+      F[3 * i + c] += fc;
+      F[3 * j + c] -= fc;
+      T[3 * i + c] += ai * tc + mr;
+      T[3 * j + c] += aj * tc - mr;
+      e->shear[c] = b->xs[c][k];
+      e->roll[c] = mr;
+    }
+  }
+  /* diagnostics (sb_dem_stats) only where they are reported: the last step of a run */
+  for (int k = 0; stats && k < m; k++) {
+    const double delta = b->delta[k], rs = b->ri[k] + b->rj[k];
+    acc->elastic += 0.4 * (kn_c * b->s[k]) * delta * delta;
+    if (delta > acc->maxov) acc->maxov = delta;
+    const double dmin = 2 * (b->ri[k] < b->rj[k] ? b->ri[k] : b->rj[k]);
+    if (delta > acc->maxrel * dmin) acc->maxrel = delta / dmin;
+    acc->sumrel += delta / rs;
+  }
+  acc->contacts += m;
+  b->n = 0;
+}
+
+/* Particle-wall contacts in batches too: the distance and the history slot of each
+ * candidate (scalar), the law (vectorised), the forces, torques and history (scalar). */
+typedef struct {
+  int n;
+  int i[SB_BATCH];
+  SbWallHist *h[SB_BATCH];
+  SbWallHist scratch[SB_BATCH]; /* history of contacts that found no free slot */
+  double nrm[3][SB_BATCH], delta[SB_BATCH], r[SB_BATCH], m[SB_BATCH], arm[SB_BATCH];
+  double s[SB_BATCH], sm[SB_BATCH];
+  double vr[3][SB_BATCH], wr[3][SB_BATCH], xs[3][SB_BATCH], mr[3][SB_BATCH];
+  double fn[SB_BATCH], ft[3][SB_BATCH];
+} SbWallBatch;
+
+SB_DEM_CLONES
+static void wall_batch(SbDem d, SbWallBatch *restrict b, double dt, int stats, SbPairAcc *acc) {
+  SbParticles *p = &d->p;
+  const int m = b->n;
+  for (int k = 0; k < m; k++) {
+    const double s = sqrt(b->r[k] * b->delta[k]);
+    b->s[k] = s;
+    b->sm[k] = sqrt(s * b->m[k]);
+  }
+  const SbContactMat *mat = &d->mpw;
+  const double kn_c = mat->kn_c, kt_c = mat->kt_c, gn_c = mat->gn_c, gt_c = mat->gt_c;
+  const double mu = mat->mu, mur = mat->mur;
+#pragma GCC ivdep
+  for (int k = 0; k < m; k++) {
+    SbContactVals v;
+    v.n0 = b->nrm[0][k], v.n1 = b->nrm[1][k], v.n2 = b->nrm[2][k];
+    v.v0 = b->vr[0][k], v.v1 = b->vr[1][k], v.v2 = b->vr[2][k];
+    v.w0 = b->wr[0][k], v.w1 = b->wr[1][k], v.w2 = b->wr[2][k];
+    v.x0 = b->xs[0][k], v.x1 = b->xs[1][k], v.x2 = b->xs[2][k];
+    v.m0 = b->mr[0][k], v.m1 = b->mr[1][k], v.m2 = b->mr[2][k];
+    sb_dem_contact_vals(&v, b->delta[k], b->r[k], b->s[k], b->sm[k], dt, kn_c, kt_c, gn_c, gt_c, mu,
+                        mur);
+    b->fn[k] = v.fn;
+    b->ft[0][k] = v.f0, b->ft[1][k] = v.f1, b->ft[2][k] = v.f2;
+    b->xs[0][k] = v.x0, b->xs[1][k] = v.x1, b->xs[2][k] = v.x2;
+    b->mr[0][k] = v.m0, b->mr[1][k] = v.m1, b->mr[2][k] = v.m2;
+  }
+  double *restrict F = p->f, *restrict T = p->torque;
+  for (int k = 0; k < m; k++) {
+    const int i = b->i[k];
+    SbWallHist *h = b->h[k];
+    const double n[3] = {b->nrm[0][k], b->nrm[1][k], b->nrm[2][k]};
+    const double ft[3] = {b->ft[0][k], b->ft[1][k], b->ft[2][k]};
+    double *f = &F[3 * i], *t = &T[3 * i];
+    for (int c = 0; c < 3; c++) {
+      h->shear[c] = b->xs[c][k];
+      h->roll[c] = b->mr[c][k];
+      f[c] += -b->fn[k] * n[c] + ft[c];
+      t[c] += h->roll[c];
+    }
+    cross_add(b->arm[k], n, ft, t);
+  }
+  for (int k = 0; stats && k < m; k++) {
+    const double delta = b->delta[k], d2 = 2 * b->r[k];
+    acc->elastic += 0.4 * (kn_c * b->s[k]) * delta * delta;
+    if (delta > acc->maxov) acc->maxov = delta;
+    if (delta / d2 > acc->maxrel) acc->maxrel = delta / d2;
+  }
+  acc->contacts += m;
+  b->n = 0;
+}
+
+/* Candidate walls of particle i: contacts into the batch, history slots kept. */
+static void wall_candidates(SbDem d, int i, SbWallBatch *b, double dt, int stats, SbPairAcc *acc) {
   SbParticles *p = &d->p;
   uint32_t mask = d->wall_mask[i];
   SbWallHist *slots = &p->wall_hist[SB_WALL_SLOTS * i];
-  double ri = p->radius[i];
+  const double ri = p->radius[i];
   const double *xi = &p->x[3 * i], *vi = &p->v[3 * i], *wi = &p->omega[3 * i];
   int seen[SB_WALL_SLOTS] = {0};
   while (mask) {
     int w = __builtin_ctz(mask);
     mask &= mask - 1;
-    SbContactIn in;
-    double dist = sb_dem_wall_distance_inline(&d->walls[w], xi, in.n);
+    double n[3];
+    double dist = sb_dem_wall_distance_inline(&d->walls[w], xi, n);
     if (dist >= ri) continue;
     int s = -1, free_s = -1;
     for (int k = 0; k < SB_WALL_SLOTS; k++) {
       if (slots[k].wall == w) s = k;
       if (slots[k].wall < 0 && free_s < 0) free_s = k;
     }
-    SbWallHist scratch;
+    const int k = b->n;
     SbWallHist *h;
     if (s >= 0) {
       h = &slots[s];
@@ -505,37 +703,28 @@ static void wall_contacts(SbDem d, int i, double *elastic, double *maxov, double
       h->wall = w;
       seen[free_s] = 1;
     } else {
-      memset(&scratch, 0, sizeof scratch);
-      h = &scratch;
+      h = &b->scratch[k];
+      memset(h, 0, sizeof *h);
       d->slot_overflow++;
     }
-    in.delta = ri - dist;
-    double arm = ri - 0.5 * in.delta; /* lever arm to the contact point, as LIGGGHTS */
-    in.r_eff = ri;
-    in.m_eff = p->mass[i];
-    in.s = sqrt(ri * in.delta);
-    in.sm = sqrt(in.s * in.m_eff);
-    in.dt = d->par.dt;
-    in.mat = &d->mpw;
-    for (int k = 0; k < 3; k++) {
-      in.vrel[k] = vi[k];
-      in.wrel[k] = wi[k];
+    const double delta = ri - dist;
+    const double arm = ri - 0.5 * delta; /* lever arm to the contact point, as LIGGGHTS */
+    double vrel[3] = {vi[0], vi[1], vi[2]};
+    cross_add(arm, wi, n, vrel);
+    b->i[k] = i;
+    b->h[k] = h;
+    b->delta[k] = delta;
+    b->r[k] = ri;
+    b->m[k] = p->mass[i];
+    b->arm[k] = arm;
+    for (int c = 0; c < 3; c++) {
+      b->nrm[c][k] = n[c];
+      b->vr[c][k] = vrel[c];
+      b->wr[c][k] = wi[c];
+      b->xs[c][k] = h->shear[c];
+      b->mr[c][k] = h->roll[c];
     }
-    cross_add(arm, wi, in.n, in.vrel);
-    in.shear = h->shear;
-    in.roll = h->roll;
-    SbContactOut out;
-    sb_dem_contact(&in, &out);
-    double *f = &p->f[3 * i], *t = &p->torque[3 * i];
-    for (int k = 0; k < 3; k++) {
-      f[k] += -out.fn * in.n[k] + out.ft[k];
-      t[k] += h->roll[k];
-    }
-    cross_add(arm, in.n, out.ft, t);
-    *elastic += out.elastic;
-    if (in.delta > *maxov) *maxov = in.delta;
-    if (in.delta / (2 * ri) > *maxrel) *maxrel = in.delta / (2 * ri);
-    (*count)++;
+    if (++b->n == SB_BATCH) wall_batch(d, b, dt, stats, acc);
   }
   for (int k = 0; k < SB_WALL_SLOTS; k++)
     if (!seen[k] && slots[k].wall >= 0) {
@@ -544,84 +733,8 @@ static void wall_contacts(SbDem d, int i, double *elastic, double *maxov, double
     }
 }
 
-/* Contacts are processed in batches: the geometry and the square roots of a batch first (a
- * loop without dependences between contacts, so the latencies of sqrt and division overlap),
- * then the force law.  The scalar one-contact-at-a-time loop was latency bound. */
-#define SB_BATCH 128
-typedef struct {
-  int n;
-  int q[SB_BATCH], i[SB_BATCH], j[SB_BATCH];
-  double dx[3][SB_BATCH], r2[SB_BATCH], rs[SB_BATCH], reff[SB_BATCH], meff[SB_BATCH];
-  double ir[SB_BATCH], delta[SB_BATCH], s[SB_BATCH], sm[SB_BATCH];
-} SbBatch;
-
-typedef struct {
-  double elastic, maxov, maxrel, sumrel;
-  int contacts;
-} SbPairAcc;
-
-static void pair_batch(SbDem d, SbBatch *b, double dt, SbPairAcc *acc) {
-  SbParticles *p = &d->p;
-  const int m = b->n;
-  for (int k = 0; k < m; k++) {
-    double r = sqrt(b->r2[k]);
-    b->ir[k] = 1.0 / r;
-    b->delta[k] = b->rs[k] - r;
-  }
-  for (int k = 0; k < m; k++)
-    b->s[k] = sqrt(b->reff[k] * b->delta[k]);
-  for (int k = 0; k < m; k++)
-    b->sm[k] = sqrt(b->s[k] * b->meff[k]);
-  const double *restrict V = p->v, *restrict W = p->omega, *restrict RAD = p->radius;
-  double *restrict F = p->f, *restrict T = p->torque;
-  SbPair *restrict H = d->pairs;
-  for (int k = 0; k < m; k++) {
-    const int i = b->i[k], j = b->j[k];
-    const double ri = RAD[i], rj = RAD[j], delta = b->delta[k], ir = b->ir[k];
-    SbPair *e = &H[b->q[k]];
-    SbContactIn in;
-    in.n[0] = b->dx[0][k] * ir;
-    in.n[1] = b->dx[1][k] * ir;
-    in.n[2] = b->dx[2][k] * ir;
-    in.delta = delta;
-    in.r_eff = b->reff[k];
-    in.m_eff = b->meff[k];
-    in.s = b->s[k];
-    in.sm = b->sm[k];
-    in.dt = dt;
-    in.mat = &d->mpp;
-    const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta; /* lever arms */
-    double wsum[3];
-    for (int c = 0; c < 3; c++) {
-      in.vrel[c] = V[3 * i + c] - V[3 * j + c];
-      in.wrel[c] = W[3 * i + c] - W[3 * j + c];
-      wsum[c] = ai * W[3 * i + c] + aj * W[3 * j + c];
-    }
-    cross_add(1.0, wsum, in.n, in.vrel);
-    in.shear = e->shear;
-    in.roll = e->roll;
-    SbContactOut out;
-    sb_dem_contact(&in, &out);
-    double tc[3] = {0, 0, 0};
-    cross_add(1.0, in.n, out.ft, tc);
-    for (int c = 0; c < 3; c++) {
-      const double fc = -out.fn * in.n[c] + out.ft[c];
-      F[3 * i + c] += fc;
-      F[3 * j + c] -= fc;
-      T[3 * i + c] += ai * tc[c] + e->roll[c];
-      T[3 * j + c] += aj * tc[c] - e->roll[c];
-    }
-    acc->elastic += out.elastic;
-    if (delta > acc->maxov) acc->maxov = delta;
-    const double dmin = 2 * (ri < rj ? ri : rj);
-    if (delta > acc->maxrel * dmin) acc->maxrel = delta / dmin;
-    acc->sumrel += delta / b->rs[k];
-    acc->contacts++;
-  }
-  b->n = 0;
-}
-
-static PetscErrorCode compute_forces(SbDem d) {
+/* Contact, wall and hook forces; stats: also the diagnostics of sb_dem_stats. */
+static PetscErrorCode compute_forces(SbDem d, int stats) {
   SbParticles *p = &d->p;
   int n = p->n_owned + p->n_halo;
   const double *g = d->par.gravity;
@@ -636,54 +749,56 @@ static PetscErrorCode compute_forces(SbDem d) {
     }
   }
   const double dt = d->par.dt;
-  const double *restrict X = p->x, *restrict RAD = p->radius, *restrict MASS = p->mass;
+  const double *restrict X = p->x, *restrict RAD = p->radius;
   const int *restrict NJ = d->nb_j;
   unsigned char *restrict TOUCH = d->nb_touch;
-  SbBatch b;
-  b.n = 0;
+  SbBatch batch;
+  SbBatch *b = &batch;
+  b->n = 0;
   SbPairAcc acc = {0, 0, 0, 0, 0};
   double t0 = sb_wtime();
   for (int i = 0; i < n; i++) {
     const double xi0 = X[3 * i], xi1 = X[3 * i + 1], xi2 = X[3 * i + 2];
-    const double ri = RAD[i], mi = MASS[i];
+    const double ri = RAD[i];
     const int qend = d->nb_start[i + 1];
     for (int q = d->nb_start[i]; q < qend; q++) {
       const int j = NJ[q];
       const double dx0 = X[3 * j] - xi0, dx1 = X[3 * j + 1] - xi1, dx2 = X[3 * j + 2] - xi2;
       const double r2 = dx0 * dx0 + dx1 * dx1 + dx2 * dx2;
-      const double rj = RAD[j], rs = ri + rj;
-      if (r2 >= rs * rs) {
-        if (TOUCH[q]) {
-          memset(&d->pairs[q], 0, sizeof(SbPair));
-          TOUCH[q] = 0;
-        }
-        continue;
-      }
-      TOUCH[q] = 1;
-      int k = b.n++;
-      b.q[k] = q;
-      b.i[k] = i;
-      b.j[k] = j;
-      b.dx[0][k] = dx0;
-      b.dx[1][k] = dx1;
-      b.dx[2][k] = dx2;
-      b.r2[k] = r2;
-      b.rs[k] = rs;
-      const double mj = MASS[j];
-      b.reff[k] = ri == rj ? 0.5 * ri : ri * rj / rs;
-      b.meff[k] = mi == mj ? 0.5 * mi : mi * mj / (mi + mj);
-      if (b.n == SB_BATCH) pair_batch(d, &b, dt, &acc);
+      const double rs = ri + RAD[j];
+      const int touch = r2 < rs * rs, k = b->n;
+      b->q[k] = q;
+      b->i[k] = i;
+      b->j[k] = j;
+      b->fresh[k] = !TOUCH[q];
+      b->dx[0][k] = dx0;
+      b->dx[1][k] = dx1;
+      b->dx[2][k] = dx2;
+      b->r2[k] = r2;
+      TOUCH[q] = (unsigned char)touch;
+      b->n += touch;
+      if (b->n == SB_BATCH) pair_batch(d, b, dt, stats, &acc);
     }
   }
-  if (b.n) pair_batch(d, &b, dt, &acc);
+  if (b->n) pair_batch(d, b, dt, stats, &acc);
   elastic += acc.elastic;
   maxov = acc.maxov;
   maxrel = acc.maxrel;
   sumrel = acc.sumrel;
   contacts = acc.contacts;
   double t1 = sb_wtime();
-  for (int i = 0; i < n; i++)
-    if (d->wall_mask[i]) wall_contacts(d, i, &elastic, &maxov, &maxrel, &wcontacts);
+  {
+    SbWallBatch wb;
+    wb.n = 0;
+    SbPairAcc wacc = {0, 0, 0, 0, 0};
+    for (int i = 0; i < n; i++)
+      if (d->wall_mask[i]) wall_candidates(d, i, &wb, dt, stats, &wacc);
+    if (wb.n) wall_batch(d, &wb, dt, stats, &wacc);
+    elastic += wacc.elastic;
+    maxov = fmax(maxov, wacc.maxov);
+    maxrel = fmax(maxrel, wacc.maxrel);
+    wcontacts = wacc.contacts;
+  }
   double t2 = sb_wtime();
   d->time_pairs += t1 - t0;
   d->time_walls += t2 - t1;
@@ -707,7 +822,7 @@ PetscErrorCode sb_dem_run(SbDem d, long long nsteps) {
   const double lim = 0.25 * d->par.skin * d->par.skin;
   PetscFunctionBegin;
   if (d->need_build) PetscCall(build_lists(d));
-  if (!d->forces_valid) PetscCall(compute_forces(d));
+  if (!d->forces_valid) PetscCall(compute_forces(d, 1));
   double t0 = sb_wtime();
   for (long long s = 0; s < nsteps; s++) {
     int n = p->n_owned + p->n_halo;
@@ -734,7 +849,7 @@ PetscErrorCode sb_dem_run(SbDem d, long long nsteps) {
       d->time_lists += sb_wtime() - t1;
     }
     d->time_integrate += t1 - t0;
-    PetscCall(compute_forces(d));
+    PetscCall(compute_forces(d, s == nsteps - 1));
     t0 = sb_wtime();
     for (int i = 0; i < n; i++) {
       double im = hdt * p->inv_mass[i], ii = hdt * p->inv_inertia[i];

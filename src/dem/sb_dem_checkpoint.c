@@ -65,7 +65,19 @@ PetscErrorCode sb_dem_checkpoint_write(SbDem dem, SbCheckpoint ck) {
   PetscCall(sb_checkpoint_write_ints(ck, "dem/nb_start", st.nb_start ? ln + 1 : 0, st.nb_start));
   PetscCall(sb_checkpoint_write_ints(ck, "dem/nb_j", np, st.nb_j));
   PetscCall(sb_checkpoint_write_bytes(ck, "dem/nb_touch", np, st.nb_touch));
-  PetscCall(sb_checkpoint_write_doubles(ck, "dem/pairs", 6 * np, (const double *)st.pairs));
+  /* The history of an entry that is not touching is not kept (the list build leaves it
+   * as it finds it; a pair that starts touching zeroes its own): written as zeros, so
+   * that the file depends only on the state and a restarted run writes the same bytes. */
+  SbPair *pairs;
+  PetscCall(PetscMalloc1(np ? np : 1, &pairs));
+  for (size_t q = 0; q < np; q++)
+    if (st.nb_touch[q])
+      pairs[q] = st.pairs[q];
+    else
+      memset(&pairs[q], 0, sizeof pairs[q]);
+  ierr = sb_checkpoint_write_doubles(ck, "dem/pairs", 6 * np, (const double *)pairs);
+  PetscCall(PetscFree(pairs));
+  PetscCall(ierr);
   PetscCall(sb_checkpoint_write_doubles(ck, "dem/x0", 3 * ln, st.x0));
   PetscCall(sb_checkpoint_write_ints(ck, "dem/wall_mask", ln, (const int *)st.wall_mask));
   long long cnt[6] = {st.steps,         st.builds,     st.contacts,

@@ -113,6 +113,15 @@ if(TARGET phys_gas_parallel)
   set_tests_properties(physics/gas_parallel_np2 PROPERTIES LABELS physics ENVIRONMENT "${SB_TEST_ENV}" TIMEOUT 600)
 endif()
 
+# The DEM decomposition test on two and four ranks (issue 10: 1, 2, 4 ranks agree).
+if(TARGET phys_dem_parallel)
+  foreach(np 2 4)
+    add_test(NAME physics/dem_parallel_np${np} COMMAND mpirun --oversubscribe -np ${np} $<TARGET_FILE:phys_dem_parallel>
+             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests)
+    set_tests_properties(physics/dem_parallel_np${np} PROPERTIES LABELS physics ENVIRONMENT "${SB_TEST_ENV}" TIMEOUT 600)
+  endforeach()
+endif()
+
 # End-to-end command-line tests: tests/cli/*.sh, run against the built program.
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/cli/*.sh)
 foreach(src ${cli_tests})

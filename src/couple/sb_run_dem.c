@@ -2,9 +2,12 @@
 #include "core/sb_error.h"
 #include "core/sb_log.h"
 #include "couple/sb_walls_build.h"
+#include "dem/sb_dem_mpi.h"
+#include "grid/sb_grid.h"
 #include "io/sb_snapshot_particles.h"
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 PetscErrorCode sb_run_dem_build(const SbSetup *s, SbDem *dem) {
   PetscFunctionBegin;
@@ -63,59 +66,188 @@ PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, double t)
   PetscFunctionReturn(0);
 }
 
-/* The final state as plain CSV (id, position, radius, velocity) for quick analysis. */
-static PetscErrorCode write_final_csv(SbDem dem, const char *path) {
-  SbParticles *p = sb_dem_particles(dem);
+/* On several ranks: the DEM decomposed as the gas grid of the case would be (or as
+ * -dem_processors says); every rank inserts the same bed and keeps its own parcels. */
+static PetscErrorCode decompose(const SbSetup *s, SbDem dem, SbDemMpi *mp) {
+  int size;
+  SbGrid grid = NULL;
   PetscFunctionBegin;
-  FILE *f = fopen(path, "w");
-  PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
-  fprintf(f, "id [-],x [m],y [m],z [m],radius [m],vx [m/s],vy [m/s],vz [m/s]\n");
-  for (int i = 0; i < p->n_owned; i++)
-    fprintf(f, "%lld,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g\n", (long long)p->id[i], p->x[3 * i],
-            p->x[3 * i + 1], p->x[3 * i + 2], p->radius[i], p->v[3 * i], p->v[3 * i + 1],
-            p->v[3 * i + 2]);
-  int bad = ferror(f);
-  bad |= fclose(f);
+  *mp = NULL;
+  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
+  if (size == 1) PetscFunctionReturn(0);
+  PetscCall(sb_grid_create(PETSC_COMM_WORLD, &s->apparatus, s->gas.cell_size, &grid));
+  PetscCall(sb_dem_mpi_create_da(dem, grid->da, grid->origin, grid->h, 1, mp));
+  PetscCall(sb_grid_destroy(&grid));
+  PetscFunctionReturn(0);
+}
+
+/* Every parcel (gathered on rank 0 and sorted by id on several ranks; rank 0 alone writes). */
+typedef struct {
+  SbDemGathered g;
+  int gathered;
+} SbRunView;
+
+static PetscErrorCode view_get(SbDem dem, SbDemMpi mp, SbRunView *w) {
+  PetscFunctionBegin;
+  memset(w, 0, sizeof *w);
+  if (mp) {
+    PetscCall(sb_dem_mpi_gather(mp, &w->g));
+    w->gathered = 1;
+    PetscFunctionReturn(0);
+  }
+  SbParticles *p = sb_dem_particles(dem);
+  w->g = (SbDemGathered){.n = p->n_owned,
+                         .id = p->id,
+                         .x = p->x,
+                         .v = p->v,
+                         .omega = p->omega,
+                         .radius = p->radius,
+                         .temperature = p->temperature,
+                         .m_surface = p->m_surface,
+                         .m_solid = p->m_solid};
+  PetscFunctionReturn(0);
+}
+
+static void view_free(SbRunView *w) {
+  if (w->gathered) sb_dem_gathered_free(&w->g);
+}
+
+static PetscErrorCode snapshot(SbParticleSnapshot snap, SbDem dem, SbDemMpi mp, int *count) {
+  SbRunView w;
+  int rank;
+  PetscFunctionBegin;
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  PetscCall(view_get(dem, mp, &w));
+  if (rank == 0) {
+    SbParticleScalar sc[3] = {
+        {"temperature", w.g.temperature}, {"m_surface", w.g.m_surface}, {"m_solid", w.g.m_solid}};
+    SbParticleFrame fr = {.n = w.g.n,
+                          .x = w.g.x,
+                          .v = w.g.v,
+                          .omega = w.g.omega,
+                          .radius = w.g.radius,
+                          .id = w.g.id,
+                          .nscalar = 3,
+                          .scalar = sc};
+    PetscErrorCode err = sb_snapshot_particles_write(snap, sb_dem_time(dem), &fr);
+    if (err) view_free(&w);
+    PetscCall(err);
+  }
+  view_free(&w);
+  (*count)++;
+  PetscFunctionReturn(0);
+}
+
+/* The final state as plain CSV (id, position, radius, velocity) for quick analysis. */
+static PetscErrorCode write_final_csv(SbDem dem, SbDemMpi mp, const char *path) {
+  SbRunView w;
+  int rank, bad = 0;
+  PetscFunctionBegin;
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  PetscCall(view_get(dem, mp, &w));
+  if (rank == 0) {
+    const SbDemGathered *g = &w.g;
+    FILE *f = fopen(path, "w");
+    if (f) {
+      fprintf(f, "id [-],x [m],y [m],z [m],radius [m],vx [m/s],vy [m/s],vz [m/s]\n");
+      for (int i = 0; i < g->n; i++)
+        fprintf(f, "%lld,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g\n", (long long)g->id[i], g->x[3 * i],
+                g->x[3 * i + 1], g->x[3 * i + 2], g->radius[i], g->v[3 * i], g->v[3 * i + 1],
+                g->v[3 * i + 2]);
+      bad = ferror(f);
+      bad |= fclose(f);
+    } else
+      bad = 2;
+  }
+  view_free(&w);
+  PetscCheck(bad != 2, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
   PetscCheck(!bad, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s (disk full?)", path);
   PetscFunctionReturn(0);
 }
 
-static void monitor_row(FILE *f, SbDem dem) {
+/* Monitors over all ranks: statistics, bed height, parcel count. */
+static PetscErrorCode run_stats(SbDem dem, SbDemMpi mp, SbDemStats *st, double *bed_height,
+                                long long *parcels) {
+  PetscFunctionBegin;
+  if (!mp) {
+    sb_dem_stats(dem, st);
+    *bed_height = sb_run_dem_bed_height(dem);
+    *parcels = sb_dem_particles(dem)->n_owned;
+    PetscFunctionReturn(0);
+  }
+  SbParticles *p = sb_dem_particles(dem);
+  double sum = 0, all;
+  for (int i = 0; i < p->n_owned; i++)
+    sum += p->x[3 * i + 1];
+  PetscCall(sb_dem_mpi_stats(mp, st));
+  PetscCall(sb_dem_mpi_count(mp, parcels));
+  PetscCallMPI(MPI_Allreduce(&sum, &all, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD));
+  *bed_height = *parcels ? 2 * all / *parcels : 0;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode monitor_row(FILE *f, SbDem dem, SbDemMpi mp) {
   SbDemStats st;
-  sb_dem_stats(dem, &st);
-  fprintf(f, "%.9g,%.9g,%d,%d,%.9g,%.9g,%.9g,%.9g,%lld\n", sb_dem_time(dem), st.kinetic,
-          st.contacts, st.wall_contacts, st.max_overlap, st.max_overlap_rel, st.mean_overlap_rel,
-          sb_run_dem_bed_height(dem), sb_dem_list_builds(dem));
-  fflush(f);
+  double hb;
+  long long np;
+  PetscFunctionBegin;
+  PetscCall(run_stats(dem, mp, &st, &hb, &np));
+  if (f) {
+    fprintf(f, "%.9g,%.9g,%d,%d,%.9g,%.9g,%.9g,%.9g,%lld\n", sb_dem_time(dem), st.kinetic,
+            st.contacts, st.wall_contacts, st.max_overlap, st.max_overlap_rel, st.mean_overlap_rel,
+            hb, sb_dem_list_builds(dem));
+    fflush(f);
+  }
+  PetscFunctionReturn(0);
 }
 
 PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, SbRunDemResult *res) {
   SbDem dem = NULL;
+  SbDemMpi mp = NULL;
   SbParticleSnapshot snap = NULL;
   SbProgress pg = NULL;
+  FILE *mon = NULL;
   char path[4200];
+  int rank, size, nsnap = 0;
   PetscFunctionBegin;
   double w0 = sb_wtime();
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
   PetscCall(sb_run_dem_build(s, &dem));
   double dt = s->dem.timestep, t_end = s->time.end;
   double dt_r = sb_dem_rayleigh_dt(dem);
-  sb_info("DEM only: %d parcels of %.3g mm, dt %g s (%.2f of the Rayleigh step), %d walls",
+  sb_info("DEM only: %d parcels of %.3g mm, dt %g s (%.2f of the Rayleigh step), %d walls, "
+          "%d rank(s)",
           sb_dem_particles(dem)->n_owned, 1e3 * sb_bed_parcel_diameter(&s->bed), dt, dt / dt_r,
-          sb_dem_n_walls(dem));
+          sb_dem_n_walls(dem), size);
+  PetscCall(decompose(s, dem, &mp));
   snprintf(path, sizeof path, "%s/monitors.csv", dir);
-  FILE *mon = fopen(path, "w");
-  PetscCheck(mon, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
-  fprintf(mon, "time [s],kinetic_energy [J],contacts [-],wall_contacts [-],max_overlap [m],"
-               "max_overlap_ratio [-],mean_overlap_ratio [-],bed_height [m],list_builds [-]\n");
+  int bad = 0;
+  if (rank == 0) {
+    mon = fopen(path, "w");
+    bad = !mon;
+  }
+  PetscCallMPI(MPI_Bcast(&bad, 1, MPI_INT, 0, PETSC_COMM_WORLD));
+  PetscCheck(!bad, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
+  if (mon)
+    fprintf(mon, "time [s],kinetic_energy [J],contacts [-],wall_contacts [-],max_overlap [m],"
+                 "max_overlap_ratio [-],mean_overlap_ratio [-],bed_height [m],list_builds [-]\n");
   PetscCall(sb_snapshot_particles_create(dir, "particles", &snap));
   PetscCall(sb_dem_run(dem, 0));
-  monitor_row(mon, dem);
+  if (mp) {
+    SbParticles *p = sb_dem_particles(dem);
+    int mn, mx, no = p->n_owned;
+    PetscCallMPI(MPI_Allreduce(&no, &mn, 1, MPI_INT, MPI_MIN, PETSC_COMM_WORLD));
+    PetscCallMPI(MPI_Allreduce(&no, &mx, 1, MPI_INT, MPI_MAX, PETSC_COMM_WORLD));
+    sb_info("decomposed over %d ranks: %d to %d parcels per rank", size, mn, mx);
+  }
+  PetscCall(monitor_row(mon, dem, mp));
   long long total = llround(t_end / dt);
   long long every_mon = s->time.monitor_interval > 0 ? llround(s->time.monitor_interval / dt) : 0;
   long long every_snap =
       s->time.snapshot_interval > 0 ? llround(s->time.snapshot_interval / dt) : 0;
   if (every_mon < 1) every_mon = total > 0 ? total : 1;
-  if (every_snap > 0) PetscCall(sb_run_dem_snapshot(snap, dem, sb_dem_time(dem)));
+  if (every_snap > 0) PetscCall(snapshot(snap, dem, mp, &nsnap));
   PetscCall(sb_progress_create("dem", t_end, "s simulated", &pg));
   long long done = 0;
   while (done < total) {
@@ -127,26 +259,23 @@ PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, SbRunDemResult *res
     if (next > total) next = total;
     PetscCall(sb_dem_run(dem, next - done));
     done = next;
-    if (done % every_mon == 0 || done == total) monitor_row(mon, dem);
-    if (every_snap > 0 && done % every_snap == 0)
-      PetscCall(sb_run_dem_snapshot(snap, dem, sb_dem_time(dem)));
+    if (done % every_mon == 0 || done == total) PetscCall(monitor_row(mon, dem, mp));
+    if (every_snap > 0 && done % every_snap == 0) PetscCall(snapshot(snap, dem, mp, &nsnap));
     PetscCall(sb_progress_update(pg, sb_dem_time(dem)));
   }
   PetscCall(sb_progress_destroy(&pg));
-  if (every_snap == 0 || total % every_snap != 0)
-    PetscCall(sb_run_dem_snapshot(snap, dem, sb_dem_time(dem)));
-  fclose(mon);
+  if (every_snap == 0 || total % every_snap != 0) PetscCall(snapshot(snap, dem, mp, &nsnap));
+  if (mon) fclose(mon);
   snprintf(path, sizeof path, "%s/particles_final.csv", dir);
-  PetscCall(write_final_csv(dem, path));
-  res->parcels = sb_dem_particles(dem)->n_owned;
+  PetscCall(write_final_csv(dem, mp, path));
+  PetscCall(run_stats(dem, mp, &res->last, &res->bed_height, &res->parcels));
   res->steps = sb_dem_steps(dem);
   res->list_builds = sb_dem_list_builds(dem);
   res->t_end = sb_dem_time(dem);
-  res->bed_height = sb_run_dem_bed_height(dem);
-  res->snapshots = sb_snapshot_particles_count(snap);
-  sb_dem_stats(dem, &res->last);
+  res->snapshots = nsnap;
   res->wall = sb_wtime() - w0;
   PetscCall(sb_snapshot_particles_destroy(&snap));
+  PetscCall(sb_dem_mpi_destroy(&mp));
   PetscCall(sb_dem_destroy(&dem));
   PetscFunctionReturn(0);
 }

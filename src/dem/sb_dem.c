@@ -41,6 +41,8 @@ struct SbDem_ {
   int contacts, wall_contacts, slot_overflow;
   SbDemForceHook hook;
   void *hook_ctx;
+  SbDemSyncHook sync; /* the decomposition (dem/sb_dem_mpi.h), NULL: serial */
+  void *sync_ctx;
   double time_pairs, time_walls, time_lists, time_integrate, time_hook; /* s, wall clock */
 };
 
@@ -148,6 +150,10 @@ void sb_dem_set_hook(SbDem d, SbDemForceHook hook, void *ctx) {
   d->hook = hook;
   d->hook_ctx = ctx;
 }
+void sb_dem_set_sync(SbDem d, SbDemSyncHook sync, void *ctx) {
+  d->sync = sync;
+  d->sync_ctx = ctx;
+}
 void sb_dem_invalidate(SbDem d) {
   d->need_build = 1;
 }
@@ -198,6 +204,12 @@ static PetscErrorCode particles_reserve(SbParticles *p, int cap) {
   GROW(p->wet, cap);
   GROW(p->wall_hist, SB_WALL_SLOTS * cap);
   p->cap = cap;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_dem_reserve(SbDem d, int cap) {
+  PetscFunctionBegin;
+  PetscCall(particles_reserve(&d->p, cap));
   PetscFunctionReturn(0);
 }
 
@@ -698,7 +710,10 @@ PetscErrorCode sb_dem_run(SbDem d, long long nsteps) {
   const double dt = d->par.dt, hdt = 0.5 * dt;
   const double lim = 0.25 * d->par.skin * d->par.skin;
   PetscFunctionBegin;
-  if (d->need_build) PetscCall(build_lists(d));
+  if (d->sync)
+    PetscCall(d->sync(d->sync_ctx, d, d->need_build));
+  else if (d->need_build)
+    PetscCall(build_lists(d));
   if (!d->forces_valid) PetscCall(compute_forces(d));
   double t0 = sb_wtime();
   for (long long s = 0; s < nsteps; s++) {
@@ -716,12 +731,16 @@ PetscErrorCode sb_dem_run(SbDem d, long long nsteps) {
         double dd = x[k] - x0[k];
         d2 += dd * dd;
       }
-      if (d2 > maxd2) maxd2 = d2;
+      if (d2 > maxd2 && i < p->n_owned) maxd2 = d2; /* halos: their owners decide */
     }
     d->t += dt;
     d->steps++;
     double t1 = sb_wtime();
-    if (maxd2 > lim || d->need_build) {
+    if (d->sync) {
+      PetscCall(d->sync(d->sync_ctx, d, maxd2 > lim || d->need_build));
+      n = p->n_owned + p->n_halo;
+      d->time_lists += sb_wtime() - t1;
+    } else if (maxd2 > lim || d->need_build) {
       PetscCall(build_lists(d));
       d->time_lists += sb_wtime() - t1;
     }
@@ -793,4 +812,105 @@ int sb_dem_wall_overlaps(SbDem d, const double x[3], double r, double tol) {
   for (int w = 0; w < d->nwalls; w++)
     if (sb_dem_wall_distance(&d->walls[w], x, dir) < r - tol) return 1;
   return 0;
+}
+
+/* Hooks of the decomposition (dem/sb_dem_mpi.c). */
+
+PetscErrorCode sb_dem_rebuild_lists(SbDem d, int carry) {
+  PetscFunctionBegin;
+  if (!carry) d->list_n = 0; /* the entries were reordered: no carry-over by index */
+  PetscCall(build_lists(d));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_dem_history_export(SbDem d, SbPairRecord **rec, long *nrec) {
+  SbParticles *p = &d->p;
+  long n = 0, cap = 0;
+  SbPairRecord *r = NULL;
+  PetscFunctionBegin;
+  for (int i = 0; d->nb_start && i < d->list_n; i++)
+    for (int q = d->nb_start[i]; q < d->nb_start[i + 1]; q++) {
+      int j = d->nb_j[q];
+      if (!d->nb_touch[q] || (i >= p->n_owned && j >= p->n_owned)) continue;
+      if (n == cap) {
+        cap = cap ? 2 * cap : 1024;
+        GROW(r, cap);
+      }
+      r[n].id[0] = p->id[i];
+      r[n].id[1] = p->id[j];
+      r[n].idx[0] = i;
+      r[n].idx[1] = j;
+      r[n].h = d->pairs[q];
+      n++;
+    }
+  *rec = r;
+  *nrec = n;
+  PetscFunctionReturn(0);
+}
+
+void sb_dem_history_import(SbDem d, const SbPairRecord *rec, long nrec) {
+  for (long k = 0; k < nrec; k++) {
+    int a = rec[k].idx[0], b = rec[k].idx[1];
+    if (a < 0 || b < 0) continue;
+    double sign = 1;
+    int r = a < d->list_n ? find_entry(d, a, b) : -1;
+    if (r < 0) {
+      r = b < d->list_n ? find_entry(d, b, a) : -1;
+      sign = -1;
+    }
+    if (r < 0) continue;
+    d->nb_touch[r] = 1;
+    for (int c = 0; c < 3; c++) {
+      d->pairs[r].shear[c] = sign * rec[k].h.shear[c];
+      d->pairs[r].roll[c] = sign * rec[k].h.roll[c];
+    }
+  }
+}
+
+void sb_dem_stats_share(SbDem d, SbDemStats *s, double *sum_rel, int *pair_contacts) {
+  SbParticles *p = &d->p;
+  const int no = p->n_owned;
+  sb_dem_stats(d, s);
+  s->elastic = s->max_overlap = s->max_overlap_rel = s->mean_overlap_rel = 0;
+  s->contacts = s->wall_contacts = 0;
+  *sum_rel = 0;
+  *pair_contacts = 0;
+  for (int i = 0; d->nb_start && i < d->list_n; i++)
+    for (int q = d->nb_start[i]; q < d->nb_start[i + 1]; q++) {
+      int j = d->nb_j[q];
+      if (!d->nb_touch[q] || (i >= no && j >= no)) continue;
+      double r2 = 0;
+      for (int c = 0; c < 3; c++) {
+        double dx = p->x[3 * j + c] - p->x[3 * i + c];
+        r2 += dx * dx;
+      }
+      double ri = p->radius[i], rj = p->radius[j], rs = ri + rj, delta = rs - sqrt(r2);
+      if (delta <= 0) continue;
+      double dmin = 2 * (ri < rj ? ri : rj);
+      if (delta > s->max_overlap) s->max_overlap = delta;
+      if (delta / dmin > s->max_overlap_rel) s->max_overlap_rel = delta / dmin;
+      /* a pair with a halo partner is counted by the owner of the smaller id */
+      if ((i >= no && p->id[j] > p->id[i]) || (j >= no && p->id[i] > p->id[j])) continue;
+      double reff = ri * rj / rs;
+      s->elastic += 0.4 * d->mpp.kn_c * sqrt(reff * delta) * delta * delta;
+      *sum_rel += delta / rs;
+      (*pair_contacts)++;
+    }
+  for (int i = 0; d->wall_mask && i < no && i < d->list_n; i++) {
+    uint32_t mask = d->wall_mask[i];
+    while (mask) {
+      int w = __builtin_ctz(mask);
+      double dir[3];
+      mask &= mask - 1;
+      double delta = p->radius[i] - sb_dem_wall_distance(&d->walls[w], &p->x[3 * i], dir);
+      if (delta <= 0) continue;
+      if (delta > s->max_overlap) s->max_overlap = delta;
+      if (delta / (2 * p->radius[i]) > s->max_overlap_rel)
+        s->max_overlap_rel = delta / (2 * p->radius[i]);
+      s->elastic += 0.4 * d->mpw.kn_c * sqrt(p->radius[i] * delta) * delta * delta;
+      s->wall_contacts++;
+    }
+  }
+  s->contacts = *pair_contacts + s->wall_contacts;
+  s->mean_overlap_rel = *pair_contacts ? *sum_rel / *pair_contacts : 0;
 }

@@ -36,7 +36,8 @@ typedef struct {
   double *f, *torque;    /* 3 per entry, N, N m: total of the current step */
   double *radius, *mass; /* m, kg */
   double *inv_mass, *inv_inertia;
-  /* Fields of the spray / film model (later issues), moved with the particle. */
+  /* Fields of the spray / film model (later issues), moved with the particle (a new
+   * field: also in the entry packed by dem/sb_dem_mpi.c). */
   double *temperature;   /* K */
   double *m_surface;     /* kg, surface water M_s */
   double *m_solid;       /* kg, deposited solids M_solid */
@@ -103,6 +104,35 @@ void sb_dem_refresh(SbDem dem);
 /* Energies, contacts and overlaps of the current state (contacts as of the last force
  * evaluation). */
 void sb_dem_stats(SbDem dem, SbDemStats *s);
+
+/* Hooks of the decomposition (dem/sb_dem_mpi.h; serial runs use none of them).
+ * The sync hook runs at the start of sb_dem_run and after the drift of every step, in
+ * place of the serial list rebuild; `rebuild` is this rank's wish (an owned particle moved
+ * more than skin/2 since the last build, or the lists were invalidated).  It refreshes the
+ * halo copies, or migrates entries and rebuilds the lists itself (sb_dem_rebuild_lists with
+ * carry = 0, then sb_dem_history_import: the pair history follows the ids). */
+typedef PetscErrorCode (*SbDemSyncHook)(void *ctx, SbDem dem, int rebuild);
+void sb_dem_set_sync(SbDem dem, SbDemSyncHook sync, void *ctx);
+/* Room for cap entries (owned + halo) in the store. */
+PetscErrorCode sb_dem_reserve(SbDem dem, int cap);
+/* Rebuild the lists now; carry = 0: the entries were reordered since the last build, so
+ * the history is not carried over by index (sb_dem_history_import restores it). */
+PetscErrorCode sb_dem_rebuild_lists(SbDem dem, int carry);
+typedef struct {
+  int64_t id[2]; /* the pair's particles; the history is id[0]'s view */
+  int idx[2]; /* their local indices (export: of the current list; import: resolved, -1: absent) */
+  SbPair h;
+} SbPairRecord;
+/* The history of every touching pair of the current list with an owned partner (malloc'd;
+ * free() it). */
+PetscErrorCode sb_dem_history_export(SbDem dem, SbPairRecord **rec, long *n);
+/* Set the history of the listed pairs (by idx) in the lists just rebuilt. */
+void sb_dem_history_import(SbDem dem, const SbPairRecord *rec, long n);
+/* sb_dem_stats of this rank's share, for a sum over ranks: owned particles, their wall
+ * contacts, pairs of two owned particles and pairs with a halo whose owned partner has the
+ * smaller id (maxima over every pair with an owned partner); also the sum of the relative
+ * overlaps and the number of pair contacts counted (for the mean). */
+void sb_dem_stats_share(SbDem dem, SbDemStats *s, double *sum_rel, int *pair_contacts);
 
 /* Wall-clock seconds spent in each phase since creation (a profile for bench/). */
 typedef struct {

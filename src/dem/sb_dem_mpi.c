@@ -1,0 +1,724 @@
+#include "dem/sb_dem_mpi.h"
+#include "core/sb_error.h"
+#include "core/sb_log.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { TAG_ENTRY = 7101, TAG_PAIR, TAG_HALO, TAG_REFRESH };
+
+/* One particle entry in transit: every field of SbParticles (a new field goes here too). */
+typedef struct {
+  int64_t id;
+  double x[3], v[3], w[3], f[3], t[3];
+  double radius, mass, inv_mass, inv_inertia;
+  double temperature, m_surface, m_solid, time_wetted;
+  int wet;
+  SbWallHist wh[SB_WALL_SLOTS];
+} SbEntry;
+
+struct SbDemMpi_ {
+  MPI_Comm comm;
+  int rank, size;
+  SbDem dem;
+  double origin[3], h;
+  PetscInt n[3], m[3];
+  PetscInt *start[3]; /* first cell of each box along d, m[d] + 1 entries */
+  int me[3];          /* this rank's box */
+  int first, replicated;
+  /* halo pattern of the last rebuild: to each send rank the ids (then local indices) of
+   * the owned entries copied there; from each receive rank the ids (indices) of the copies */
+  int nsend, nrecv;
+  int *send_rank, *send_off, *send_idx;
+  int64_t *send_id;
+  int *recv_rank, *recv_off, *recv_idx;
+  int64_t *recv_id;
+  double *sbuf, *rbuf;
+  MPI_Request *req;
+  SbDemMpiCounters cnt;
+};
+
+#define GROW(ptr, n)                                                                               \
+  do {                                                                                             \
+    void *q_ = realloc((ptr), (size_t)((n) > 0 ? (n) : 1) * sizeof *(ptr));                        \
+    PetscCheck(q_, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");                               \
+    (ptr) = q_;                                                                                    \
+  } while (0)
+
+/* Box index along d of coordinate x: the cell, clamped to the grid, then its box. */
+static int box_of(const SbDemMpi m, int d, double x) {
+  double c = floor((x - m->origin[d]) / m->h);
+  if (!(c > 0)) c = 0; /* also NaN: caught by the finite check of the rebuild */
+  if (c > m->n[d] - 1) c = (double)(m->n[d] - 1);
+  PetscInt ci = (PetscInt)c;
+  int lo = 0, hi = (int)m->m[d] - 1; /* largest k with start[k] <= ci */
+  while (lo < hi) {
+    int mid = (lo + hi + 1) / 2;
+    if (m->start[d][mid] <= ci)
+      lo = mid;
+    else
+      hi = mid - 1;
+  }
+  return lo;
+}
+
+static int rank_of(const SbDemMpi m, const int b[3]) {
+  return b[0] + (int)m->m[0] * (b[1] + (int)m->m[1] * b[2]);
+}
+
+int sb_dem_mpi_owner(SbDemMpi m, const double x[3]) {
+  int b[3];
+  for (int d = 0; d < 3; d++)
+    b[d] = box_of(m, d, x[d]);
+  return rank_of(m, b);
+}
+
+/* Squared distance from x to box b (its faces; edge boxes reach to infinity). */
+static double box_dist2(const SbDemMpi m, const int b[3], const double x[3]) {
+  double s = 0;
+  for (int d = 0; d < 3; d++) {
+    double lo = b[d] == 0 ? -INFINITY : m->origin[d] + m->h * (double)m->start[d][b[d]];
+    double hi =
+        b[d] == m->m[d] - 1 ? INFINITY : m->origin[d] + m->h * (double)m->start[d][b[d] + 1];
+    double e = x[d] < lo ? lo - x[d] : x[d] > hi ? x[d] - hi : 0;
+    s += e * e;
+  }
+  return s;
+}
+
+static void pack(const SbParticles *p, int i, SbEntry *e) {
+  e->id = p->id[i];
+  for (int k = 0; k < 3; k++) {
+    e->x[k] = p->x[3 * i + k];
+    e->v[k] = p->v[3 * i + k];
+    e->w[k] = p->omega[3 * i + k];
+    e->f[k] = p->f[3 * i + k];
+    e->t[k] = p->torque[3 * i + k];
+  }
+  e->radius = p->radius[i];
+  e->mass = p->mass[i];
+  e->inv_mass = p->inv_mass[i];
+  e->inv_inertia = p->inv_inertia[i];
+  e->temperature = p->temperature[i];
+  e->m_surface = p->m_surface[i];
+  e->m_solid = p->m_solid[i];
+  e->time_wetted = p->time_wetted[i];
+  e->wet = p->wet[i];
+  memcpy(e->wh, &p->wall_hist[SB_WALL_SLOTS * i], sizeof e->wh);
+}
+
+static void unpack(SbParticles *p, int i, const SbEntry *e) {
+  p->id[i] = e->id;
+  for (int k = 0; k < 3; k++) {
+    p->x[3 * i + k] = e->x[k];
+    p->v[3 * i + k] = e->v[k];
+    p->omega[3 * i + k] = e->w[k];
+    p->f[3 * i + k] = e->f[k];
+    p->torque[3 * i + k] = e->t[k];
+  }
+  p->radius[i] = e->radius;
+  p->mass[i] = e->mass;
+  p->inv_mass[i] = e->inv_mass;
+  p->inv_inertia[i] = e->inv_inertia;
+  p->temperature[i] = e->temperature;
+  p->m_surface[i] = e->m_surface;
+  p->m_solid[i] = e->m_solid;
+  p->time_wetted[i] = e->time_wetted;
+  p->wet[i] = e->wet;
+  memcpy(&p->wall_hist[SB_WALL_SLOTS * i], e->wh, sizeof e->wh);
+}
+
+/* Entry copy within the store (compaction). */
+static void move_entry(SbParticles *p, int to, int from) {
+  SbEntry e;
+  pack(p, from, &e);
+  unpack(p, to, &e);
+}
+
+/* Sparse all-to-all: cnt[r] items of es bytes at buf + off[r] * es go to rank r (arrays of
+ * size P).  Receives into *out (malloc'd), ordered by source rank, *nout items; optionally
+ * the source ranks and their counts (*nfrom of them, malloc'd). */
+static PetscErrorCode exchange(SbDemMpi m, const int *cnt, const int *off, const void *buf,
+                               size_t es, int tag, void **out, int *nout, int *nfrom_out,
+                               int **from_out, int **fcnt_out) {
+  PetscMPIInt nto = 0, nfrom = 0, *to = NULL, *from = NULL, *tocnt = NULL, *fromcnt = NULL;
+  PetscFunctionBegin;
+  for (int r = 0; r < m->size; r++)
+    if (cnt[r] > 0) nto++;
+  PetscCall(PetscMalloc2(nto, &to, nto, &tocnt));
+  nto = 0;
+  for (int r = 0; r < m->size; r++)
+    if (cnt[r] > 0) {
+      to[nto] = r;
+      tocnt[nto++] = cnt[r];
+    }
+  PetscCall(PetscCommBuildTwoSided(m->comm, 1, MPI_INT, nto, to, tocnt, &nfrom, &from, &fromcnt));
+  /* deterministic order of arrival: by source rank */
+  PetscCall(PetscSortMPIIntWithArray(nfrom, from, fromcnt));
+  int total = 0;
+  for (int k = 0; k < nfrom; k++)
+    total += fromcnt[k];
+  char *r = malloc((size_t)(total > 0 ? total : 1) * es);
+  PetscCheck(r, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  MPI_Request *req;
+  PetscCall(PetscMalloc1(nfrom + nto, &req));
+  for (int k = 0, o = 0; k < nfrom; k++) {
+    PetscCallMPI(MPI_Irecv(r + (size_t)o * es, (int)(fromcnt[k] * es), MPI_BYTE, from[k], tag,
+                           m->comm, &req[k]));
+    o += fromcnt[k];
+  }
+  for (int k = 0; k < nto; k++)
+    PetscCallMPI(MPI_Isend((const char *)buf + (size_t)off[to[k]] * es, (int)(tocnt[k] * es),
+                           MPI_BYTE, to[k], tag, m->comm, &req[nfrom + k]));
+  PetscCallMPI(MPI_Waitall(nfrom + nto, req, MPI_STATUSES_IGNORE));
+  PetscCall(PetscFree(req));
+  *out = r;
+  *nout = total;
+  if (nfrom_out) {
+    *nfrom_out = nfrom;
+    int *f = malloc((size_t)(nfrom > 0 ? nfrom : 1) * sizeof(int));
+    int *c = malloc((size_t)(nfrom > 0 ? nfrom : 1) * sizeof(int));
+    PetscCheck(f && c, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+    for (int k = 0; k < nfrom; k++) {
+      f[k] = from[k];
+      c[k] = fromcnt[k];
+    }
+    *from_out = f;
+    *fcnt_out = c;
+  }
+  PetscCall(PetscFree2(to, tocnt));
+  PetscCall(PetscFree(from));
+  PetscCall(PetscFree(fromcnt));
+  PetscFunctionReturn(0);
+}
+
+/* Open-addressing map id -> local index of the entries [0, n). */
+typedef struct {
+  int64_t *key;
+  int *val;
+  size_t mask;
+} SbIdMap;
+
+static size_t id_hash(int64_t id) {
+  uint64_t z = (uint64_t)id * 0x9e3779b97f4a7c15ULL;
+  return (size_t)(z ^ (z >> 29));
+}
+
+static PetscErrorCode idmap_build(const SbParticles *p, SbIdMap *mp) {
+  int n = p->n_owned + p->n_halo;
+  size_t cap = 16;
+  PetscFunctionBegin;
+  while (cap < 2 * (size_t)n)
+    cap *= 2;
+  mp->key = malloc(cap * sizeof *mp->key);
+  mp->val = malloc(cap * sizeof *mp->val);
+  PetscCheck(mp->key && mp->val, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  mp->mask = cap - 1;
+  for (size_t k = 0; k < cap; k++)
+    mp->val[k] = -1;
+  for (int i = 0; i < n; i++) {
+    size_t s = id_hash(p->id[i]) & mp->mask;
+    while (mp->val[s] >= 0 && mp->key[s] != p->id[i])
+      s = (s + 1) & mp->mask;
+    /* an id held twice (owned and a halo of itself cannot happen): the owned entry wins */
+    if (mp->val[s] >= 0 && mp->val[s] < p->n_owned) continue;
+    mp->key[s] = p->id[i];
+    mp->val[s] = i;
+  }
+  PetscFunctionReturn(0);
+}
+
+static int idmap_get(const SbIdMap *mp, int64_t id) {
+  size_t s = id_hash(id) & mp->mask;
+  while (mp->val[s] >= 0) {
+    if (mp->key[s] == id) return mp->val[s];
+    s = (s + 1) & mp->mask;
+  }
+  return -1;
+}
+
+static void idmap_free(SbIdMap *mp) {
+  free(mp->key);
+  free(mp->val);
+}
+
+/* Halo refresh: position, velocity and spin of every halo copy from its owner. */
+static PetscErrorCode refresh(SbDemMpi m) {
+  SbParticles *p = sb_dem_particles(m->dem);
+  double t0 = sb_wtime();
+  PetscFunctionBegin;
+  int nr = m->recv_off[m->nrecv], ns = m->send_off[m->nsend];
+  for (int k = 0; k < m->nrecv; k++)
+    PetscCallMPI(MPI_Irecv(m->rbuf + 9 * (size_t)m->recv_off[k],
+                           9 * (m->recv_off[k + 1] - m->recv_off[k]), MPI_DOUBLE, m->recv_rank[k],
+                           TAG_REFRESH, m->comm, &m->req[k]));
+  for (int q = 0; q < ns; q++) {
+    int i = m->send_idx[q];
+    double *b = m->sbuf + 9 * (size_t)q;
+    for (int c = 0; c < 3; c++) {
+      b[c] = p->x[3 * i + c];
+      b[3 + c] = p->v[3 * i + c];
+      b[6 + c] = p->omega[3 * i + c];
+    }
+  }
+  for (int k = 0; k < m->nsend; k++)
+    PetscCallMPI(MPI_Isend(m->sbuf + 9 * (size_t)m->send_off[k],
+                           9 * (m->send_off[k + 1] - m->send_off[k]), MPI_DOUBLE, m->send_rank[k],
+                           TAG_REFRESH, m->comm, &m->req[m->nrecv + k]));
+  PetscCallMPI(MPI_Waitall(m->nrecv + m->nsend, m->req, MPI_STATUSES_IGNORE));
+  for (int q = 0; q < nr; q++) {
+    int i = m->recv_idx[q];
+    const double *b = m->rbuf + 9 * (size_t)q;
+    for (int c = 0; c < 3; c++) {
+      p->x[3 * i + c] = b[c];
+      p->v[3 * i + c] = b[3 + c];
+      p->omega[3 * i + c] = b[6 + c];
+    }
+  }
+  m->cnt.refreshes++;
+  m->cnt.comm_time += sb_wtime() - t0;
+  PetscFunctionReturn(0);
+}
+
+/* Migration, halos, list rebuild and the pair history by id. */
+static PetscErrorCode rebuild(SbDemMpi m) {
+  SbDem dem = m->dem;
+  SbParticles *p = sb_dem_particles(dem);
+  SbDemParams *par = sb_dem_params(dem);
+  double t0 = sb_wtime();
+  int *cnt, *off, *dest = NULL;
+  PetscFunctionBegin;
+  /* a blow-up must stop every rank, not hang the others */
+  int bad = 0, anybad;
+  for (int i = 0; i < 3 * p->n_owned; i++)
+    if (!isfinite(p->x[i])) bad = 1;
+  PetscCallMPI(MPI_Allreduce(&bad, &anybad, 1, MPI_INT, MPI_MAX, m->comm));
+  SB_USER_CHECK(!anybad,
+                "a parcel has a non-finite position at t = %g s: the integration is unstable; "
+                "reduce dem.timestep (now %g s) or gas.timestep",
+                sb_dem_time(dem), par->dt);
+  SbPairRecord *rec;
+  long nrec;
+  PetscCall(sb_dem_history_export(dem, &rec, &nrec));
+  p->n_halo = 0;
+  const int no = p->n_owned;
+  PetscCall(PetscCalloc2(m->size, &cnt, m->size + 1, &off));
+  GROW(dest, no);
+  for (int i = 0; i < no; i++)
+    dest[i] = sb_dem_mpi_owner(m, &p->x[3 * i]);
+  /* pair records: to the new owner of each owned partner */
+  SbPairRecord *keep = NULL, *sendrec = NULL, *recvrec = NULL;
+  long nkeep = 0;
+  int nrecvrec = 0;
+  GROW(keep, 2 * nrec);
+  for (long k = 0; k < nrec; k++)
+    for (int s = 0; s < 2; s++) {
+      int i = rec[k].idx[s];
+      if (i >= no) continue;
+      if (dest[i] == m->rank)
+        keep[nkeep++] = rec[k];
+      else if (!m->replicated)
+        cnt[dest[i]]++;
+    }
+  for (int r = 0; r < m->size; r++)
+    off[r + 1] = off[r] + cnt[r];
+  GROW(sendrec, off[m->size]);
+  for (int r = 0; r < m->size; r++)
+    cnt[r] = 0;
+  if (!m->replicated)
+    for (long k = 0; k < nrec; k++)
+      for (int s = 0; s < 2; s++) {
+        int i = rec[k].idx[s];
+        if (i < no && dest[i] != m->rank) sendrec[off[dest[i]] + cnt[dest[i]]++] = rec[k];
+      }
+  PetscCall(exchange(m, cnt, off, sendrec, sizeof(SbPairRecord), TAG_PAIR, (void **)&recvrec,
+                     &nrecvrec, NULL, NULL, NULL));
+  free(rec);
+  free(sendrec);
+  /* entries: leaving ones packed by destination, the rest compacted */
+  SbEntry *out = NULL, *in = NULL;
+  int nin = 0, kept = 0;
+  for (int r = 0; r < m->size; r++)
+    cnt[r] = 0;
+  for (int i = 0; i < no; i++)
+    if (dest[i] != m->rank && !m->replicated) cnt[dest[i]]++;
+  for (int r = 0; r < m->size; r++)
+    off[r + 1] = off[r] + cnt[r];
+  GROW(out, off[m->size]);
+  for (int r = 0; r < m->size; r++)
+    cnt[r] = 0;
+  for (int i = 0; i < no; i++) {
+    if (dest[i] == m->rank) {
+      if (kept != i) move_entry(p, kept, i);
+      kept++;
+    } else if (!m->replicated)
+      pack(p, i, &out[off[dest[i]] + cnt[dest[i]]++]);
+  }
+  m->cnt.migrated += off[m->size];
+  PetscCall(
+      exchange(m, cnt, off, out, sizeof(SbEntry), TAG_ENTRY, (void **)&in, &nin, NULL, NULL, NULL));
+  free(out);
+  out = NULL;
+  PetscCall(sb_dem_reserve(dem, kept + nin));
+  for (int q = 0; q < nin; q++)
+    unpack(p, kept + q, &in[q]);
+  free(in);
+  in = NULL;
+  p->n_owned = kept + nin;
+  m->replicated = 0;
+  /* halos: every owned particle within r + r_max + skin of another box */
+  double rmax = 0, grmax;
+  for (int i = 0; i < p->n_owned; i++)
+    if (p->radius[i] > rmax) rmax = p->radius[i];
+  PetscCallMPI(MPI_Allreduce(&rmax, &grmax, 1, MPI_DOUBLE, MPI_MAX, m->comm));
+  int nh = 0, caph = 0, *hr = NULL, *hi = NULL; /* (rank, index) of each copy to send */
+  for (int i = 0; i < p->n_owned; i++) {
+    const double *x = &p->x[3 * i];
+    double reach = p->radius[i] + grmax + par->skin;
+    int lo[3], hi3[3], b[3];
+    for (int d = 0; d < 3; d++) {
+      lo[d] = box_of(m, d, x[d] - reach);
+      hi3[d] = box_of(m, d, x[d] + reach);
+    }
+    if (lo[0] == hi3[0] && lo[1] == hi3[1] && lo[2] == hi3[2]) continue;
+    for (b[2] = lo[2]; b[2] <= hi3[2]; b[2]++)
+      for (b[1] = lo[1]; b[1] <= hi3[1]; b[1]++)
+        for (b[0] = lo[0]; b[0] <= hi3[0]; b[0]++) {
+          int r = rank_of(m, b);
+          if (r == m->rank || box_dist2(m, b, x) >= reach * reach) continue;
+          if (nh == caph) {
+            caph = caph ? 2 * caph : 1024;
+            GROW(hr, caph);
+            GROW(hi, caph);
+          }
+          hr[nh] = r;
+          hi[nh++] = i;
+        }
+  }
+  for (int r = 0; r < m->size; r++)
+    cnt[r] = 0;
+  for (int q = 0; q < nh; q++)
+    cnt[hr[q]]++;
+  for (int r = 0; r < m->size; r++)
+    off[r + 1] = off[r] + cnt[r];
+  GROW(out, nh);
+  GROW(m->send_id, nh);
+  GROW(m->send_idx, nh);
+  for (int r = 0; r < m->size; r++)
+    cnt[r] = 0;
+  for (int q = 0; q < nh; q++) { /* stable: by rank, then by index */
+    int s = off[hr[q]] + cnt[hr[q]]++;
+    pack(p, hi[q], &out[s]);
+    m->send_id[s] = p->id[hi[q]];
+  }
+  free(hr);
+  free(hi);
+  m->nsend = 0;
+  for (int r = 0; r < m->size; r++)
+    if (cnt[r] > 0) m->nsend++;
+  GROW(m->send_rank, m->nsend);
+  GROW(m->send_off, m->nsend + 1);
+  m->nsend = 0;
+  m->send_off[0] = 0;
+  for (int r = 0; r < m->size; r++)
+    if (cnt[r] > 0) {
+      m->send_rank[m->nsend] = r;
+      m->send_off[m->nsend + 1] = off[r + 1];
+      m->nsend++;
+    }
+  int *fcnt = NULL;
+  free(m->recv_rank);
+  m->recv_rank = NULL;
+  PetscCall(exchange(m, cnt, off, out, sizeof(SbEntry), TAG_HALO, (void **)&in, &nin, &m->nrecv,
+                     &m->recv_rank, &fcnt));
+  free(out);
+  m->cnt.halo_sent = nh;
+  GROW(m->recv_off, m->nrecv + 1);
+  m->recv_off[0] = 0;
+  for (int k = 0; k < m->nrecv; k++)
+    m->recv_off[k + 1] = m->recv_off[k] + fcnt[k];
+  free(fcnt);
+  GROW(m->recv_id, nin);
+  GROW(m->recv_idx, nin);
+  PetscCall(sb_dem_reserve(dem, p->n_owned + nin));
+  for (int q = 0; q < nin; q++) {
+    unpack(p, p->n_owned + q, &in[q]);
+    m->recv_id[q] = in[q].id;
+  }
+  free(in);
+  p->n_halo = nin;
+  GROW(m->sbuf, 9 * (size_t)nh);
+  GROW(m->rbuf, 9 * (size_t)nin);
+  GROW(m->req, m->nsend + m->nrecv);
+  m->cnt.comm_time += sb_wtime() - t0;
+  /* lists, then the pair history and the halo pattern by id (the rebuild may re-sort) */
+  PetscCall(sb_dem_rebuild_lists(dem, 0));
+  t0 = sb_wtime();
+  SbIdMap map;
+  PetscCall(idmap_build(p, &map));
+  for (long k = 0; k < nkeep; k++)
+    for (int s = 0; s < 2; s++)
+      keep[k].idx[s] = idmap_get(&map, keep[k].id[s]);
+  for (int k = 0; k < nrecvrec; k++)
+    for (int s = 0; s < 2; s++)
+      recvrec[k].idx[s] = idmap_get(&map, recvrec[k].id[s]);
+  sb_dem_history_import(dem, keep, nkeep);
+  sb_dem_history_import(dem, recvrec, nrecvrec);
+  free(keep);
+  free(recvrec);
+  for (int q = 0; q < nh; q++)
+    m->send_idx[q] = idmap_get(&map, m->send_id[q]);
+  for (int q = 0; q < p->n_halo; q++)
+    m->recv_idx[q] = idmap_get(&map, m->recv_id[q]);
+  idmap_free(&map);
+  PetscCall(PetscFree2(cnt, off));
+  free(dest);
+  m->first = 0;
+  m->cnt.rebuilds++;
+  m->cnt.comm_time += sb_wtime() - t0;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode sync_hook(void *ctx, SbDem dem, int wish) {
+  SbDemMpi m = ctx;
+  int any = wish;
+  PetscFunctionBegin;
+  if (m->size > 1) PetscCallMPI(MPI_Allreduce(&wish, &any, 1, MPI_INT, MPI_MAX, m->comm));
+  if (any || m->first)
+    PetscCall(rebuild(m));
+  else
+    PetscCall(refresh(m));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_dem_mpi_create(MPI_Comm comm, SbDem dem, const SbDemDecomp *dc, int replicated,
+                                 SbDemMpi *out) {
+  SbDemMpi m;
+  PetscFunctionBegin;
+  PetscCall(PetscCalloc1(1, &m));
+  /* a communicator of our own: it outlives the DMDA it came from, and its tags are ours */
+  PetscCall(PetscCommDuplicate(comm, &m->comm, NULL));
+  PetscCallMPI(MPI_Comm_rank(comm, &m->rank));
+  PetscCallMPI(MPI_Comm_size(comm, &m->size));
+  m->dem = dem;
+  m->h = dc->h;
+  PetscCheck(dc->h > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "cell edge must be positive");
+  PetscCheck(dc->m[0] * dc->m[1] * dc->m[2] == m->size, comm, PETSC_ERR_ARG_SIZ,
+             "decomposition into %d x %d x %d boxes on %d ranks", (int)dc->m[0], (int)dc->m[1],
+             (int)dc->m[2], m->size);
+  for (int d = 0; d < 3; d++) {
+    m->origin[d] = dc->origin[d];
+    m->n[d] = dc->n[d];
+    m->m[d] = dc->m[d];
+    PetscCheck(dc->m[d] >= 1 && dc->m[d] <= dc->n[d], comm, PETSC_ERR_ARG_OUTOFRANGE,
+               "%d boxes along direction %d of %d cells", (int)dc->m[d], d, (int)dc->n[d]);
+    PetscCall(PetscMalloc1(dc->m[d] + 1, &m->start[d]));
+    m->start[d][0] = 0;
+    for (PetscInt k = 0; k < dc->m[d]; k++) {
+      PetscInt lk = dc->l[d] ? dc->l[d][k] : dc->n[d] / dc->m[d] + (k < dc->n[d] % dc->m[d]);
+      PetscCheck(lk >= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "empty box along direction %d", d);
+      m->start[d][k + 1] = m->start[d][k] + lk;
+    }
+    PetscCheck(m->start[d][dc->m[d]] == dc->n[d], comm, PETSC_ERR_ARG_SIZ,
+               "ownership ranges along direction %d cover %d of %d cells", d,
+               (int)m->start[d][dc->m[d]], (int)dc->n[d]);
+  }
+  m->me[0] = m->rank % (int)m->m[0];
+  m->me[1] = (m->rank / (int)m->m[0]) % (int)m->m[1];
+  m->me[2] = m->rank / (int)(m->m[0] * m->m[1]);
+  m->first = 1;
+  m->replicated = replicated;
+  GROW(m->send_off, 1);
+  GROW(m->recv_off, 1);
+  m->send_off[0] = m->recv_off[0] = 0;
+  sb_dem_set_sync(dem, sync_hook, m);
+  sb_dem_invalidate(dem);
+  *out = m;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_dem_mpi_create_da(SbDem dem, DM da, const double origin[3], double h,
+                                    int replicated, SbDemMpi *m) {
+  SbDemDecomp dc;
+  const PetscInt *l[3];
+  PetscInt procs[3], np = 3;
+  PetscBool set;
+  MPI_Comm comm;
+  PetscFunctionBegin;
+  PetscCall(PetscObjectGetComm((PetscObject)da, &comm));
+  PetscCall(DMDAGetInfo(da, NULL, &dc.n[0], &dc.n[1], &dc.n[2], &dc.m[0], &dc.m[1], &dc.m[2], NULL,
+                        NULL, NULL, NULL, NULL, NULL));
+  PetscCall(DMDAGetOwnershipRanges(da, &l[0], &l[1], &l[2]));
+  for (int d = 0; d < 3; d++) {
+    dc.origin[d] = origin[d];
+    dc.l[d] = l[d];
+  }
+  dc.h = h;
+  PetscCall(PetscOptionsGetIntArray(NULL, NULL, "-dem_processors", procs, &np, &set));
+  if (set) {
+    int size;
+    PetscCallMPI(MPI_Comm_size(comm, &size));
+    SB_USER_CHECK(np == 3 && procs[0] * procs[1] * procs[2] == size,
+                  "-dem_processors: give MX,MY,MZ with MX*MY*MZ = %d (the number of ranks)", size);
+    for (int d = 0; d < 3; d++) {
+      SB_USER_CHECK(procs[d] >= 1 && procs[d] <= dc.n[d],
+                    "-dem_processors: %d boxes along direction %d of %d cells", (int)procs[d], d,
+                    (int)dc.n[d]);
+      dc.m[d] = procs[d];
+      dc.l[d] = NULL;
+    }
+  }
+  PetscCall(sb_dem_mpi_create(comm, dem, &dc, replicated, m));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_dem_mpi_destroy(SbDemMpi *mp) {
+  PetscFunctionBegin;
+  if (!*mp) PetscFunctionReturn(0);
+  SbDemMpi m = *mp;
+  sb_dem_set_sync(m->dem, NULL, NULL);
+  PetscCall(PetscCommDestroy(&m->comm));
+  for (int d = 0; d < 3; d++)
+    PetscCall(PetscFree(m->start[d]));
+  free(m->send_rank);
+  free(m->send_off);
+  free(m->send_idx);
+  free(m->send_id);
+  free(m->recv_rank);
+  free(m->recv_off);
+  free(m->recv_idx);
+  free(m->recv_id);
+  free(m->sbuf);
+  free(m->rbuf);
+  free(m->req);
+  PetscCall(PetscFree(*mp));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_dem_mpi_stats(SbDemMpi m, SbDemStats *s) {
+  SbDemStats l;
+  double sum_rel;
+  int npc;
+  PetscFunctionBegin;
+  sb_dem_stats_share(m->dem, &l, &sum_rel, &npc);
+  double sv[4] = {l.kinetic, l.elastic, l.potential, sum_rel}, sg[4];
+  double mv[2] = {l.max_overlap, l.max_overlap_rel}, mg[2];
+  int iv[3] = {l.contacts, l.wall_contacts, npc}, ig[3];
+  PetscCallMPI(MPI_Allreduce(sv, sg, 4, MPI_DOUBLE, MPI_SUM, m->comm));
+  PetscCallMPI(MPI_Allreduce(mv, mg, 2, MPI_DOUBLE, MPI_MAX, m->comm));
+  PetscCallMPI(MPI_Allreduce(iv, ig, 3, MPI_INT, MPI_SUM, m->comm));
+  memset(s, 0, sizeof *s);
+  s->kinetic = sg[0];
+  s->elastic = sg[1];
+  s->potential = sg[2];
+  s->max_overlap = mg[0];
+  s->max_overlap_rel = mg[1];
+  s->contacts = ig[0];
+  s->wall_contacts = ig[1];
+  s->mean_overlap_rel = ig[2] ? sg[3] / ig[2] : 0;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_dem_mpi_count(SbDemMpi m, long long *n) {
+  long long l = sb_dem_particles(m->dem)->n_owned;
+  PetscFunctionBegin;
+  PetscCallMPI(MPI_Allreduce(&l, n, 1, MPI_LONG_LONG, MPI_SUM, m->comm));
+  PetscFunctionReturn(0);
+}
+
+void sb_dem_mpi_counters(SbDemMpi m, SbDemMpiCounters *c) {
+  *c = m->cnt;
+}
+
+typedef struct {
+  int64_t id;
+  double x[3], v[3], w[3], radius, temperature, m_surface, m_solid;
+} SbGatherRec;
+
+static int cmp_rec(const void *a, const void *b) {
+  int64_t x = ((const SbGatherRec *)a)->id, y = ((const SbGatherRec *)b)->id;
+  return (x > y) - (x < y);
+}
+
+PetscErrorCode sb_dem_mpi_gather(SbDemMpi m, SbDemGathered *g) {
+  SbParticles *p = sb_dem_particles(m->dem);
+  const int es = (int)sizeof(SbGatherRec);
+  int n = p->n_owned, *counts = NULL, *displs = NULL, total = 0;
+  SbGatherRec *mine = NULL, *all = NULL;
+  PetscFunctionBegin;
+  memset(g, 0, sizeof *g);
+  GROW(mine, n);
+  for (int i = 0; i < n; i++) {
+    SbGatherRec *r = &mine[i];
+    r->id = p->id[i];
+    for (int c = 0; c < 3; c++) {
+      r->x[c] = p->x[3 * i + c];
+      r->v[c] = p->v[3 * i + c];
+      r->w[c] = p->omega[3 * i + c];
+    }
+    r->radius = p->radius[i];
+    r->temperature = p->temperature[i];
+    r->m_surface = p->m_surface[i];
+    r->m_solid = p->m_solid[i];
+  }
+  if (m->rank == 0) {
+    GROW(counts, m->size);
+    GROW(displs, m->size);
+  }
+  int nb = n * es;
+  PetscCallMPI(MPI_Gather(&nb, 1, MPI_INT, counts, 1, MPI_INT, 0, m->comm));
+  if (m->rank == 0) {
+    long long sum = 0;
+    for (int r = 0; r < m->size; r++) {
+      displs[r] = (int)sum;
+      sum += counts[r];
+    }
+    PetscCheck(sum < 2147483647LL, PETSC_COMM_SELF, PETSC_ERR_SUP,
+               "gathering %lld bytes of particles on one rank: more than MPI_Gatherv takes", sum);
+    total = (int)(sum / es);
+    GROW(all, total);
+  }
+  PetscCallMPI(MPI_Gatherv(mine, nb, MPI_BYTE, all, counts, displs, MPI_BYTE, 0, m->comm));
+  free(mine);
+  free(counts);
+  free(displs);
+  if (m->rank == 0) {
+    qsort(all, (size_t)total, sizeof *all, cmp_rec);
+    g->n = total;
+    GROW(g->id, total);
+    GROW(g->x, 3 * total);
+    GROW(g->v, 3 * total);
+    GROW(g->omega, 3 * total);
+    GROW(g->radius, total);
+    GROW(g->temperature, total);
+    GROW(g->m_surface, total);
+    GROW(g->m_solid, total);
+    for (int i = 0; i < total; i++) {
+      const SbGatherRec *r = &all[i];
+      g->id[i] = r->id;
+      for (int c = 0; c < 3; c++) {
+        g->x[3 * i + c] = r->x[c];
+        g->v[3 * i + c] = r->v[c];
+        g->omega[3 * i + c] = r->w[c];
+      }
+      g->radius[i] = r->radius;
+      g->temperature[i] = r->temperature;
+      g->m_surface[i] = r->m_surface;
+      g->m_solid[i] = r->m_solid;
+    }
+    free(all);
+  }
+  PetscFunctionReturn(0);
+}
+
+void sb_dem_gathered_free(SbDemGathered *g) {
+  free(g->id);
+  free(g->x);
+  free(g->v);
+  free(g->omega);
+  free(g->radius);
+  free(g->temperature);
+  free(g->m_surface);
+  free(g->m_solid);
+  memset(g, 0, sizeof *g);
+}

@@ -237,9 +237,17 @@ PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, SbRunDemResult *res
   if (mp) {
     SbParticles *p = sb_dem_particles(dem);
     int mn, mx, no = p->n_owned;
+    long long all;
     PetscCallMPI(MPI_Allreduce(&no, &mn, 1, MPI_INT, MPI_MIN, PETSC_COMM_WORLD));
     PetscCallMPI(MPI_Allreduce(&no, &mx, 1, MPI_INT, MPI_MAX, PETSC_COMM_WORLD));
+    PetscCall(sb_dem_mpi_count(mp, &all));
     sb_info("decomposed over %d ranks: %d to %d parcels per rank", size, mn, mx);
+    /* the gas grid's boxes may cut the tall domain above a settled bed (docs/parallel.md) */
+    if (mx > 1.5 * (double)all / size)
+      sb_warn("the busiest rank holds %d of %lld parcels (%.0f %% of the mean): the DEM runs "
+              "at its pace; cut across the bed with --petsc \"-dem_processors MX,MY,MZ\" "
+              "(docs/parallel.md)",
+              mx, all, 100.0 * mx * size / (double)all);
   }
   PetscCall(monitor_row(mon, dem, mp));
   long long total = llround(t_end / dt);

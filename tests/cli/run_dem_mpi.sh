@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# spraybed run, DEM only, under mpirun (docs/parallel.md): a small agitated GF3 bed on 1, 2
+# (the gas grid's decomposition: PETSc's, which cuts y above this thin bed, with the
+# load-balance warning) and 4 ranks (-dem_processors 2,1,2: x and z through the bed).  Each
+# run finishes, writes one monitors.csv, one data set per snapshot (the XDMF names every
+# parcel) and one particles_final.csv with every parcel once, sorted by id; the monitors
+# start equal (t = 0: the same bed) and the runs end in the same state to round-off grown by
+# 500 steps of chaos (kinetic energy within 5 %, bed height within 1 %; the trajectories to
+# round-off are tests/physics/dem_parallel.c).
+set -u
+SPRAYBED=${SPRAYBED:?path of the spraybed program}
+SRC=${SB_SOURCE_DIR:-.}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
+case="$SRC/cases/gf3/gf3-ref.cfg"
+sets=(--set gas.enabled=false --set 'spray.rate=0 g/min' --set 'bed.mass=0.02 kg' --set 'time.end=0.05 s'
+      --set 'time.monitor_interval=0.01 s' --set 'time.snapshot_interval=0.025 s' --set 'dem.agitation=0.5 m/s')
+"$SPRAYBED" run "$case" -o "$tmp/r1" "${sets[@]}" 2>"$tmp/err1"; rc=$?
+check "1 rank exits 0" "[ $rc -eq 0 ]"
+mpirun --oversubscribe -np 2 "$SPRAYBED" run "$case" -o "$tmp/r2" "${sets[@]}" 2>"$tmp/err2"; rc=$?
+check "2 ranks exit 0" "[ $rc -eq 0 ] && grep -q 'finished' '$tmp/r2/run.json'"
+check "2 ranks: decomposition and load-balance warning reported" "grep -q 'decomposed over 2 ranks' '$tmp/err2' && grep -q 'dem_processors' '$tmp/err2'"
+mpirun --oversubscribe -np 4 "$SPRAYBED" run "$case" -o "$tmp/r4" "${sets[@]}" --petsc "-dem_processors 2,1,2" 2>"$tmp/err4"; rc=$?
+check "4 ranks (-dem_processors 2,1,2) exit 0" "[ $rc -eq 0 ] && grep -q '\"ranks\": 4' '$tmp/r4/run.json'"
+check "4 ranks: every rank holds parcels, no warning" "grep -q 'decomposed over 4 ranks: [1-9]' '$tmp/err4' && ! grep -q 'dem_processors' '$tmp/err4'"
+n=$(tail -n +2 "$tmp/r1/particles_final.csv" | wc -l)
+check "serial run has parcels" "[ $n -gt 1000 ]"
+for r in r2 r4; do
+  check "$r: final CSV holds every parcel once, sorted by id" "[ \"\$(tail -n +2 '$tmp/$r/particles_final.csv' | cut -d, -f1)\" = \"\$(seq 0 $((n - 1)))\" ]"
+  check "$r: one data set per snapshot with every parcel" "[ \$(grep -c 'Dimensions=\"$n 3\"' '$tmp/$r/particles.xmf') -eq 9 ] && [ -s '$tmp/$r/particles_00002.h5' ] && [ ! -e '$tmp/$r/particles_00003.h5' ]"
+  check "$r: monitors rows as in serial" "[ \$(wc -l <'$tmp/$r/monitors.csv') -eq \$(wc -l <'$tmp/r1/monitors.csv') ]"
+  check "$r: t = 0 monitors equal to serial" "[ \"\$(sed -n 2p '$tmp/$r/monitors.csv' | cut -d, -f1-7)\" = \"\$(sed -n 2p '$tmp/r1/monitors.csv' | cut -d, -f1-7)\" ]"
+  check "$r: final kinetic energy within 5 %, bed height within 1 % of serial" \
+    "paste -d, <(tail -1 '$tmp/r1/monitors.csv') <(tail -1 '$tmp/$r/monitors.csv') | awk -F, '{e = \$2 - \$11; h = \$8 - \$17; exit !(e * e < 0.0025 * \$2 * \$2 && h * h < 1e-4 * \$8 * \$8)}'"
+done
+exit $fail

@@ -4,6 +4,13 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+
+static double cpu_now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
 
 enum { TAG_ENTRY = 7101, TAG_PAIR, TAG_HALO, TAG_REFRESH };
 
@@ -245,7 +252,7 @@ static void idmap_free(SbIdMap *mp) {
 /* Halo refresh: position, velocity and spin of every halo copy from its owner. */
 static PetscErrorCode refresh(SbDemMpi m) {
   SbParticles *p = sb_dem_particles(m->dem);
-  double t0 = sb_wtime();
+  double t0 = sb_wtime(), c0 = cpu_now();
   PetscFunctionBegin;
   int nr = m->recv_off[m->nrecv], ns = m->send_off[m->nsend];
   for (int k = 0; k < m->nrecv; k++)
@@ -277,6 +284,7 @@ static PetscErrorCode refresh(SbDemMpi m) {
   }
   m->cnt.refreshes++;
   m->cnt.comm_time += sb_wtime() - t0;
+  m->cnt.comm_cpu += cpu_now() - c0;
   PetscFunctionReturn(0);
 }
 
@@ -285,7 +293,7 @@ static PetscErrorCode rebuild(SbDemMpi m) {
   SbDem dem = m->dem;
   SbParticles *p = sb_dem_particles(dem);
   SbDemParams *par = sb_dem_params(dem);
-  double t0 = sb_wtime();
+  double t0 = sb_wtime(), c0 = cpu_now();
   int *cnt, *off, *dest = NULL;
   PetscFunctionBegin;
   /* a blow-up must stop every rank, not hang the others */
@@ -451,9 +459,11 @@ static PetscErrorCode rebuild(SbDemMpi m) {
   GROW(m->rbuf, 9 * (size_t)nin);
   GROW(m->req, m->nsend + m->nrecv);
   m->cnt.comm_time += sb_wtime() - t0;
+  m->cnt.comm_cpu += cpu_now() - c0;
   /* lists, then the pair history and the halo pattern by id (the rebuild may re-sort) */
   PetscCall(sb_dem_rebuild_lists(dem, 0));
   t0 = sb_wtime();
+  c0 = cpu_now();
   SbIdMap map;
   PetscCall(idmap_build(p, &map));
   for (long k = 0; k < nkeep; k++)
@@ -476,6 +486,7 @@ static PetscErrorCode rebuild(SbDemMpi m) {
   m->first = 0;
   m->cnt.rebuilds++;
   m->cnt.comm_time += sb_wtime() - t0;
+  m->cnt.comm_cpu += cpu_now() - c0;
   PetscFunctionReturn(0);
 }
 
@@ -483,7 +494,12 @@ static PetscErrorCode sync_hook(void *ctx, SbDem dem, int wish) {
   SbDemMpi m = ctx;
   int any = wish;
   PetscFunctionBegin;
-  if (m->size > 1) PetscCallMPI(MPI_Allreduce(&wish, &any, 1, MPI_INT, MPI_MAX, m->comm));
+  if (m->size > 1) {
+    double t0 = sb_wtime(), c0 = cpu_now();
+    PetscCallMPI(MPI_Allreduce(&wish, &any, 1, MPI_INT, MPI_MAX, m->comm));
+    m->cnt.comm_time += sb_wtime() - t0;
+    m->cnt.comm_cpu += cpu_now() - c0;
+  }
   if (any || m->first)
     PetscCall(rebuild(m));
   else

@@ -65,6 +65,7 @@ typedef struct {
   long long halo_sent; /* halo copies sent at the last rebuild, this rank */
   long long refreshes; /* halo refreshes */
   double comm_time;    /* s, wall clock in the exchanges and refreshes, this rank */
+  double comm_cpu;     /* s, CPU time of this process in them (MPI waits spin) */
 } SbDemMpiCounters;
 void sb_dem_mpi_counters(SbDemMpi m, SbDemMpiCounters *c);
 

@@ -490,20 +490,26 @@ static PetscErrorCode rebuild(SbDemMpi m) {
   PetscFunctionReturn(0);
 }
 
+/* One synchronisation per step: the vote on a rebuild travels with the halo refresh (a
+ * refresh followed by a rebuild is wasted, and cheap). */
 static PetscErrorCode sync_hook(void *ctx, SbDem dem, int wish) {
   SbDemMpi m = ctx;
   int any = wish;
+  MPI_Request vote;
   PetscFunctionBegin;
+  if (m->first) {
+    PetscCall(rebuild(m));
+    PetscFunctionReturn(0);
+  }
+  if (m->size > 1) PetscCallMPI(MPI_Iallreduce(&wish, &any, 1, MPI_INT, MPI_MAX, m->comm, &vote));
+  PetscCall(refresh(m));
   if (m->size > 1) {
     double t0 = sb_wtime(), c0 = cpu_now();
-    PetscCallMPI(MPI_Allreduce(&wish, &any, 1, MPI_INT, MPI_MAX, m->comm));
+    PetscCallMPI(MPI_Wait(&vote, MPI_STATUS_IGNORE));
     m->cnt.comm_time += sb_wtime() - t0;
     m->cnt.comm_cpu += cpu_now() - c0;
   }
-  if (any || m->first)
-    PetscCall(rebuild(m));
-  else
-    PetscCall(refresh(m));
+  if (any) PetscCall(rebuild(m));
   PetscFunctionReturn(0);
 }
 

@@ -31,7 +31,6 @@ struct SbDemMpi_ {
   double origin[3], h;
   PetscInt n[3], m[3];
   PetscInt *start[3]; /* first cell of each box along d, m[d] + 1 entries */
-  int me[3];          /* this rank's box */
   int first, replicated;
   /* halo pattern of the last rebuild: to each send rank the ids (then local indices) of
    * the owned entries copied there; from each receive rank the ids (indices) of the copies */
@@ -513,10 +512,36 @@ static PetscErrorCode sync_hook(void *ctx, SbDem dem, int wish) {
   PetscFunctionReturn(0);
 }
 
+/* Checks a decomposition before anything is allocated. */
+static PetscErrorCode decomp_check(MPI_Comm comm, const SbDemDecomp *dc) {
+  int size;
+  PetscFunctionBegin;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCheck(dc->h > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "cell edge must be positive");
+  PetscCheck(dc->m[0] * dc->m[1] * dc->m[2] == size, comm, PETSC_ERR_ARG_SIZ,
+             "decomposition into %d x %d x %d boxes on %d ranks", (int)dc->m[0], (int)dc->m[1],
+             (int)dc->m[2], size);
+  for (int d = 0; d < 3; d++) {
+    PetscCheck(dc->m[d] >= 1 && dc->m[d] <= dc->n[d], comm, PETSC_ERR_ARG_OUTOFRANGE,
+               "%d boxes along direction %d of %d cells", (int)dc->m[d], d, (int)dc->n[d]);
+    PetscInt sum = 0;
+    for (PetscInt k = 0; dc->l[d] && k < dc->m[d]; k++) {
+      PetscCheck(dc->l[d][k] >= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "empty box along direction %d",
+                 d);
+      sum += dc->l[d][k];
+    }
+    PetscCheck(!dc->l[d] || sum == dc->n[d], comm, PETSC_ERR_ARG_SIZ,
+               "ownership ranges along direction %d cover %d of %d cells", d, (int)sum,
+               (int)dc->n[d]);
+  }
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode sb_dem_mpi_create(MPI_Comm comm, SbDem dem, const SbDemDecomp *dc, int replicated,
                                  SbDemMpi *out) {
   SbDemMpi m;
   PetscFunctionBegin;
+  PetscCall(decomp_check(comm, dc));
   PetscCall(PetscCalloc1(1, &m));
   /* a communicator of our own: it outlives the DMDA it came from, and its tags are ours */
   PetscCall(PetscCommDuplicate(comm, &m->comm, NULL));
@@ -524,30 +549,17 @@ PetscErrorCode sb_dem_mpi_create(MPI_Comm comm, SbDem dem, const SbDemDecomp *dc
   PetscCallMPI(MPI_Comm_size(comm, &m->size));
   m->dem = dem;
   m->h = dc->h;
-  PetscCheck(dc->h > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "cell edge must be positive");
-  PetscCheck(dc->m[0] * dc->m[1] * dc->m[2] == m->size, comm, PETSC_ERR_ARG_SIZ,
-             "decomposition into %d x %d x %d boxes on %d ranks", (int)dc->m[0], (int)dc->m[1],
-             (int)dc->m[2], m->size);
   for (int d = 0; d < 3; d++) {
     m->origin[d] = dc->origin[d];
     m->n[d] = dc->n[d];
     m->m[d] = dc->m[d];
-    PetscCheck(dc->m[d] >= 1 && dc->m[d] <= dc->n[d], comm, PETSC_ERR_ARG_OUTOFRANGE,
-               "%d boxes along direction %d of %d cells", (int)dc->m[d], d, (int)dc->n[d]);
     PetscCall(PetscMalloc1(dc->m[d] + 1, &m->start[d]));
     m->start[d][0] = 0;
-    for (PetscInt k = 0; k < dc->m[d]; k++) {
-      PetscInt lk = dc->l[d] ? dc->l[d][k] : dc->n[d] / dc->m[d] + (k < dc->n[d] % dc->m[d]);
-      PetscCheck(lk >= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "empty box along direction %d", d);
-      m->start[d][k + 1] = m->start[d][k] + lk;
-    }
-    PetscCheck(m->start[d][dc->m[d]] == dc->n[d], comm, PETSC_ERR_ARG_SIZ,
-               "ownership ranges along direction %d cover %d of %d cells", d,
-               (int)m->start[d][dc->m[d]], (int)dc->n[d]);
+    for (PetscInt k = 0; k < dc->m[d]; k++) /* given, or PETSc's even split */
+      m->start[d][k + 1] =
+          m->start[d][k] +
+          (dc->l[d] ? dc->l[d][k] : dc->n[d] / dc->m[d] + (k < dc->n[d] % dc->m[d]));
   }
-  m->me[0] = m->rank % (int)m->m[0];
-  m->me[1] = (m->rank / (int)m->m[0]) % (int)m->m[1];
-  m->me[2] = m->rank / (int)(m->m[0] * m->m[1]);
   m->first = 1;
   m->replicated = replicated;
   GROW(m->send_off, 1);

@@ -17,7 +17,8 @@
  *    force applied twice is an O(overlap / d) = 1e-3 effect within one step.
  *  - At step 600, long after saturation, the same state statistically: kinetic energy
  *    within 20 %, contacts within 5 % (measured 1-2 % and < 0.5 %).
- *  - Particles did migrate and halos did exist, so that the comparison means something.
+ *  - The bed is distributed by the boxes (checked by hand); particles did migrate and
+ *    halos did exist, so that the comparison means something.
  * Run under `mpirun -np 2` and `-np 4` (ctest physics/dem_parallel_np2, _np4); on one rank
  * the comparison is of the serial run with itself.
  */
@@ -125,6 +126,22 @@ static void run_decomposed(MPI_Comm comm, double *pos, SbDemStats *st, long long
   long long mig = 0, hal = 0;
   for (int c = 0; c < NCHK; c++) {
     assert_int_equal(sb_dem_run(dem, c ? EVERY : 0), 0);
+    if (c == 0) { /* just distributed: each parcel on the rank of its box, by hand */
+      SbParticles *p = sb_dem_particles(dem);
+      for (int i = 0; i < p->n_owned; i++) {
+        int b[3];
+        for (int d = 0; d < 3; d++) {
+          double lo = dc.origin[d];
+          b[d] = 0;
+          for (int k = 0; k < dc.m[d] - 1; k++) {
+            lo += dc.h * (dc.l[d] ? dc.l[d][k] : dc.n[d] / dc.m[d] + (k < dc.n[d] % dc.m[d]));
+            if (p->x[3 * i + d] >= lo) b[d] = k + 1;
+          }
+        }
+        assert_int_equal(b[0] + dc.m[0] * (b[1] + dc.m[1] * b[2]), rank);
+        assert_int_equal(sb_dem_mpi_owner(mp, &p->x[3 * i]), rank);
+      }
+    }
     SbDemGathered g;
     assert_int_equal(sb_dem_mpi_gather(mp, &g), 0);
     if (rank == 0) positions_by_id(&g, &pos[3 * NPART * c]);

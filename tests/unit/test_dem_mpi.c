@@ -1,8 +1,9 @@
 /* The DEM decomposition's pieces on one rank (dem/sb_dem_mpi.h; several ranks:
  * tests/physics/dem_parallel.c):
- *  - ownership: a point belongs to the box of its cell in given ownership ranges, points
- *    outside the grid to the nearest box; an even split follows PETSc's rule;
- *  - inconsistent decompositions are refused;
+ *  - ownership on one rank: every point, outside the grid and NaN included, is rank 0's
+ *    (the boxes of several ranks: tests/physics/dem_parallel.c);
+ *  - inconsistent decompositions (box counts against ranks, ranges against cells) are
+ *    refused;
  *  - the history by id: a bed of frictional parcels in sustained contact run with the
  *    machinery attached (every rebuild exports the pair history by id, rebuilds the lists
  *    without carry-over, re-sorts them and restores it) is bitwise the serial run, and

@@ -62,6 +62,15 @@ sb_module(grid     sb_closure)
 sb_module(io       sb_core PkgConfig::HDF5)
 sb_module(gas      sb_grid sb_io)
 sb_module(dem      sb_closure sb_io)
+# The DEM pair kernel is written for the vectoriser (docs/dem.md): -O3 vectorises its
+# batch loops, -fno-math-errno lets it vectorise the square roots, -fno-trapping-math lets
+# it evaluate both arms of the branch-free limits.  -ffp-contract=off: no fused multiply-adds
+# in the x86-64-v3 clone, which would make a*b + c*d depend on the order of its terms (the
+# contact-point velocity r_i w_i + r_j w_j): a pair across a rank boundary, computed by both
+# ranks with i and j swapped (docs/parallel.md), must give exactly opposite forces and the
+# same history, and both clones then give the same bits.
+set_source_files_properties(src/dem/sb_dem.c PROPERTIES COMPILE_OPTIONS
+  "$<$<NOT:$<CONFIG:Debug>>:-O3;-fno-math-errno;-fno-trapping-math>;-ffp-contract=off")
 sb_module(track    sb_core sb_io PkgConfig::HDF5)
 sb_module(spray    sb_gas sb_dem sb_track sb_io)
 sb_module(couple   sb_spray sb_gas sb_dem sb_track sb_io)
@@ -111,6 +120,15 @@ if(TARGET phys_gas_parallel)
   add_test(NAME physics/gas_parallel_np2 COMMAND mpirun --oversubscribe -np 2 $<TARGET_FILE:phys_gas_parallel>
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests)
   set_tests_properties(physics/gas_parallel_np2 PROPERTIES LABELS physics ENVIRONMENT "${SB_TEST_ENV}" TIMEOUT 600)
+endif()
+
+# The DEM decomposition test on two and four ranks (issue 10: 1, 2, 4 ranks agree).
+if(TARGET phys_dem_parallel)
+  foreach(np 2 4)
+    add_test(NAME physics/dem_parallel_np${np} COMMAND mpirun --oversubscribe -np ${np} $<TARGET_FILE:phys_dem_parallel>
+             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests)
+    set_tests_properties(physics/dem_parallel_np${np} PROPERTIES LABELS physics ENVIRONMENT "${SB_TEST_ENV}" TIMEOUT 600)
+  endforeach()
 endif()
 
 # End-to-end command-line tests: tests/cli/*.sh, run against the built program.

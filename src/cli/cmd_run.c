@@ -44,6 +44,11 @@ PetscErrorCode sb_cmd_run(int argc, char **argv) {
     SB_USER_CHECK(!path && !out && !force,
                   "run --restart DIR continues the run in DIR with DIR/restart.cfg; give no case "
                   "file, -o or --force");
+    PetscMPIInt size;
+    PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
+    SB_USER_CHECK(size == 1,
+                  "--restart is serial for now (checkpoints are): run it without mpirun -np %d",
+                  (int)size);
     snprintf(rpath, sizeof rpath, "%s/restart.cfg", restart);
     SB_USER_CHECK(!access(rpath, R_OK), "%s is not a run directory (no restart.cfg) to restart",
                   restart);

@@ -13,6 +13,7 @@
 #include "core/sb_error.h"
 #include "core/sb_log.h"
 #include "dem/sb_dem.h"
+#include "bench_data.h"
 
 #define NPART   20000
 #define RADIUS  0.0013
@@ -65,37 +66,6 @@ static PetscErrorCode write_data(SbDem dem, const char *path) {
     fprintf(f, "%d %.17g %.17g %.17g %.17g %.17g %.17g\n", i + 1, p->v[3 * i], p->v[3 * i + 1],
             p->v[3 * i + 2], p->omega[3 * i], p->omega[3 * i + 1], p->omega[3 * i + 2]);
   fclose(f);
-  PetscFunctionReturn(0);
-}
-
-static PetscErrorCode read_data(SbDem dem, const char *path) {
-  FILE *f = fopen(path, "r");
-  char line[512];
-  int n = 0, section = 0;
-  PetscFunctionBegin;
-  PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot read %s", path);
-  while (fgets(line, sizeof line, f)) {
-    if (strstr(line, " atoms")) n = atoi(line);
-    if (!strncmp(line, "Atoms", 5)) section = 1;
-    if (!strncmp(line, "Velocities", 10)) section = 2;
-    int id, type;
-    double a[6];
-    if (section == 1 && sscanf(line, "%d %d %lf %lf %lf %lf %lf", &id, &type, &a[0], &a[1], &a[2],
-                               &a[3], &a[4]) == 7)
-      PetscCall(sb_dem_add(dem, &a[2], 0.5 * a[0], a[1], NULL));
-    if (section == 2 && sscanf(line, "%d %lf %lf %lf %lf %lf %lf", &id, &a[0], &a[1], &a[2], &a[3],
-                               &a[4], &a[5]) == 7) {
-      SbParticles *p = sb_dem_particles(dem);
-      for (int k = 0; k < 3; k++) {
-        p->v[3 * (id - 1) + k] = a[k];
-        p->omega[3 * (id - 1) + k] = a[3 + k];
-      }
-    }
-  }
-  fclose(f);
-  PetscCheck(sb_dem_particles(dem)->n_owned == n, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED,
-             "%s: %d atoms announced, %d read", path, n, sb_dem_particles(dem)->n_owned);
-  sb_dem_refresh(dem);
   PetscFunctionReturn(0);
 }
 

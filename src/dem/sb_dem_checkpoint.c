@@ -14,6 +14,33 @@ _Static_assert(sizeof(SbPair) == 6 * sizeof(double), "SbPair is six doubles");
 
 #define NSC 9 /* scalars */
 
+/* The store's double arrays, by dataset name and components per particle: one list for
+ * writing and reading. */
+typedef struct {
+  const char *name;
+  double *v;
+  size_t m;
+} SbDemArray;
+enum { SB_DEM_NARRAYS = 14 };
+
+static void sb_dem_arrays(SbParticles *p, SbDemArray arr[SB_DEM_NARRAYS]) {
+  const SbDemArray a[SB_DEM_NARRAYS] = {{"dem/x", p->x, 3},
+                                        {"dem/v", p->v, 3},
+                                        {"dem/omega", p->omega, 3},
+                                        {"dem/f", p->f, 3},
+                                        {"dem/torque", p->torque, 3},
+                                        {"dem/radius", p->radius, 1},
+                                        {"dem/mass", p->mass, 1},
+                                        {"dem/inv_mass", p->inv_mass, 1},
+                                        {"dem/inv_inertia", p->inv_inertia, 1},
+                                        {"dem/temperature", p->temperature, 1},
+                                        {"dem/m_surface", p->m_surface, 1},
+                                        {"dem/m_solid", p->m_solid, 1},
+                                        {"dem/time_wetted", p->time_wetted, 1},
+                                        {"dem/water_received", p->water_received, 1}};
+  memcpy(arr, a, sizeof a);
+}
+
 PetscErrorCode sb_dem_checkpoint_write(SbDem dem, SbCheckpoint ck) {
   SbParticles *p = sb_dem_particles(dem);
   SbDemState st;
@@ -25,25 +52,9 @@ PetscErrorCode sb_dem_checkpoint_write(SbDem dem, SbCheckpoint ck) {
   PetscCall(sb_checkpoint_write_long(ck, "dem/n", (long long)n));
   PetscCall(sb_checkpoint_write_long(ck, "dem/next_id", (long long)p->next_id));
   PetscCall(sb_checkpoint_write_int64(ck, "dem/id", n, p->id));
-  const struct {
-    const char *name;
-    double *v;
-    size_t m;
-  } arr[] = {{"dem/x", p->x, 3},
-             {"dem/v", p->v, 3},
-             {"dem/omega", p->omega, 3},
-             {"dem/f", p->f, 3},
-             {"dem/torque", p->torque, 3},
-             {"dem/radius", p->radius, 1},
-             {"dem/mass", p->mass, 1},
-             {"dem/inv_mass", p->inv_mass, 1},
-             {"dem/inv_inertia", p->inv_inertia, 1},
-             {"dem/temperature", p->temperature, 1},
-             {"dem/m_surface", p->m_surface, 1},
-             {"dem/m_solid", p->m_solid, 1},
-             {"dem/time_wetted", p->time_wetted, 1},
-             {"dem/water_received", p->water_received, 1}};
-  for (size_t q = 0; q < sizeof arr / sizeof arr[0]; q++)
+  SbDemArray arr[SB_DEM_NARRAYS];
+  sb_dem_arrays(p, arr);
+  for (size_t q = 0; q < SB_DEM_NARRAYS; q++)
     PetscCall(sb_checkpoint_write_doubles(ck, arr[q].name, arr[q].m * n, arr[q].v));
   PetscCall(sb_checkpoint_write_ints(ck, "dem/wet", n, p->wet));
   PetscCall(sb_checkpoint_write_int64(ck, "dem/impacts", n, p->impacts));
@@ -124,25 +135,9 @@ PetscErrorCode sb_dem_checkpoint_read(SbDem dem, SbCheckpoint ck) {
   const size_t un = (size_t)n, ns = un * SB_WALL_SLOTS;
   p->next_id = next_id;
   PetscCall(sb_checkpoint_read_int64(ck, "dem/id", un, p->id));
-  const struct {
-    const char *name;
-    double *v;
-    size_t m;
-  } arr[] = {{"dem/x", p->x, 3},
-             {"dem/v", p->v, 3},
-             {"dem/omega", p->omega, 3},
-             {"dem/f", p->f, 3},
-             {"dem/torque", p->torque, 3},
-             {"dem/radius", p->radius, 1},
-             {"dem/mass", p->mass, 1},
-             {"dem/inv_mass", p->inv_mass, 1},
-             {"dem/inv_inertia", p->inv_inertia, 1},
-             {"dem/temperature", p->temperature, 1},
-             {"dem/m_surface", p->m_surface, 1},
-             {"dem/m_solid", p->m_solid, 1},
-             {"dem/time_wetted", p->time_wetted, 1},
-             {"dem/water_received", p->water_received, 1}};
-  for (size_t q = 0; q < sizeof arr / sizeof arr[0]; q++)
+  SbDemArray arr[SB_DEM_NARRAYS];
+  sb_dem_arrays(p, arr);
+  for (size_t q = 0; q < SB_DEM_NARRAYS; q++)
     PetscCall(sb_checkpoint_read_doubles(ck, arr[q].name, arr[q].m * un, arr[q].v));
   PetscCall(sb_checkpoint_read_ints(ck, "dem/wet", un, p->wet));
   PetscCall(sb_checkpoint_read_int64(ck, "dem/impacts", un, p->impacts));

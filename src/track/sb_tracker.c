@@ -47,8 +47,9 @@ const char *sb_track_quantity_unit(SbTrackQuantity q) {
     }                                                                                              \
   } while (0)
 
-static PetscErrorCode table_create(SbTracker tr, SbTable *tb, const char *name, hid_t mtype,
-                                   size_t size, size_t cap) {
+/* A table's description and its empty buffer of cap records. */
+static PetscErrorCode table_init(SbTable *tb, const char *name, hid_t mtype, size_t size,
+                                 size_t cap) {
   PetscFunctionBegin;
   tb->name = name;
   tb->mtype = mtype;
@@ -56,6 +57,13 @@ static PetscErrorCode table_create(SbTracker tr, SbTable *tb, const char *name, 
   tb->cap = cap;
   tb->buf = malloc(size * cap);
   PetscCheck(tb->buf, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory for the track buffers");
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode table_create(SbTracker tr, SbTable *tb, const char *name, hid_t mtype,
+                                   size_t size, size_t cap) {
+  PetscFunctionBegin;
+  PetscCall(table_init(tb, name, mtype, size, cap));
   hsize_t zero = 0, unlimited = H5S_UNLIMITED, chunk = cap;
   hid_t space = H5Screate_simple(1, &zero, &unlimited);
   hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
@@ -363,12 +371,7 @@ PetscErrorCode sb_tracker_checkpoint_write(SbTracker tr, SbCheckpoint ck) {
 static PetscErrorCode table_reopen(SbTracker tr, SbTable *tb, const char *name, hid_t mtype,
                                    size_t size, size_t cap, hsize_t rows) {
   PetscFunctionBegin;
-  tb->name = name;
-  tb->mtype = mtype;
-  tb->size = size;
-  tb->cap = cap;
-  tb->buf = malloc(size * cap);
-  PetscCheck(tb->buf, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory for the track buffers");
+  PetscCall(table_init(tb, name, mtype, size, cap));
   tb->dset = H5Dopen2(tr->file, name, H5P_DEFAULT);
   SB_USER_CHECK(tb->dset >= 0, "%s has no %s table; it cannot be resumed", tr->path, name);
   hid_t sp = H5Dget_space(tb->dset);

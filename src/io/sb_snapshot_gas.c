@@ -1,9 +1,11 @@
 #include "io/sb_snapshot_gas.h"
 #include "core/sb_error.h"
 #include "io/sb_checkpoint.h"
+#include "io/sb_h5files.h"
 #include <petscviewerhdf5.h>
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
 
 #define SB_SNAP_MAXF 32
 
@@ -104,6 +106,22 @@ static PetscErrorCode sb_snap_xmf(SbGasSnapshot s, PetscInt q) {
   PetscFunctionReturn(0);
 }
 
+/* The fields (under their snapshot names) and the time into an open viewer. */
+static PetscErrorCode sb_snap_fields(PetscViewer v, int nf, const SbSnapshotField *fl, double t) {
+  PetscFunctionBegin;
+  for (int k = 0; k < nf; k++) {
+    const char *old;
+    char keep[128] = "";
+    PetscCall(PetscObjectGetName((PetscObject)fl[k].v, &old));
+    if (old) PetscCall(PetscStrncpy(keep, old, sizeof keep));
+    PetscCall(PetscObjectSetName((PetscObject)fl[k].v, fl[k].name));
+    PetscCall(VecView(fl[k].v, v));
+    PetscCall(PetscObjectSetName((PetscObject)fl[k].v, keep));
+  }
+  PetscCall(PetscViewerHDF5WriteAttribute(v, "/", "time", PETSC_DOUBLE, &t));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode sb_snapshot_gas_write(SbGasSnapshot s, double t, int nf, const SbSnapshotField *fl,
                                      PetscInt *index) {
   char path[PETSC_MAX_PATH_LEN + 96];
@@ -134,16 +152,17 @@ PetscErrorCode sb_snapshot_gas_write(SbGasSnapshot s, double t, int nf, const Sb
   s->times[q] = t;
   snprintf(path, sizeof path, "%s/%s_%06d.h5", s->dir, s->stem, (int)q);
   PetscCall(PetscViewerHDF5Open(s->comm, path, FILE_MODE_WRITE, &v));
-  for (int k = 0; k < nf; k++) {
-    const char *old;
-    char keep[128] = "";
-    PetscCall(PetscObjectGetName((PetscObject)fl[k].v, &old));
-    if (old) PetscCall(PetscStrncpy(keep, old, sizeof keep));
-    PetscCall(PetscObjectSetName((PetscObject)fl[k].v, fl[k].name));
-    PetscCall(VecView(fl[k].v, v));
-    PetscCall(PetscObjectSetName((PetscObject)fl[k].v, keep));
+  PetscErrorCode ierr = sb_snap_fields(v, nf, fl, t);
+  if (ierr) {
+    /* a failed write (disk full): HDF5 cannot close that file again, so the viewer is
+     * left open, its file marked lost; the partial snapshot goes */
+    hid_t fid;
+    if (!PetscViewerHDF5GetFileId(v, &fid)) sb_h5_lost(fid);
+    PetscCallMPI(MPI_Comm_rank(s->comm, &rank));
+    if (rank == 0) unlink(path);
+    sb_error_clear();
+    SETERRQ(PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s (disk full?)", path);
   }
-  PetscCall(PetscViewerHDF5WriteAttribute(v, "/", "time", PETSC_DOUBLE, &t));
   PetscCall(PetscViewerDestroy(&v));
   s->count++;
   PetscCallMPI(MPI_Comm_rank(s->comm, &rank));

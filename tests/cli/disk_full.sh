@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # A full disk during a run (issue 11): the file size limit (ulimit -f, SIGXFSZ ignored, so
 # that a write fails with EFBIG like ENOSPC) stops each writer in turn: a particle
-# snapshot, a checkpoint, the track file.  Each time: exit 2 and one error line naming the
+# snapshot, a gas snapshot, a checkpoint, the track file.  Each time: exit 2 and one error line naming the
 # file, run.json "failed" with that reason, no checkpoint_*.h5.tmp or partial snapshot
 # left, every checkpoint_*.h5 left complete (a restart reads it), no crash.
 set -u
@@ -26,6 +26,11 @@ run 300 "$tmp/snap" --set 'time.snapshot_interval=0.01 s' --set 'time.checkpoint
 check "snapshot: exit 2, one line naming the file" "[ $rc -eq 2 ] && [ \$(errors '$tmp/snap.err' | wc -l) -eq 1 ] && errors '$tmp/snap.err' | grep -q '^spraybed: error: cannot write .*snap/particles_00000.h5 (disk full?)'"
 check "snapshot: run.json failed with the reason" "grep -q '\"status\": \"failed\"' '$tmp/snap/run.json' && grep -q 'particles_00000.h5 (disk full' '$tmp/snap/run.json'"
 check "snapshot: the partial snapshot removed" "[ ! -e '$tmp/snap/particles_00000.h5' ] && clean '$tmp/snap'"
+
+# a small bed (776 parcels: a 90 kB particle snapshot) under the 314 kB gas snapshot
+run 200 "$tmp/gsnap" --set 'bed.mass=0.01 kg' --set 'time.snapshot_interval=0.01 s' --set 'time.checkpoint_interval=0 s'; rc=$?
+check "gas snapshot: exit 2, one line naming the file" "[ $rc -eq 2 ] && [ \$(errors '$tmp/gsnap.err' | wc -l) -eq 1 ] && errors '$tmp/gsnap.err' | grep -q '^spraybed: error: cannot write .*gsnap/gas_000000.h5 (disk full?)'"
+check "gas snapshot: run.json failed, the partial snapshot removed" "grep -q '\"status\": \"failed\"' '$tmp/gsnap/run.json' && [ ! -e '$tmp/gsnap/gas_000000.h5' ] && clean '$tmp/gsnap'"
 
 # snapshots fit, the first checkpoint (2.3 MB) does not
 run 1500 "$tmp/ck" --set 'time.snapshot_interval=0.025 s' --set 'time.checkpoint_interval=0.025 s'; rc=$?

@@ -11,14 +11,15 @@
 # pipeline; it is not a calibration.
 # SETS='KEY=VALUE;KEY=VALUE' applies --set to every run (e.g. SETS='time.end=1 s' for a
 # quick check of the pipeline).
-#   scripts/workflow-reduced.sh [BUILD_DIR] [OUT_DIR]      (OUT_DIR must not exist)
+#   scripts/workflow-reduced.sh [BUILD_DIR] [OUT_DIR]      (OUT_DIR must not exist, or RESUME=1)
 set -eu
 src=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$src/build}
 out=${2:-workflow-reduced}
 S="$build/spraybed"
 [ -x "$S" ] || { echo "workflow-reduced: build spraybed first" >&2; exit 2; }
-[ -e "$out" ] && { echo "workflow-reduced: $out exists; give another OUT_DIR" >&2; exit 2; }
+# RESUME=1 goes on in an existing OUT_DIR (the campaigns skip their finished runs)
+[ -e "$out" ] && [ "${RESUME:-0}" != 1 ] && { echo "workflow-reduced: $out exists; give another OUT_DIR (or RESUME=1)" >&2; exit 2; }
 mkdir -p "$out"
 export OMPI_ALLOW_RUN_AS_ROOT=${OMPI_ALLOW_RUN_AS_ROOT:-1} OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=${OMPI_ALLOW_RUN_AS_ROOT_CONFIRM:-1}
 t_all=$(date +%s)
@@ -53,5 +54,5 @@ step "fit" "$S" fit --runs "$out"/red-gf3/run-* --measured "$out/sa.csv" --targe
 step "GF25 campaign" "$S" campaign "$r25/plan.csv" "$r25/gf25-reduced-120gmin-n1.cfg" -o "$out/red-gf25" --jobs 2 "${sets[@]}"
 step "predict" "$S" predict "$out/red.json" "$out"/red-gf25/run-*
 step "report" "$S" report "$out/red-gf3/run-4" "$out"/red-gf25/run-* -o "$out/red-report"
-step "report Fig. 10" "$S" report "$out"/red-gf25/run-* -o "$out/red-fig10" --window 6:10
+step "report Fig. 10" "$S" report "$out"/red-gf25/run-* -o "$out/red-fig10" --window 4:8
 echo "workflow-reduced: $(($(date +%s) - t_all)) s in all on $(nproc) cores" | tee -a "$out/timing.txt"

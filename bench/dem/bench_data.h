@@ -1,10 +1,30 @@
-/* The bench bed in LAMMPS data format (written by bench_dem, read by both drivers). */
+/* What both DEM benchmark drivers share: the Table 4 contact parameters of the bench bed,
+ * the process CPU clock, and the bed in LAMMPS data format (written by bench_dem). */
 #pragma once
 #include "dem/sb_dem.h"
 #include <petscsys.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+
+static double cpu_time(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static SbDemParams params(void) {
+  SbDemOptions o;
+  memset(&o, 0, sizeof o);
+  o.timestep = 1e-4;
+  o.skin = 1e-3;
+  o.gravity = 9.81;
+  o.sort_interval = 20;
+  o.pp = (SbMaterial){1e6, 0.22, 0.051, 0.3, 0.083};
+  o.pw = (SbMaterial){2e6, 0.22, 0.051, 0.3, 0.028};
+  return sb_dem_params_from_options(&o);
+}
 
 static PetscErrorCode read_data(SbDem dem, const char *path) {
   FILE *f = fopen(path, "r");

@@ -20,24 +20,6 @@
 #define DENSITY 1400.0
 #define CYL_R   0.1
 
-static double cpu_time(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-static SbDemParams params(void) {
-  SbDemOptions o;
-  memset(&o, 0, sizeof o);
-  o.timestep = 1e-4;
-  o.skin = 1e-3;
-  o.gravity = 9.81;
-  o.sort_interval = 20;
-  o.pp = (SbMaterial){1e6, 0.22, 0.051, 0.3, 0.083};
-  o.pw = (SbMaterial){2e6, 0.22, 0.051, 0.3, 0.028};
-  return sb_dem_params_from_options(&o);
-}
-
 static PetscErrorCode add_walls(SbDem dem) {
   PetscFunctionBegin;
   SbWall floor = sb_dem_wall_plane((double[3]){0, 0, 0}, (double[3]){0, 1, 0}, "floor");

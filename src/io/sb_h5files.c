@@ -20,7 +20,7 @@ static int sb_h5_is_lost(hid_t file) {
 int sb_h5_close_all(void) {
   H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
   ssize_t n = H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_FILE);
-  if (n <= 0) return sb_h5_nlost;
+  if (n <= 0) return n < 0 ? sb_h5_nlost : 0; /* cannot count: assume the lost stay open */
   hid_t *ids = malloc((size_t)n * sizeof *ids);
   if (!ids) return (int)n;
   n = H5Fget_obj_ids(H5F_OBJ_ALL, H5F_OBJ_FILE, (size_t)n, ids);
@@ -28,5 +28,5 @@ int sb_h5_close_all(void) {
   for (ssize_t i = 0; i < n; i++)
     if (sb_h5_is_lost(ids[i]) || H5Fclose(ids[i]) < 0) open++;
   free(ids);
-  return open + (sb_h5_nlost > 0 && !open ? sb_h5_nlost : 0);
+  return open; /* the lost files are among the open ones */
 }

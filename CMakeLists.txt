@@ -131,6 +131,15 @@ if(TARGET phys_dem_parallel)
   endforeach()
 endif()
 
+# The coupled step on two and four ranks (issue 10: trajectories to round-off).
+if(TARGET phys_couple_parallel)
+  foreach(np 2 4)
+    add_test(NAME physics/couple_parallel_np${np} COMMAND mpirun --oversubscribe -np ${np} $<TARGET_FILE:phys_couple_parallel>
+             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests)
+    set_tests_properties(physics/couple_parallel_np${np} PROPERTIES LABELS physics ENVIRONMENT "${SB_TEST_ENV}" TIMEOUT 600)
+  endforeach()
+endif()
+
 # End-to-end command-line tests: tests/cli/*.sh, run against the built program.
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/cli/*.sh)
 foreach(src ${cli_tests})

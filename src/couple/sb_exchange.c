@@ -8,23 +8,33 @@
 
 enum { F_T, F_Y, F_RHO, F_UX, F_UY, F_UZ, F_ALPHA, F_GX, F_GY, F_GZ, F_N };
 
+/* The per-parcel state of a CFD step, kept in the DEM store's aux values so that it moves
+ * with the parcel (sorting, migration to another rank in the middle of the sub-steps). */
+enum {
+  AUX_UG = 0,   /* 3: gas velocity at the parcel, m/s */
+  AUX_GP = 3,   /* 3: pressure gradient at the parcel, Pa/m */
+  AUX_BETA = 6, /* drag coefficient, kg/s */
+  AUX_H = 7,    /* heat transfer coefficient times area, W/K */
+  AUX_VS = 8,   /* 3: sum of the velocities the drag saw, m/s */
+  AUX_NS = 11,  /* their number */
+  AUX_USED = 12
+};
+_Static_assert(AUX_USED <= SB_DEM_AUX, "the coupling needs more aux values per particle");
+#define AUX(p, i) (&(p)->aux[SB_DEM_AUX * (size_t)(i)])
+
 struct SbCouple_ {
   SbGas gas;
   SbDem dem;
   SbGrid grid;
   SbCoupleConfig cfg;
-  int n, cap;
-  int64_t *id;                     /* particle ids in the order of the arrays below */
-  double *ug, *gp, *beta, *H, *vs; /* per particle: 3, 3, 1, 1, 3 */
-  int *ns;
+  int cap;
   double *vol;
-  SbKernelWeights *w;
-  int64_t *map;
-  long long map_cap;
-  Vec f[F_N], tmp;
+  SbKernelWeights *w; /* of the owned parcels at their current positions */
+  Vec f[F_N], tmp, gtmp[3];
   SbCoupleSourceHook hook;
   void *hook_ctx;
-  double hook_time; /* s spent in the DEM force hook during the current sub-cycle */
+  double hook_time;  /* s spent in the DEM force hook during the current sub-cycle */
+  double impulse[3]; /* N s, this rank's drag + pressure impulse of the current step */
   SbCoupleTotals tot;
   SbGasMonitor g0; /* after the first step */
   double heat0, other0;
@@ -34,57 +44,10 @@ static PetscErrorCode sb_couple_reserve(SbCouple c, int n) {
   PetscFunctionBegin;
   if (n > c->cap) {
     int cap = n + n / 4 + 16;
-    PetscCall(PetscFree(c->id));
-    PetscCall(PetscFree4(c->ug, c->gp, c->beta, c->H));
-    PetscCall(PetscFree4(c->vs, c->ns, c->vol, c->w));
-    PetscCall(PetscCalloc1(cap, &c->id));
-    PetscCall(PetscCalloc4(3 * cap, &c->ug, 3 * cap, &c->gp, cap, &c->beta, cap, &c->H));
-    PetscCall(PetscCalloc4(3 * cap, &c->vs, cap, &c->ns, cap, &c->vol, cap, &c->w));
+    PetscCall(PetscFree2(c->vol, c->w));
+    PetscCall(PetscCalloc2(cap, &c->vol, cap, &c->w));
     c->cap = cap;
   }
-  c->n = n;
-  PetscFunctionReturn(0);
-}
-
-/* Bring the per-particle arrays into the store's order after a DEM re-sort. */
-static PetscErrorCode sb_couple_remap(SbCouple c, const SbParticles *p) {
-  PetscFunctionBegin;
-  if (p->next_id > c->map_cap) {
-    PetscCall(PetscFree(c->map));
-    c->map_cap = p->next_id + 1024;
-    PetscCall(PetscMalloc1(c->map_cap, &c->map));
-  }
-  for (long long q = 0; q < p->next_id; q++)
-    c->map[q] = -1;
-  for (int i = 0; i < c->n; i++)
-    c->map[c->id[i]] = i;
-  int n = p->n_owned;
-  double *ug, *gp, *beta, *H, *vs;
-  int *ns;
-  PetscCall(PetscMalloc4(3 * n, &ug, 3 * n, &gp, n, &beta, n, &H));
-  PetscCall(PetscMalloc2(3 * n, &vs, n, &ns));
-  for (int i = 0; i < n; i++) {
-    int64_t o = p->id[i] < p->next_id ? c->map[p->id[i]] : -1;
-    for (int d = 0; d < 3; d++) {
-      ug[3 * i + d] = o >= 0 ? c->ug[3 * o + d] : 0;
-      gp[3 * i + d] = o >= 0 ? c->gp[3 * o + d] : 0;
-      vs[3 * i + d] = o >= 0 ? c->vs[3 * o + d] : 0;
-    }
-    beta[i] = o >= 0 ? c->beta[o] : 0;
-    H[i] = o >= 0 ? c->H[o] : 0;
-    ns[i] = o >= 0 ? c->ns[o] : 0;
-  }
-  PetscCall(sb_couple_reserve(c, n));
-  PetscCall(PetscArraycpy(c->ug, ug, 3 * n));
-  PetscCall(PetscArraycpy(c->gp, gp, 3 * n));
-  PetscCall(PetscArraycpy(c->vs, vs, 3 * n));
-  PetscCall(PetscArraycpy(c->beta, beta, n));
-  PetscCall(PetscArraycpy(c->H, H, n));
-  PetscCall(PetscArraycpy(c->ns, ns, n));
-  for (int i = 0; i < n; i++)
-    c->id[i] = p->id[i];
-  PetscCall(PetscFree4(ug, gp, beta, H));
-  PetscCall(PetscFree2(vs, ns));
   PetscFunctionReturn(0);
 }
 
@@ -94,21 +57,18 @@ static PetscErrorCode sb_couple_force_hook(void *ctx, SbParticles *p, double t) 
   double t0 = MPI_Wtime();
   (void)t;
   PetscFunctionBegin;
-  int same = p->n_owned == c->n;
-  for (int i = 0; same && i < c->n; i++)
-    same = p->id[i] == c->id[i];
-  if (!same) PetscCall(sb_couple_remap(c, p));
   const double dt = sb_dem_params(c->dem)->dt;
-  for (int i = 0; i < c->n; i++) {
+  for (int i = 0; i < p->n_owned; i++) {
     const double *v = &p->v[3 * i];
+    double *a = AUX(p, i);
     double vol = sb_sphere_volume(p->radius[i]);
     for (int d = 0; d < 3; d++) {
-      double F = c->beta[i] * (c->ug[3 * i + d] - v[d]) - vol * c->gp[3 * i + d];
+      double F = a[AUX_BETA] * (a[AUX_UG + d] - v[d]) - vol * a[AUX_GP + d];
       p->f[3 * i + d] += F;
-      c->vs[3 * i + d] += v[d];
-      c->tot.impulse_particles[d] += F * dt;
+      a[AUX_VS + d] += v[d];
+      c->impulse[d] += F * dt;
     }
-    c->ns[i]++;
+    a[AUX_NS] += 1;
   }
   c->hook_time += MPI_Wtime() - t0;
   PetscFunctionReturn(0);
@@ -119,14 +79,9 @@ PetscErrorCode sb_couple_update_voidfrac(SbCouple c) {
   SbVoidFracStats st;
   PetscFunctionBegin;
   int n = p->n_owned;
-  if (n != c->n) {
-    /* keep ids aligned with the per-particle arrays for the remap */
-    PetscCall(sb_couple_remap(c, p));
-  }
-  for (int i = 0; i < n; i++) {
+  PetscCall(sb_couple_reserve(c, n));
+  for (int i = 0; i < n; i++)
     c->vol[i] = sb_sphere_volume(p->radius[i]);
-    c->id[i] = p->id[i];
-  }
   SbVoidFracInput in = {.kind = c->cfg.kernel,
                         .alpha_min = c->cfg.alpha_min,
                         .n = n,
@@ -153,25 +108,28 @@ static PetscErrorCode sb_couple_fetch(SbCouple c, int only_T) {
   }
   if (only_T) PetscFunctionReturn(0);
   PetscCall(DMGlobalToLocal(g->da, sb_gas_alpha(c->gas), INSERT_VALUES, c->f[F_ALPHA]));
-  PetscScalar *G[3];
+  /* the gradient of each owned cell, then its ghost copies (a ghost cell's own stencil would
+   * reach beyond this rank's ghost layer) */
+  PetscScalar ***G[3];
   for (int e = 0; e < 3; e++)
-    PetscCall(VecGetArray(c->f[F_GX + e], &G[e]));
-  for (PetscInt k = g->gxs[2]; k < g->gxs[2] + g->gxm[2]; k++)
-    for (PetscInt j = g->gxs[1]; j < g->gxs[1] + g->gxm[1]; j++)
-      for (PetscInt i = g->gxs[0]; i < g->gxs[0] + g->gxm[0]; i++) {
-        PetscInt q = sb_grid_gidx(g, i, j, k);
+    PetscCall(DMDAVecGetArray(g->da, c->gtmp[e], &G[e]));
+  for (PetscInt k = g->xs[2]; k < g->xs[2] + g->xm[2]; k++)
+    for (PetscInt j = g->xs[1]; j < g->xs[1] + g->xm[1]; j++)
+      for (PetscInt i = g->xs[0]; i < g->xs[0] + g->xm[0]; i++) {
         SbGasSample smp;
         double x[3];
         for (int e = 0; e < 3; e++)
-          G[e][q] = 0;
+          G[e][k][j][i] = 0;
         if (sb_grid_cell_type(g, i, j, k) != SB_CELL_FLUID) continue;
         sb_grid_cell_center(g, i, j, k, x);
-        if (sb_gas_sample(c->gas, x, PETSC_TRUE, &smp))
+        if (sb_gas_sample(c->gas, x, PETSC_FALSE, &smp))
           for (int e = 0; e < 3; e++)
-            G[e][q] = smp.grad_p[e];
+            G[e][k][j][i] = smp.grad_p[e];
       }
-  for (int e = 0; e < 3; e++)
-    PetscCall(VecRestoreArray(c->f[F_GX + e], &G[e]));
+  for (int e = 0; e < 3; e++) {
+    PetscCall(DMDAVecRestoreArray(g->da, c->gtmp[e], &G[e]));
+    PetscCall(DMGlobalToLocal(g->da, c->gtmp[e], INSERT_VALUES, c->f[F_GX + e]));
+  }
   PetscFunctionReturn(0);
 }
 
@@ -185,12 +143,11 @@ static PetscErrorCode sb_couple_interpolate(SbCouple c) {
   PetscCall(sb_couple_fetch(c, 0));
   for (int q = 0; q < F_N; q++)
     PetscCall(VecGetArrayRead(c->f[q], &F[q]));
-  for (int i = 0; i < c->n; i++) {
+  for (int i = 0; i < p->n_owned; i++) {
     const SbKernelWeights *w = &c->w[i];
-    c->ns[i] = 0;
-    for (int e = 0; e < 3; e++)
-      c->vs[3 * i + e] = c->gp[3 * i + e] = c->ug[3 * i + e] = 0;
-    c->beta[i] = c->H[i] = 0;
+    double *ax = AUX(p, i);
+    for (int q = 0; q < AUX_USED; q++)
+      ax[q] = 0;
     if (!w->n) continue;
     double T = sb_couple_interp(c->grid, w, F[F_T], 1, 0),
            y = sb_couple_interp(c->grid, w, F[F_Y], 1, 0);
@@ -198,22 +155,22 @@ static PetscErrorCode sb_couple_interpolate(SbCouple c) {
            a = sb_couple_interp(c->grid, w, F[F_ALPHA], 1, 0);
     double slip2 = 0;
     for (int e = 0; e < 3; e++) {
-      c->ug[3 * i + e] = sb_couple_interp(c->grid, w, F[F_UX + e], 1, 0);
-      double s = c->ug[3 * i + e] - p->v[3 * i + e];
+      ax[AUX_UG + e] = sb_couple_interp(c->grid, w, F[F_UX + e], 1, 0);
+      double s = ax[AUX_UG + e] - p->v[3 * i + e];
       slip2 += s * s;
     }
     double mu = sb_thermo_viscosity(T, y);
     SbDragInput din = {
         .eps_g = a, .slip = sqrt(slip2), .d = d, .rho_g = rho, .mu_g = mu, .cg = cf->cg};
-    c->beta[i] = cf->drag(&din);
+    ax[AUX_BETA] = cf->drag(&din);
     if (cf->heat) {
       double k = sb_thermo_conductivity(T, y), cp = sb_thermo_cp(T, y);
       double re = sb_closure_reynolds(a, rho, din.slip, d, mu);
       double nu = sb_closure_gunn_nu(a, re, cp * mu / k);
-      c->H[i] = cg3 * M_PI * d * d * sb_closure_heat_coeff(nu, k, d);
+      ax[AUX_H] = cg3 * M_PI * d * d * sb_closure_heat_coeff(nu, k, d);
     }
     for (int e = 0; e < 3; e++)
-      c->gp[3 * i + e] = sb_couple_interp(c->grid, w, F[F_GX + e], 1, 0);
+      ax[AUX_GP + e] = sb_couple_interp(c->grid, w, F[F_GX + e], 1, 0);
   }
   for (int q = 0; q < F_N; q++)
     PetscCall(VecRestoreArrayRead(c->f[q], &F[q]));
@@ -228,25 +185,26 @@ static PetscErrorCode sb_couple_deposit(SbCouple c) {
   PetscFunctionBegin;
   PetscCall(sb_gas_sources_zero(c->gas));
   PetscCall(sb_gas_sources_get(c->gas, &Q));
-  c->tot.drag_low = 0;
+  double drag_low = 0;
   if (c->cfg.two_way)
-    for (int i = 0; i < c->n; i++) {
+    for (int i = 0; i < p->n_owned; i++) {
       const SbKernelWeights *w = &c->w[i];
+      const double *ax = AUX(p, i);
       double vb[3];
       for (int e = 0; e < 3; e++)
-        vb[e] = c->ns[i] ? c->vs[3 * i + e] / c->ns[i] : p->v[3 * i + e];
+        vb[e] = ax[AUX_NS] > 0 ? ax[AUX_VS + e] / ax[AUX_NS] : p->v[3 * i + e];
       for (int q = 0; q < w->n; q++) {
         SbGasSource *s = &Q[w->c[q][2]][w->c[q][1]][w->c[q][0]];
-        double b = w->w[q] * c->beta[i] / V, hh = w->w[q] * c->H[i] / V;
+        double b = w->w[q] * ax[AUX_BETA] / V, hh = w->w[q] * ax[AUX_H] / V;
         s->K += b;
         for (int e = 0; e < 3; e++)
           s->f[e] += b * vb[e];
         s->h_im += hh;
         s->h_ex += hh * p->temperature[i];
-        if (w->c[q][1] == 0)
-          c->tot.drag_low += 0.5 * w->w[q] * c->beta[i] * (c->ug[3 * i + 1] - vb[1]);
+        if (w->c[q][1] == 0) drag_low += 0.5 * w->w[q] * ax[AUX_BETA] * (ax[AUX_UG + 1] - vb[1]);
       }
     }
+  PetscCall(MPIU_Allreduce(&drag_low, &c->tot.drag_low, 1, MPI_DOUBLE, MPI_SUM, c->grid->comm));
   if (c->hook) PetscCall(c->hook(c->hook_ctx, c, Q, c->tot.time, c->cfg.dt));
   PetscCall(sb_gas_sources_restore(c->gas, &Q));
   PetscFunctionReturn(0);
@@ -261,15 +219,17 @@ static PetscErrorCode sb_couple_heat(SbCouple c) {
   PetscFunctionBegin;
   PetscCall(sb_couple_fetch(c, 1));
   PetscCall(VecGetArrayRead(c->f[F_T], &T));
-  for (int i = 0; i < c->n; i++) {
-    if (!c->w[i].n || c->H[i] == 0) continue;
+  for (int i = 0; i < p->n_owned; i++) {
+    const double H = AUX(p, i)[AUX_H];
+    if (!c->w[i].n || H == 0) continue;
     double Tg = sb_couple_interp(c->grid, &c->w[i], T, 1, 0);
-    double q = dt * c->H[i] * (Tg - p->temperature[i]);
+    double q = dt * H * (Tg - p->temperature[i]);
     p->temperature[i] +=
         q / sb_spray_heat_capacity(p, i, c->cfg.cp_p, c->cfg.cp_solid, c->cfg.cp_liquid);
     gain += q;
   }
   PetscCall(VecRestoreArrayRead(c->f[F_T], &T));
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &gain, 1, MPI_DOUBLE, MPI_SUM, c->grid->comm));
   c->tot.heat_to_particles += gain;
   c->tot.heat_from_gas += gain; /* by construction; the gas' own total is in its monitor */
   PetscFunctionReturn(0);
@@ -277,27 +237,20 @@ static PetscErrorCode sb_couple_heat(SbCouple c) {
 
 PetscErrorCode sb_couple_create(SbGas gas, SbDem dem, const SbCoupleConfig *cfg, SbCouple *out) {
   SbCouple c;
-  PetscMPIInt size;
   PetscFunctionBegin;
   PetscCall(PetscNew(&c));
   c->gas = gas;
   c->dem = dem;
   c->grid = sb_gas_grid(gas);
   c->cfg = *cfg;
-  PetscCallMPI(MPI_Comm_size(c->grid->comm, &size));
-  SB_USER_CHECK(size == 1,
-                "the coupled CFD-DEM run is serial for now; run it without mpirun -np %d",
-                (int)size);
   PetscCheck(cfg->drag, PETSC_COMM_SELF, PETSC_ERR_ARG_NULL, "no drag law");
   PetscCheck(cfg->substeps >= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "substeps %d < 1",
              cfg->substeps);
   for (int q = 0; q < F_N; q++)
     PetscCall(DMCreateLocalVector(c->grid->da, &c->f[q]));
   PetscCall(DMCreateGlobalVector(c->grid->da, &c->tmp));
-  PetscCall(sb_couple_reserve(c, sb_dem_particles(dem)->n_owned));
-  SbParticles *p = sb_dem_particles(dem);
-  for (int i = 0; i < c->n; i++)
-    c->id[i] = p->id[i];
+  for (int e = 0; e < 3; e++)
+    PetscCall(DMCreateGlobalVector(c->grid->da, &c->gtmp[e]));
   PetscCall(sb_couple_update_voidfrac(c));
   sb_dem_set_hook(dem, sb_couple_force_hook, c);
   *out = c;
@@ -312,10 +265,9 @@ PetscErrorCode sb_couple_destroy(SbCouple *pc) {
   for (int q = 0; q < F_N; q++)
     PetscCall(VecDestroy(&c->f[q]));
   PetscCall(VecDestroy(&c->tmp));
-  PetscCall(PetscFree(c->id));
-  PetscCall(PetscFree4(c->ug, c->gp, c->beta, c->H));
-  PetscCall(PetscFree4(c->vs, c->ns, c->vol, c->w));
-  PetscCall(PetscFree(c->map));
+  for (int e = 0; e < 3; e++)
+    PetscCall(VecDestroy(&c->gtmp[e]));
+  PetscCall(PetscFree2(c->vol, c->w));
   PetscCall(PetscFree(c));
   *pc = NULL;
   PetscFunctionReturn(0);
@@ -327,7 +279,13 @@ PetscErrorCode sb_couple_step(SbCouple c) {
   PetscCall(sb_couple_interpolate(c));
   double t1 = MPI_Wtime();
   c->hook_time = 0;
+  for (int d = 0; d < 3; d++)
+    c->impulse[d] = 0;
   PetscCall(sb_dem_run(c->dem, c->cfg.substeps));
+  double imp[3];
+  PetscCall(MPIU_Allreduce(c->impulse, imp, 3, MPI_DOUBLE, MPI_SUM, c->grid->comm));
+  for (int d = 0; d < 3; d++)
+    c->tot.impulse_particles[d] += imp[d];
   double t2 = MPI_Wtime();
   PetscCall(sb_couple_update_voidfrac(c));
   PetscCall(sb_couple_deposit(c));

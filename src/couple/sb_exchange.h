@@ -31,7 +31,14 @@
  *      dt H_p/(m_p c_p) ~ 1e-3.
  * Momentum given to the parcels in 2 and taken from the gas in 5 differ only by
  * beta_p (u_g^{n+1} - u_g^n) dt (the semi-implicit lag).
- * Serial for now (the DEM store has no halo exchange yet): one rank.
+ * Several ranks: the DEM is decomposed with the gas grid (dem/sb_dem_mpi.h), so a parcel
+ * lives on the rank owning the cell of its centre; its kernel stencil reaches the ghost
+ * layer (the gas fields are read from ghosted local copies, the sources and the void
+ * fraction deposited into ghost cells are added to their owners).  The per-parcel state
+ * of a step (frozen beta_p, H_p, u_g, grad p and the velocity sums) lives in the DEM
+ * store's aux values and migrates with the parcel.  Sums over parcels (heat, impulse, the
+ * drag below the first faces) are reduced over the ranks every step; their order, and
+ * that of the deposits, differ from the serial run's by round-off.
  */
 #pragma once
 #include "closure/sb_closure.h"

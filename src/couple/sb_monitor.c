@@ -93,10 +93,10 @@ PetscErrorCode sb_couple_monitor(SbCouple c, SbCoupleMonitor *m) {
     tmax = fmax(tmax, p->temperature[i]);
   }
   long long n = p->n_owned, nall;
-  PetscCall(MPIU_Allreduce(loc, all, 3, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD));
-  PetscCall(MPIU_Allreduce(&n, &nall, 1, MPI_LONG_LONG, MPI_SUM, PETSC_COMM_WORLD));
-  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &tmin, 1, MPI_DOUBLE, MPI_MIN, PETSC_COMM_WORLD));
-  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &tmax, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD));
+  PetscCall(MPIU_Allreduce(loc, all, 3, MPI_DOUBLE, MPI_SUM, sb_gas_grid(gas)->comm));
+  PetscCall(MPIU_Allreduce(&n, &nall, 1, MPI_LONG_LONG, MPI_SUM, sb_gas_grid(gas)->comm));
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &tmin, 1, MPI_DOUBLE, MPI_MIN, sb_gas_grid(gas)->comm));
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &tmax, 1, MPI_DOUBLE, MPI_MAX, sb_gas_grid(gas)->comm));
   m->t = tot.time;
   m->bed_height = nall ? 2 * all[2] / nall : 0;
   m->T_p = all[0] > 0 ? all[1] / all[0] : 0;

@@ -3,6 +3,7 @@
 #include "core/sb_log.h"
 #include "couple/sb_run_checkpoint.h"
 #include "couple/sb_run_dem.h"
+#include "dem/sb_dem_mpi.h"
 #include "io/sb_rundir.h"
 #include "io/sb_snapshot_gas.h"
 #include "io/sb_snapshot_particles.h"
@@ -60,6 +61,7 @@ static PetscErrorCode sb_gas_out_destroy(SbGasOut *o) {
 static PetscErrorCode sb_run_monitor(FILE *f, SbCouple c, SbSpray spray, SbCoupleMonitor *m) {
   PetscFunctionBegin;
   PetscCall(sb_couple_monitor(c, m));
+  if (!f) PetscFunctionReturn(0); /* several ranks: rank 0 writes */
   sb_couple_monitor_row(f, m, spray ? "" : "\n");
   if (spray) {
     PetscCall(sb_spray_monitor_row(spray, f));
@@ -206,8 +208,19 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
   SbProgress pg = NULL;
   SbSpray spray = NULL;
   SbTracker tracker = NULL;
+  SbDemMpi mp = NULL;
   char path[4200];
+  int rank, size, nsnap = 0;
   PetscFunctionBegin;
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
+  SB_USER_CHECK(!restart || size == 1,
+                "--restart is serial for now (checkpoints are): run it without mpirun -np %d",
+                size);
+  SB_USER_CHECK(size == 1 || s->spray.n_active == 0,
+                "the spray (and its nozzle air) runs on one rank for now: run this case without "
+                "mpirun -np %d, or without nozzles (--set \"spray.active_nozzles=[]\")",
+                size);
   const double dt = s->gas.timestep, dt_dem = s->dem.timestep;
   long long sub = llround(dt / dt_dem);
   SB_USER_CHECK(sub >= 1 && fabs(sub * dt_dem - dt) <= 1e-9 * dt,
@@ -245,6 +258,15 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
   gc.gravity[1] = -s->dem.gravity;
   PetscCall(sb_gas_create(grid, &gc, &gas));
   PetscCall(sb_run_dem_build(s, &dem));
+  if (size > 1) {
+    /* the DEM's boxes are the gas grid's: a parcel and its cells live on one rank */
+    PetscBool set;
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-dem_processors", &set));
+    SB_USER_CHECK(!set, "-dem_processors is for DEM-only runs: the coupled run decomposes the "
+                        "particles with the gas grid (docs/parallel.md)");
+    PetscCall(sb_dem_mpi_create_da(dem, grid->da, grid->origin, grid->h, 1, &mp));
+    PetscCall(sb_dem_mpi_distribute(mp));
+  }
   SbCoupleConfig cc = {.drag = drag,
                        .kernel = SB_KERNEL_CIC,
                        .d_p = s->bed.particle_diameter,
@@ -259,11 +281,18 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
                        .two_way = PETSC_TRUE};
   PetscCall(sb_couple_create(gas, dem, &cc, &cpl));
   res->parcels = sb_dem_particles(dem)->n_owned;
+  if (mp) PetscCall(sb_dem_mpi_count(mp, &res->parcels));
   res->cells = grid->n_fluid;
   sb_info("CFD-DEM: %lld parcels of %.3g mm, %lld gas cells of %.3g mm, dt %g s with %lld DEM "
           "sub-steps (%.2f of the Rayleigh step), drag %s",
           res->parcels, 1e3 * sb_bed_parcel_diameter(&s->bed), res->cells, 1e3 * grid->h, dt, sub,
           dt_dem / sb_dem_rayleigh_dt(dem), s->gas.drag);
+  if (mp) {
+    int no = sb_dem_particles(dem)->n_owned, mn, mx;
+    PetscCallMPI(MPI_Allreduce(&no, &mn, 1, MPI_INT, MPI_MIN, PETSC_COMM_WORLD));
+    PetscCallMPI(MPI_Allreduce(&no, &mx, 1, MPI_INT, MPI_MAX, PETSC_COMM_WORLD));
+    sb_info("decomposed with the gas grid over %d ranks: %d to %d parcels per rank", size, mn, mx);
+  }
 
   SbRunControl rc;
   PetscCall(sb_run_control_setup(s, dir, dt, &rc));
@@ -291,16 +320,23 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
   } else {
     PetscCall(sb_run_spray_create(s, dir, gas, dem, NULL, &tracker, &spray));
     if (spray) sb_couple_set_source_hook(cpl, sb_run_spray_hook, spray);
-    mon = fopen(path, "w");
-    PetscCheck(mon, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
-    sb_couple_monitor_header(mon, spray ? "" : "\n");
-    if (spray) {
-      sb_spray_monitor_header(mon);
-      fputc('\n', mon);
+    int bad = 0;
+    if (rank == 0) {
+      mon = fopen(path, "w");
+      bad = !mon;
+    }
+    PetscCallMPI(MPI_Bcast(&bad, 1, MPI_INT, 0, PETSC_COMM_WORLD));
+    PetscCheck(!bad, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
+    if (mon) {
+      sb_couple_monitor_header(mon, spray ? "" : "\n");
+      if (spray) {
+        sb_spray_monitor_header(mon);
+        fputc('\n', mon);
+      }
     }
     PetscCall(sb_run_monitor(mon, cpl, spray, &res->last));
     if (every_snap > 0) {
-      PetscCall(sb_run_dem_snapshot(snap, dem, 0));
+      PetscCall(sb_run_dem_snapshot(snap, dem, mp, &nsnap));
       PetscCall(sb_gas_out_write(&gout, gas, 0));
     }
   }
@@ -312,13 +348,13 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
     ierr = sb_couple_step(cpl);
     if (!ierr && spray) ierr = sb_spray_after_step(spray, n * dt);
     if (!ierr && spray && n == 1) ierr = sb_spray_balance_reference(spray, n * dt);
-    if (!ierr) ierr = sb_run_guard_dem(&rc, dem, n);
+    if (!ierr) ierr = sb_run_dem_guard(&rc, dem, mp, n);
     if (!ierr) ierr = sb_run_guard_gas(&rc, gas, n);
     if (!ierr && (n % every_mon == 0 || n == total))
       ierr = sb_run_monitor(mon, cpl, spray, &res->last);
     if (!ierr && ((every_snap > 0 && n % every_snap == 0) ||
                   (n == total && (every_snap == 0 || total % every_snap != 0)))) {
-      ierr = sb_run_dem_snapshot(snap, dem, n * dt);
+      ierr = sb_run_dem_snapshot(snap, dem, mp, &nsnap);
       if (!ierr) ierr = sb_gas_out_write(&gout, gas, n * dt);
     }
     int due = sb_run_control_due(&rc, n);
@@ -331,7 +367,7 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
     }
   }
   if (rc.serial) sb_run_signals_restore();
-  fclose(mon);
+  if (mon) fclose(mon);
   PetscCall(ierr);
   PetscCall(sb_progress_destroy(&pg));
   PetscCall(sb_gas_out_destroy(&gout));
@@ -343,20 +379,23 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
   res->t_dem = tot.t_dem;
   res->t_couple = tot.t_couple;
   res->t_gas = tot.t_gas;
-  res->snapshots = sb_snapshot_particles_count(snap);
+  /* the series' count (continued by a restart); several ranks: rank 0 writes, all count */
+  res->snapshots = mp ? nsnap : sb_snapshot_particles_count(snap);
   res->wall = sb_wtime() - w0;
   snprintf(path, sizeof path, "%s/timings.json", dir);
-  FILE *tj = fopen(path, "w");
-  PetscCheck(tj, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
-  res->steps_run = tot.steps - n0; /* the wall-clock totals are this process' */
+  res->steps_run = tot.steps - n0; /* the wall-clock totals are rank 0's */
   double ns = res->steps_run > 0 ? (double)res->steps_run : 1;
-  fprintf(tj,
-          "{\"parcels\": %lld, \"gas_cells\": %lld, \"steps\": %lld, \"dem_substeps\": %lld, "
-          "\"simulated_s\": %.6g, \"wall_s\": %.6g, \"per_step_s\": {\"dem\": %.6g, \"coupling\": "
-          "%.6g, \"gas\": %.6g}}\n",
-          res->parcels, res->cells, res->steps, sub, res->t_end, res->wall, tot.t_dem / ns,
-          tot.t_couple / ns, tot.t_gas / ns);
-  fclose(tj);
+  FILE *tj = rank == 0 ? fopen(path, "w") : NULL;
+  PetscCheck(tj || rank != 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
+  if (tj)
+    fprintf(
+        tj,
+        "{\"parcels\": %lld, \"gas_cells\": %lld, \"steps\": %lld, \"dem_substeps\": %lld, "
+        "\"simulated_s\": %.6g, \"wall_s\": %.6g, \"per_step_s\": {\"dem\": %.6g, \"coupling\": "
+        "%.6g, \"gas\": %.6g}}\n",
+        res->parcels, res->cells, res->steps, sub, res->t_end, res->wall, tot.t_dem / ns,
+        tot.t_couple / ns, tot.t_gas / ns);
+  if (tj) fclose(tj);
   if (spray) {
     PetscCall(sb_run_write_balance(spray, dir, total * dt));
     sb_run_print_balance(spray, dir);
@@ -380,6 +419,7 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
   PetscCall(sb_spray_destroy(&spray));
   PetscCall(sb_snapshot_particles_destroy(&snap));
   PetscCall(sb_couple_destroy(&cpl));
+  PetscCall(sb_dem_mpi_destroy(&mp));
   PetscCall(sb_dem_destroy(&dem));
   PetscCall(sb_gas_destroy(&gas));
   PetscCall(sb_grid_destroy(&grid));

@@ -50,23 +50,6 @@ double sb_run_dem_bed_height(SbDem dem) {
   return p->n_owned ? 2 * sum / p->n_owned : 0;
 }
 
-PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, double t) {
-  SbParticles *p = sb_dem_particles(dem);
-  PetscFunctionBegin;
-  SbParticleScalar sc[3] = {
-      {"temperature", p->temperature}, {"m_surface", p->m_surface}, {"m_solid", p->m_solid}};
-  SbParticleFrame fr = {.n = p->n_owned,
-                        .x = p->x,
-                        .v = p->v,
-                        .omega = p->omega,
-                        .radius = p->radius,
-                        .id = p->id,
-                        .nscalar = 3,
-                        .scalar = sc};
-  PetscCall(sb_snapshot_particles_write(snap, t, &fr));
-  PetscFunctionReturn(0);
-}
-
 /* On several ranks: the DEM decomposed as the gas grid of the case would be (or as
  * -dem_processors says); every rank inserts the same bed and keeps its own parcels. */
 static PetscErrorCode decompose(const SbSetup *s, SbDem dem, SbDemMpi *mp) {
@@ -113,7 +96,7 @@ static void view_free(SbRunView *w) {
   if (w->gathered) sb_dem_gathered_free(&w->g);
 }
 
-static PetscErrorCode snapshot(SbParticleSnapshot snap, SbDem dem, SbDemMpi mp, int *count) {
+PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, SbDemMpi mp, int *count) {
   SbRunView w;
   int rank;
   PetscFunctionBegin;
@@ -244,6 +227,12 @@ static PetscErrorCode guard_ranks(const SbRunControl *rc, SbDem dem, long long n
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode sb_run_dem_guard(const SbRunControl *rc, SbDem dem, SbDemMpi mp, long long n) {
+  PetscFunctionBegin;
+  PetscCall(mp ? guard_ranks(rc, dem, n) : sb_run_guard_dem(rc, dem, n));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, PetscBool restart,
                           SbRunDemResult *res) {
   SbDem dem = NULL;
@@ -316,7 +305,7 @@ PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, PetscBool restart,
                 mx, all, 100.0 * mx * size / (double)all);
     }
     PetscCall(monitor_row(mon, dem, mp));
-    if (every_snap > 0) PetscCall(snapshot(snap, dem, mp, &nsnap));
+    if (every_snap > 0) PetscCall(sb_run_dem_snapshot(snap, dem, mp, &nsnap));
   }
   PetscCall(sb_progress_create("dem", t_end, "s simulated", &pg));
   if (rc.serial) sb_run_signals_catch();
@@ -337,12 +326,13 @@ PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, PetscBool restart,
     ierr = sb_dem_run(dem, next - done);
     if (ierr) break;
     done = next;
-    ierr = mp ? guard_ranks(&rc, dem, done) : sb_run_guard_dem(&rc, dem, done);
+    ierr = sb_run_dem_guard(&rc, dem, mp, done);
     if (ierr) break;
     if (done % every_mon == 0 || done == total) ierr = monitor_row(mon, dem, mp);
-    if (!ierr && every_snap > 0 && done % every_snap == 0) ierr = snapshot(snap, dem, mp, &nsnap);
+    if (!ierr && every_snap > 0 && done % every_snap == 0)
+      ierr = sb_run_dem_snapshot(snap, dem, mp, &nsnap);
     if (!ierr && done == total && (every_snap == 0 || total % every_snap != 0))
-      ierr = snapshot(snap, dem, mp, &nsnap);
+      ierr = sb_run_dem_snapshot(snap, dem, mp, &nsnap);
     int due = sb_run_control_due(&rc, done);
     if (!ierr && rc.serial && (due || done == total)) ierr = dem_checkpoint(&rc, dem, snap, done);
     if (!ierr) ierr = sb_progress_update(pg, sb_dem_time(dem));

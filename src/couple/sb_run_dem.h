@@ -10,7 +10,9 @@
  */
 #pragma once
 #include "couple/sb_setup.h"
+#include "couple/sb_run_checkpoint.h"
 #include "dem/sb_dem.h"
+#include "dem/sb_dem_mpi.h"
 #include "io/sb_snapshot_particles.h"
 
 typedef struct {
@@ -33,6 +35,10 @@ PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, PetscBool restart,
                           SbRunDemResult *res);
 /* One particle snapshot at time t: positions, velocities, spins, radii, ids and the
  * per-particle temperature, surface water and deposited solids (both run loops). */
-PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, double t);
+/* A particle snapshot at the DEM's time: this rank's parcels (mp NULL), or every parcel
+ * gathered on rank 0 and sorted by id, written by rank 0 (collective); *count + 1. */
+PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, SbDemMpi mp, int *count);
+/* The guards of sb_run_guard_dem (sb_run_checkpoint.h), on every rank together with mp. */
+PetscErrorCode sb_run_dem_guard(const SbRunControl *rc, SbDem dem, SbDemMpi mp, long long n);
 /* Twice the mean parcel height, m (bed height of a uniform bed). */
 double sb_run_dem_bed_height(SbDem dem);

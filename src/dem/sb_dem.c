@@ -108,6 +108,7 @@ static void particles_free(SbParticles *p) {
   free(p->water_received);
   free(p->impacts);
   free(p->wall_hist);
+  free(p->aux);
 }
 
 PetscErrorCode sb_dem_destroy(SbDem *dem) {
@@ -207,6 +208,7 @@ static PetscErrorCode particles_reserve(SbParticles *p, int cap) {
   GROW(p->water_received, cap);
   GROW(p->impacts, cap);
   GROW(p->wall_hist, SB_WALL_SLOTS * cap);
+  GROW(p->aux, SB_DEM_AUX * cap);
   p->cap = cap;
   PetscFunctionReturn(0);
 }
@@ -240,6 +242,8 @@ PetscErrorCode sb_dem_add(SbDem d, const double x[3], double radius, double dens
   p->wet[i] = 0;
   p->water_received[i] = 0;
   p->impacts[i] = 0;
+  for (int k = 0; k < SB_DEM_AUX; k++)
+    p->aux[SB_DEM_AUX * i + k] = 0;
   for (int s = 0; s < SB_WALL_SLOTS; s++) {
     SbWallHist *h = &p->wall_hist[SB_WALL_SLOTS * i + s];
     memset(h, 0, sizeof *h);
@@ -254,13 +258,15 @@ PetscErrorCode sb_dem_add(SbDem d, const double x[3], double radius, double dens
 /* a[i] = a[perm[i]] for n entries of es bytes. */
 static void permute(void *a, size_t es, const int *perm, int n, char *tmp) {
   char *c = a;
+  if (n <= 0) return;
   for (int i = 0; i < n; i++)
     memcpy(tmp + (size_t)i * es, c + (size_t)perm[i] * es, es);
   memcpy(c, tmp, (size_t)n * es);
 }
 
 static PetscErrorCode particles_permute(SbParticles *p, const int *perm, int n) {
-  char *tmp = malloc((size_t)n * sizeof(SbWallHist) * SB_WALL_SLOTS);
+  size_t es = PetscMax(sizeof(SbWallHist) * SB_WALL_SLOTS, sizeof(double) * SB_DEM_AUX);
+  char *tmp = malloc((size_t)n * es);
   PetscFunctionBegin;
   PetscCheck(tmp, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
   permute(p->id, sizeof *p->id, perm, n, tmp);
@@ -281,6 +287,7 @@ static PetscErrorCode particles_permute(SbParticles *p, const int *perm, int n) 
   permute(p->water_received, sizeof(double), perm, n, tmp);
   permute(p->impacts, sizeof(int64_t), perm, n, tmp);
   permute(p->wall_hist, SB_WALL_SLOTS * sizeof(SbWallHist), perm, n, tmp);
+  permute(p->aux, SB_DEM_AUX * sizeof(double), perm, n, tmp);
   free(tmp);
   PetscFunctionReturn(0);
 }

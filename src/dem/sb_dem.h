@@ -30,6 +30,8 @@ typedef struct {
   double roll[3];  /* N m, rolling spring torque */
 } SbWallHist;
 
+#define SB_DEM_AUX 16
+
 typedef struct {
   int n_owned, n_halo, cap;
   int64_t *id;
@@ -47,6 +49,10 @@ typedef struct {
   double *water_received; /* kg, water deposited since time_wetted */
   int64_t *impacts;       /* deposits received since time_wetted */
   SbWallHist *wall_hist;  /* SB_WALL_SLOTS per entry */
+  /* SB_DEM_AUX values per entry that another module keeps for the particle (the coupling's
+   * gas state frozen for a CFD step, couple/sb_exchange.c): moved with the particle by
+   * sorting and migration, zero for a new one, not checkpointed (the client sets them). */
+  double *aux;
   int64_t next_id;
 } SbParticles;
 

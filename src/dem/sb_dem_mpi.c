@@ -16,7 +16,7 @@ static double cpu_now(void) {
 enum { TAG_ENTRY = 7101, TAG_PAIR, TAG_HALO, TAG_REFRESH };
 
 /* One particle entry in transit: every field of SbParticles (a new field goes here too). */
-_Static_assert(offsetof(SbParticles, next_id) == offsetof(SbParticles, id) + 18 * sizeof(void *),
+_Static_assert(offsetof(SbParticles, next_id) == offsetof(SbParticles, id) + 19 * sizeof(void *),
                "SbParticles has a new per-particle field: add it to SbEntry, pack and unpack");
 typedef struct {
   int64_t id;
@@ -26,6 +26,7 @@ typedef struct {
   int64_t impacts;
   int wet;
   SbWallHist wh[SB_WALL_SLOTS];
+  double aux[SB_DEM_AUX];
 } SbEntry;
 
 struct SbDemMpi_ {
@@ -117,6 +118,7 @@ static void pack(const SbParticles *p, int i, SbEntry *e) {
   e->impacts = p->impacts[i];
   e->wet = p->wet[i];
   memcpy(e->wh, &p->wall_hist[SB_WALL_SLOTS * i], sizeof e->wh);
+  memcpy(e->aux, &p->aux[SB_DEM_AUX * i], sizeof e->aux);
 }
 
 static void unpack(SbParticles *p, int i, const SbEntry *e) {
@@ -140,6 +142,7 @@ static void unpack(SbParticles *p, int i, const SbEntry *e) {
   p->impacts[i] = e->impacts;
   p->wet[i] = e->wet;
   memcpy(&p->wall_hist[SB_WALL_SLOTS * i], e->wh, sizeof e->wh);
+  memcpy(&p->aux[SB_DEM_AUX * i], e->aux, sizeof e->aux);
 }
 
 /* Entry copy within the store (compaction). */
@@ -534,6 +537,12 @@ static PetscErrorCode sync_hook(void *ctx, SbDem dem, int wish) {
     m->cnt.comm_cpu += cpu_now() - c0;
   }
   if (any) PetscCall(rebuild(m));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_dem_mpi_distribute(SbDemMpi m) {
+  PetscFunctionBegin;
+  if (m->first) PetscCall(rebuild(m));
   PetscFunctionReturn(0);
 }
 

@@ -50,6 +50,10 @@ PetscErrorCode sb_dem_mpi_create(MPI_Comm comm, SbDem dem, const SbDemDecomp *dc
  * the same cells into MX x MY x MZ boxes (a DEM-only run: e.g. no cut across a settled bed). */
 PetscErrorCode sb_dem_mpi_create_da(SbDem dem, DM da, const double origin[3], double h,
                                     int replicated, SbDemMpi *m);
+/* Distributes the particles now, as the first sb_dem_run would (migration, halos, lists;
+ * no forces): for a client that needs each rank's own parcels before the first step (the
+ * coupling's void fraction).  Collective; nothing happens after the first distribution. */
+PetscErrorCode sb_dem_mpi_distribute(SbDemMpi m);
 /* Detaches from the DEM (which keeps its local entries). */
 PetscErrorCode sb_dem_mpi_destroy(SbDemMpi *m);
 /* The rank owning position x. */

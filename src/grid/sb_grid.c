@@ -22,9 +22,16 @@ PetscErrorCode sb_grid_create(MPI_Comm comm, const SbApparatus *app, double h, S
   g->origin[1] = 0;
   SB_USER_CHECK(g->n[0] >= 3 && g->n[2] >= 3 && g->ny_fluid >= 1,
                 "gas.cell_size: %g m is too coarse for the apparatus; use a smaller cell", h);
+  /* Ranks split the cross-section, not the height: the bed lies at the bottom, and columns
+   * give every rank its share of the parcels (docs/parallel.md); unless the section is too
+   * small for them (boxes of fewer than 3 x 3 cells).  -da_processors_x/y/z override. */
+  PetscMPIInt size;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscInt my = size <= g->n[0] * g->n[2] / 9 ? 1 : PETSC_DECIDE;
   PetscCall(DMDACreate3d(comm, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE,
-                         DMDA_STENCIL_BOX, g->n[0], g->n[1], g->n[2], PETSC_DECIDE, PETSC_DECIDE,
+                         DMDA_STENCIL_BOX, g->n[0], g->n[1], g->n[2], PETSC_DECIDE, my,
                          PETSC_DECIDE, 1, 1, NULL, NULL, NULL, &g->da));
+  PetscCall(DMSetFromOptions(g->da));
   PetscCall(DMSetUp(g->da));
   PetscCall(
       DMDAGetCorners(g->da, &g->xs[0], &g->xs[1], &g->xs[2], &g->xm[0], &g->xm[1], &g->xm[2]));

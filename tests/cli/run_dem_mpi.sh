@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # spraybed run, DEM only, under mpirun (docs/parallel.md): a small agitated GF3 bed on 1, 2
-# (the gas grid's decomposition: PETSc's, which cuts y above this thin bed, with the
-# load-balance warning) and 4 ranks (-dem_processors 2,1,2: x and z through the bed).  Each
+# (the gas grid's decomposition: the cross-section cut, so no load-balance warning; with
+# -da_processors_y 2 PETSc cuts the height above this thin bed and the warning appears) and 4 ranks (-dem_processors 2,1,2: x and z through the bed).  Each
 # run finishes, writes one monitors.csv, one data set per snapshot (the XDMF names every
 # parcel) and one particles_final.csv with every parcel once, sorted by id; the monitors
 # start equal (t = 0: the same bed) and the runs end in the same state to round-off grown by
@@ -23,7 +23,9 @@ sets=(--set gas.enabled=false --set 'spray.rate=0 g/min' --set 'bed.mass=0.02 kg
 check "1 rank exits 0" "[ $rc -eq 0 ]"
 mpirun --oversubscribe -np 2 "$SPRAYBED" run "$case" -o "$tmp/r2" "${sets[@]}" 2>"$tmp/err2"; rc=$?
 check "2 ranks exit 0" "[ $rc -eq 0 ] && grep -q 'finished' '$tmp/r2/run.json'"
-check "2 ranks: decomposition and load-balance warning reported" "grep -q 'decomposed over 2 ranks' '$tmp/err2' && grep -q 'dem_processors' '$tmp/err2'"
+check "2 ranks: decomposition reported, every rank holds parcels, no warning" "grep -q 'decomposed over 2 ranks: [1-9]' '$tmp/err2' && ! grep -q 'dem_processors' '$tmp/err2'"
+mpirun --oversubscribe -np 2 "$SPRAYBED" run "$case" -o "$tmp/y2" "${sets[@]}" --set 'time.end=0.002 s' --petsc "-da_processors_x 1 -da_processors_y 2 -da_processors_z 1" 2>"$tmp/erry"; rc=$?
+check "2 ranks cutting the height: exit 0 and the load-balance warning" "[ $rc -eq 0 ] && grep -q 'decomposed over 2 ranks: 0 to' '$tmp/erry' && grep -q 'dem_processors' '$tmp/erry'"
 mpirun --oversubscribe -np 4 "$SPRAYBED" run "$case" -o "$tmp/r4" "${sets[@]}" --petsc "-dem_processors 2,1,2" 2>"$tmp/err4"; rc=$?
 check "4 ranks (-dem_processors 2,1,2) exit 0" "[ $rc -eq 0 ] && grep -q '\"ranks\": 4' '$tmp/r4/run.json'"
 check "4 ranks: every rank holds parcels, no warning" "grep -q 'decomposed over 4 ranks: [1-9]' '$tmp/err4' && ! grep -q 'dem_processors' '$tmp/err4'"

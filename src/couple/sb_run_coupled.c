@@ -12,6 +12,7 @@
 #include "track/sb_track_check.h"
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 /* One gas snapshot (ParaView): p, T, y, rho, alpha_g and the cell-centred velocity. */
 typedef struct {
@@ -60,14 +61,13 @@ static PetscErrorCode sb_gas_out_destroy(SbGasOut *o) {
 
 static PetscErrorCode sb_run_monitor(FILE *f, SbCouple c, SbSpray spray, SbCoupleMonitor *m) {
   PetscFunctionBegin;
-  PetscCall(sb_couple_monitor(c, m));
-  if (!f) PetscFunctionReturn(0); /* several ranks: rank 0 writes */
-  sb_couple_monitor_row(f, m, spray ? "" : "\n");
+  PetscCall(sb_couple_monitor(c, m)); /* collective; several ranks: rank 0 writes (f) */
+  if (f) sb_couple_monitor_row(f, m, spray ? "" : "\n");
   if (spray) {
     PetscCall(sb_spray_monitor_row(spray, f));
-    fputc('\n', f);
+    if (f) fputc('\n', f);
   }
-  fflush(f);
+  if (f) fflush(f);
   PetscFunctionReturn(0);
 }
 
@@ -76,9 +76,9 @@ static PetscErrorCode sb_run_spray_hook(void *ctx, SbCouple c, SbGasSource ***Q,
                                         double dt) {
   SbSprayTotals a, b;
   PetscFunctionBegin;
-  sb_spray_totals((SbSpray)ctx, &a);
+  PetscCall(sb_spray_totals((SbSpray)ctx, &a));
   PetscCall(sb_spray_sources((SbSpray)ctx, Q, t, dt));
-  sb_spray_totals((SbSpray)ctx, &b);
+  PetscCall(sb_spray_totals((SbSpray)ctx, &b));
   sb_couple_note_source_energy(c, b.energy_to_gas - a.energy_to_gas);
   PetscFunctionReturn(0);
 }
@@ -87,9 +87,11 @@ static PetscErrorCode sb_run_write_balance(SbSpray spray, const char *dir, doubl
   char path[4200], *text = NULL;
   size_t len = 0;
   PetscFunctionBegin;
-  PetscCall(sb_spray_balance_json(spray, t, &text, &len));
+  int rank;
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  PetscCall(sb_spray_balance_json(spray, t, &text, &len)); /* collective */
   snprintf(path, sizeof path, "%s/balance.json", dir);
-  PetscErrorCode ierr = sb_file_write_atomic(path, text, len);
+  PetscErrorCode ierr = rank == 0 ? sb_file_write_atomic(path, text, len) : 0;
   free(text);
   PetscCall(ierr);
   PetscFunctionReturn(0);
@@ -97,8 +99,12 @@ static PetscErrorCode sb_run_write_balance(SbSpray spray, const char *dir, doubl
 
 /* The spray of the case (NULL without active nozzles) and its tracker. */
 static PetscErrorCode sb_run_spray_create(const SbSetup *s, const char *dir, SbGas gas, SbDem dem,
-                                          SbCheckpoint ck, SbTracker *tr, SbSpray *spray) {
+                                          SbDemMpi mp, SbCheckpoint ck, SbTracker *tr,
+                                          SbSpray *spray) {
+  int rank, size;
   PetscFunctionBegin;
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
   *tr = NULL;
   *spray = NULL;
   if (s->spray.n_active == 0) PetscFunctionReturn(0);
@@ -107,8 +113,8 @@ static PetscErrorCode sb_run_spray_create(const SbSetup *s, const char *dir, SbG
                                            s->liquid.density, s->spray.solids_fraction);
   if (s->spray.rate > 0 && s->track.enabled) {
     SbTrackerSetup ts = {.rundir = dir,
-                         .rank = 0,
-                         .nranks = 1,
+                         .rank = rank,
+                         .nranks = size,
                          .options = &s->track,
                          .t_start = 0,
                          .t_end = s->time.end,
@@ -127,16 +133,18 @@ static PetscErrorCode sb_run_spray_create(const SbSetup *s, const char *dir, SbG
                       .gravity = {0, -s->dem.gravity, 0},
                       .threshold = thr,
                       .seed = (uint64_t)s->seed,
-                      .tracker = *tr};
+                      .tracker = *tr,
+                      .mpi = mp};
   PetscCall(sb_spray_create(gas, dem, &sc, spray));
   PetscFunctionReturn(0);
 }
 
-static void sb_run_print_balance(SbSpray spray, const char *dir) {
+static PetscErrorCode sb_run_print_balance(SbSpray spray, const char *dir) {
   SbSprayBalances b;
   SbSprayTotals t;
-  if (sb_spray_balances(spray, &b)) return;
-  sb_spray_totals(spray, &t);
+  PetscFunctionBegin;
+  PetscCall(sb_spray_balances(spray, &b));
+  PetscCall(sb_spray_totals(spray, &t));
   sb_info("spray: %lld droplet parcels, %lld deposited, %lld dry fines, %lld lost to walls, "
           "%lld through the outlet; %lld film dry-outs",
           t.parcels_injected, t.parcels_deposited, t.fines, t.parcels_wall, t.parcels_outlet,
@@ -153,6 +161,7 @@ static void sb_run_print_balance(SbSpray spray, const char *dir) {
           b.t0, b.energy.in, b.energy.held, b.energy.evaporated, b.energy.lost,
           b.energy.relative_error, b.gas_vapour_error);
   sb_info("balances written to %s/balance.json", dir);
+  PetscFunctionReturn(0);
 }
 
 /* Checkpoint after step n: DEM, coupling, gas, the snapshot series, spray and tracker. */
@@ -216,10 +225,6 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
   PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
   SB_USER_CHECK(!restart || size == 1,
                 "--restart is serial for now (checkpoints are): run it without mpirun -np %d",
-                size);
-  SB_USER_CHECK(size == 1 || s->spray.n_active == 0,
-                "the spray (and its nozzle air) runs on one rank for now: run this case without "
-                "mpirun -np %d, or without nozzles (--set \"spray.active_nozzles=[]\")",
                 size);
   const double dt = s->gas.timestep, dt_dem = s->dem.timestep;
   long long sub = llround(dt / dt_dem);
@@ -311,14 +316,14 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
     SbCheckpoint ck;
     double t_ck;
     PetscCall(sb_run_checkpoint_open(dir, &ck, &n0, &t_ck));
-    PetscCall(sb_run_spray_create(s, dir, gas, dem, ck, &tracker, &spray));
+    PetscCall(sb_run_spray_create(s, dir, gas, dem, mp, ck, &tracker, &spray));
     if (spray) sb_couple_set_source_hook(cpl, sb_run_spray_hook, spray);
     PetscCall(sb_run_coupled_restore(ck, cpl, spray, snap, &gout));
     PetscCall(sb_checkpoint_close(&ck));
     PetscCall(sb_run_monitors_resume(path, t_ck, dt, &mon));
     rc.last = n0;
   } else {
-    PetscCall(sb_run_spray_create(s, dir, gas, dem, NULL, &tracker, &spray));
+    PetscCall(sb_run_spray_create(s, dir, gas, dem, mp, NULL, &tracker, &spray));
     if (spray) sb_couple_set_source_hook(cpl, sb_run_spray_hook, spray);
     int bad = 0;
     if (rank == 0) {
@@ -398,7 +403,7 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
   if (tj) fclose(tj);
   if (spray) {
     PetscCall(sb_run_write_balance(spray, dir, total * dt));
-    sb_run_print_balance(spray, dir);
+    PetscCall(sb_run_print_balance(spray, dir));
     if (tracker) sb_tracker_set_open_films(tracker, sb_spray_open_films(spray));
   }
   if (tracker) {
@@ -407,10 +412,18 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
     SbTrackBalance tb;
     PetscBool ok;
     char why[512];
-    sb_spray_totals(spray, &st);
+    PetscCall(sb_spray_totals(spray, &st));
     PetscCall(sb_tracker_destroy(&tracker));
-    PetscCall(sb_track_check_run(dir, st.water_deposited, st.solids_deposited, 1e-9, &tb, &ok, why,
-                                 sizeof why));
+    /* every rank's file closed; rank 0 reads them all */
+    PetscCallMPI(MPI_Barrier(PETSC_COMM_WORLD));
+    memset(&tb, 0, sizeof tb);
+    why[0] = 0;
+    ok = PETSC_TRUE;
+    if (rank == 0)
+      PetscCall(sb_track_check_run(dir, st.water_deposited, st.solids_deposited, 1e-9, &tb, &ok,
+                                   why, sizeof why));
+    PetscCallMPI(MPI_Bcast(&ok, 1, MPIU_BOOL, 0, PETSC_COMM_WORLD));
+    PetscCallMPI(MPI_Bcast(why, sizeof why, MPI_CHAR, 0, PETSC_COMM_WORLD));
     PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_PLIB, "tracked events inconsistent: %s", why);
     sb_info("tracked: %lld impacts (%lld wetting a dry particle), %lld dry-outs, %lld films open; "
             "they account for the deposited water and solids",

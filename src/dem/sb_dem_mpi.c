@@ -77,6 +77,12 @@ static int rank_of(const SbDemMpi m, const int b[3]) {
   return b[0] + (int)m->m[0] * (b[1] + (int)m->m[1] * b[2]);
 }
 
+int sb_dem_mpi_halo_rank(SbDemMpi m, int q) {
+  for (int k = 0; k < m->nrecv; k++)
+    if (q < m->recv_off[k + 1]) return m->recv_rank[k];
+  return -1;
+}
+
 int sb_dem_mpi_owner(SbDemMpi m, const double x[3]) {
   int b[3];
   for (int d = 0; d < 3; d++)

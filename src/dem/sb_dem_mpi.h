@@ -56,6 +56,8 @@ PetscErrorCode sb_dem_mpi_create_da(SbDem dem, DM da, const double origin[3], do
 PetscErrorCode sb_dem_mpi_distribute(SbDemMpi m);
 /* Detaches from the DEM (which keeps its local entries). */
 PetscErrorCode sb_dem_mpi_destroy(SbDemMpi *m);
+/* The rank a halo copy came from (q: its index among the halos, 0 .. n_halo - 1). */
+int sb_dem_mpi_halo_rank(SbDemMpi m, int q);
 /* The rank owning position x. */
 int sb_dem_mpi_owner(SbDemMpi m, const double x[3]);
 /* sb_dem_stats over all ranks (collective; the same on every rank). */

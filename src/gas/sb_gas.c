@@ -854,6 +854,27 @@ PetscErrorCode sb_gas_step(SbGas g, double dt) {
   PetscFunctionReturn(0);
 }
 
+int sb_gas_cell_state(SbGas g, PetscInt i, PetscInt j, PetscInt k, SbGasSample *s) {
+  SbGrid gr = g->grid;
+  const PetscInt c[3] = {i, j, k};
+  for (int d = 0; d < 3; d++)
+    if (c[d] < gr->gxs[d] || c[d] >= gr->gxs[d] + gr->gxm[d]) return 0;
+  const SbGasCell *C;
+  const PetscScalar *P;
+  if (VecGetArrayRead(g->C, (const PetscScalar **)&C)) return 0;
+  VecGetArrayRead(g->Pl, &P);
+  const SbGasCell *cc = &C[sb_grid_gidx(gr, i, j, k)];
+  s->T = cc->T, s->y = cc->y, s->alpha = cc->alpha, s->mu = cc->mu, s->k = cc->k, s->cp = cc->cp,
+  s->D = cc->D;
+  s->rho = cc->alpha > 0 ? cc->m / cc->alpha : cc->rho_eos;
+  s->p = P[sb_grid_gidx(gr, i, j, k)];
+  for (int d = 0; d < 3; d++)
+    s->u[d] = s->grad_p[d] = 0;
+  VecRestoreArrayRead(g->Pl, &P);
+  VecRestoreArrayRead(g->C, (const PetscScalar **)&C);
+  return 1;
+}
+
 int sb_gas_sample(SbGas g, const double x[3], PetscBool ghost_ok, SbGasSample *s) {
   SbGrid gr = g->grid;
   PetscInt c[3];

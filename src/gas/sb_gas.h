@@ -143,6 +143,10 @@ PetscErrorCode sb_gas_point_source_set(SbGas g, PetscInt id, const SbGasPointSou
 /* Sample the gas at x; returns 1 when x lies in a cell owned by this rank (or its
  * ghost layer with `ghost_ok`), 0 otherwise (s untouched). */
 int sb_gas_sample(SbGas g, const double x[3], PetscBool ghost_ok, SbGasSample *s);
+/* The cell-centred values of cell (i,j,k) of this rank's ghosted range (T, y, rho, alpha,
+ * mu, k, cp, D, p; u and grad_p are set to 0: the faces of a ghost cell's far side are not
+ * local); returns 0 outside the range.  For the particle side near a rank boundary. */
+int sb_gas_cell_state(SbGas g, PetscInt i, PetscInt j, PetscInt k, SbGasSample *s);
 SbGrid sb_gas_grid(SbGas g);
 
 /* Monitors (collective). */

@@ -2,11 +2,13 @@
 #include "spray/sb_sizes.h"
 #include "spray/sb_spray_checkpoint.h"
 #include "closure/sb_closure.h"
+#include "dem/sb_dem_mpi.h"
 #include "core/sb_error.h"
 #include "core/sb_json.h"
 #include "core/sb_rng.h"
 #include "thermo/sb_thermo.h"
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,6 +22,7 @@ typedef struct {
   SbSizeTable sizes;
   PetscInt air_id;
   double air_rate, air_h; /* kg/s, J/kg */
+  int mine;               /* this rank owns the injection cell: it sprays */
 } SbSprayNozzle;
 
 typedef struct { /* a wet parcel's film exchange of the current step */
@@ -28,10 +31,20 @@ typedef struct { /* a wet parcel's film exchange of the current step */
   double A, ys, m_pred, hv;
 } SbFilmStep;
 
+/* A deposit on a parcel owned by another rank (its halo copy was hit), applied there. */
+typedef struct {
+  int64_t particle;
+  double t, water, solids, energy; /* kg, kg, J of the N droplets */
+  double x_s, v, mass, x[3];       /* the impact record */
+} SbRemoteImpact;
+
 struct SbSpray_ {
   SbGas gas;
   SbDem dem;
   SbGrid grid;
+  int rank, size;
+  DM dm3;     /* 3 components on the grid's layout: the cell-centred gas velocity */
+  Vec ug, ul; /* global and ghosted local */
   SbSprayConfig cfg;
   SbSprayOptions opt;
   SbLiquid liq;
@@ -45,6 +58,8 @@ struct SbSpray_ {
   int nd, capd;
   SbFilmStep *film;
   int nf, capf;
+  SbRemoteImpact *remote; /* deposits on halo copies of the current step */
+  int *remote_rank, nremote, capremote;
   int *cstart, *clist;
   PetscInt ncell;
   int capl;
@@ -99,13 +114,23 @@ static PetscErrorCode sb_spray_nozzle_setup(SbSpray s, int k, const SbNozzle *nz
     z->x[e] = nz->position[e];
   }
   sb_normalise(z->axis);
-  int step = 0;
-  while (!sb_spray_fluid(s, z->x, c) && step < 32) {
+  /* the first point along the axis (quarter cells from the tip) in a gas cell; each point
+   * judged by the rank owning its cell (the others do not know the cell) */
+  enum { WALK = 33 };
+  int gas[WALK], step = 0;
+  for (int q = 0; q < WALK; q++) {
+    double x[3];
     for (int e = 0; e < 3; e++)
-      z->x[e] += 0.25 * s->grid->h * z->axis[e];
-    step++;
+      x[e] = z->x[e] + 0.25 * q * s->grid->h * z->axis[e];
+    gas[q] = sb_spray_fluid(s, x, c) && sb_grid_owns(s->grid, c[0], c[1], c[2]);
   }
-  SB_USER_CHECK(sb_spray_fluid(s, z->x, c),
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, gas, WALK, MPI_INT, MPI_MAX, s->grid->comm));
+  while (step < WALK - 1 && !gas[step])
+    step++;
+  for (int e = 0; e < 3; e++)
+    z->x[e] += 0.25 * step * s->grid->h * z->axis[e];
+  z->mine = sb_spray_fluid(s, z->x, c) && sb_grid_owns(s->grid, c[0], c[1], c[2]);
+  SB_USER_CHECK(gas[step],
                 "spray.nozzles.[%d]: no gas cell along its direction within 8 cells of the tip "
                 "(%g, %g, %g) m; move the nozzle into the apparatus",
                 (int)s->opt.active[k], nz->position[0], nz->position[1], nz->position[2]);
@@ -159,7 +184,15 @@ PetscErrorCode sb_spray_create(SbGas gas, SbDem dem, const SbSprayConfig *cfg, S
                             .crust_factor = s->opt.crust_factor};
   for (int e = 0; e < 3; e++)
     s->dp.gravity[e] = cfg->gravity[e];
-  sb_rng_seed(&s->rng, cfg->seed, 7);
+  PetscCallMPI(MPI_Comm_rank(s->grid->comm, &s->rank));
+  PetscCallMPI(MPI_Comm_size(s->grid->comm, &s->size));
+  PetscCheck(s->size == 1 || cfg->mpi, s->grid->comm, PETSC_ERR_ARG_WRONG,
+             "the spray on %d ranks needs the DEM decomposition", s->size);
+  /* one stream per rank (rank 0: the serial run's) */
+  sb_rng_seed(&s->rng, cfg->seed, 7 + (uint64_t)s->rank);
+  PetscCall(sb_grid_create_dm(s->grid, 3, DMDA_STENCIL_BOX, &s->dm3));
+  PetscCall(DMCreateGlobalVector(s->dm3, &s->ug));
+  PetscCall(DMCreateLocalVector(s->dm3, &s->ul));
   s->nn = s->opt.n_active;
   s->d_wet = 0;
   for (int k = 0; k < s->nn; k++) {
@@ -180,8 +213,13 @@ PetscErrorCode sb_spray_destroy(SbSpray *ps) {
   PetscCall(PetscFree(s->d));
   PetscCall(PetscFree(s->first));
   PetscCall(PetscFree(s->film));
+  PetscCall(PetscFree(s->remote));
+  PetscCall(PetscFree(s->remote_rank));
   PetscCall(PetscFree(s->cstart));
   PetscCall(PetscFree(s->clist));
+  PetscCall(VecDestroy(&s->ug));
+  PetscCall(VecDestroy(&s->ul));
+  PetscCall(DMDestroy(&s->dm3));
   PetscCall(PetscFree(s));
   *ps = NULL;
   PetscFunctionReturn(0);
@@ -206,6 +244,7 @@ static PetscErrorCode sb_spray_inject(SbSpray s, double t, double dt) {
   const double rho = sb_spray_solution_density(s), x0 = s->opt.solids_fraction;
   for (int k = 0; k < s->nn; k++) {
     SbSprayNozzle *z = &s->noz[k];
+    if (!z->mine) continue; /* the rank owning the injection cell sprays */
     z->budget += z->rate * span;
     for (;;) {
       double m1 = rho * M_PI * pow(z->next_d, 3) / 6.0;
@@ -268,6 +307,85 @@ static void sb_spray_lose(SbSpray s, const SbDroplet *d, int outlet) {
   s->tot.energy_lost += N * sb_droplet_energy(d, &s->dp);
 }
 
+/* The rank owning the cell of x (the DEM boxes are the gas grid's); 0 on one rank. */
+static int sb_spray_owner(SbSpray s, const double x[3]) {
+  return s->size > 1 ? sb_dem_mpi_owner(s->cfg.mpi, x) : 0;
+}
+
+/* Items of es bytes, `send` ordered by destination rank with cnt[r] for rank r, to their
+ * ranks; *recv (PetscMalloc'd) gets what arrived, ordered by source rank. Collective. */
+static PetscErrorCode sb_spray_exchange(SbSpray s, const void *send, const int *cnt, size_t es,
+                                        void **recv, int *nrecv) {
+  int P = s->size, *sc, *rc, *sd, *rd;
+  PetscFunctionBegin;
+  PetscCall(PetscMalloc4(P, &sc, P, &rc, P, &sd, P, &rd));
+  for (int r = 0; r < P; r++)
+    sc[r] = cnt[r];
+  PetscCallMPI(MPI_Alltoall(sc, 1, MPI_INT, rc, 1, MPI_INT, s->grid->comm));
+  int ns = 0, nr = 0;
+  for (int r = 0; r < P; r++) {
+    sd[r] = ns * (int)es, rd[r] = nr * (int)es;
+    ns += sc[r], nr += rc[r];
+    sc[r] *= (int)es, rc[r] *= (int)es;
+  }
+  PetscCall(PetscMalloc((size_t)(nr > 0 ? nr : 1) * es, recv));
+  PetscCallMPI(MPI_Alltoallv(send, sc, sd, MPI_BYTE, *recv, rc, rd, MPI_BYTE, s->grid->comm));
+  *nrecv = nr;
+  PetscCall(PetscFree4(sc, rc, sd, rd));
+  PetscFunctionReturn(0);
+}
+
+/* Droplets whose cell another rank owns go there (after the flight, before deposition);
+ * arrivals outside the gas are lost as in the flight. */
+typedef struct {
+  SbDroplet d;
+  double first;
+} SbDropletEntry;
+
+static PetscErrorCode sb_spray_migrate(SbSpray s) {
+  int P = s->size, *cnt, *dest, nout = 0, nin;
+  SbDropletEntry *out, *in;
+  PetscFunctionBegin;
+  if (P == 1) PetscFunctionReturn(0);
+  PetscCall(PetscCalloc1(P, &cnt));
+  PetscCall(PetscMalloc1(s->nd + 1, &dest));
+  for (int k = 0; k < s->nd; k++) {
+    dest[k] = sb_spray_owner(s, s->d[k].x);
+    if (dest[k] != s->rank) cnt[dest[k]]++, nout++;
+  }
+  PetscCall(PetscMalloc1(nout + 1, &out));
+  int *off;
+  PetscCall(PetscCalloc1(P + 1, &off));
+  for (int r = 0; r < P; r++)
+    off[r + 1] = off[r] + cnt[r];
+  int kept = 0;
+  for (int k = 0; k < s->nd; k++) {
+    if (dest[k] == s->rank) {
+      s->d[kept] = s->d[k];
+      s->first[kept++] = s->first[k];
+    } else
+      out[off[dest[k]]++] = (SbDropletEntry){s->d[k], s->first[k]};
+  }
+  s->nd = kept;
+  PetscCall(sb_spray_exchange(s, out, cnt, sizeof *out, (void **)&in, &nin));
+  PetscCall(sb_spray_reserve(s, s->nd + nin));
+  for (int q = 0; q < nin; q++) {
+    PetscInt c[3];
+    if (!sb_spray_fluid(s, in[q].d.x, c)) {
+      sb_spray_lose(s, &in[q].d, in[q].d.x[1] >= s->grid->ny_fluid * s->grid->h);
+      continue;
+    }
+    s->d[s->nd] = in[q].d;
+    s->first[s->nd++] = in[q].first;
+  }
+  PetscCall(PetscFree(in));
+  PetscCall(PetscFree(out));
+  PetscCall(PetscFree(off));
+  PetscCall(PetscFree(dest));
+  PetscCall(PetscFree(cnt));
+  PetscFunctionReturn(0);
+}
+
 /* Droplets over the step: move, exchange with the gas of their start cell, leave. */
 static PetscErrorCode sb_spray_fly(SbSpray s, SbGasSource ***Q, double dt) {
   const double N = s->n_drop, r = 1.0 / (s->V * dt);
@@ -306,13 +424,15 @@ static PetscErrorCode sb_spray_fly(SbSpray s, SbGasSource ***Q, double dt) {
       sb_spray_remove(s, k);
       continue;
     }
-    if (!sb_spray_fluid(s, d->x, c)) {
+    /* a cell of another rank: judged there after the migration */
+    if (sb_spray_owner(s, d->x) == s->rank && !sb_spray_fluid(s, d->x, c)) {
       sb_spray_lose(s, d, d->x[1] >= s->grid->ny_fluid * s->grid->h);
       sb_spray_remove(s, k);
       continue;
     }
     k++;
   }
+  PetscCall(sb_spray_migrate(s));
   PetscFunctionReturn(0);
 }
 
@@ -351,14 +471,19 @@ static PetscErrorCode sb_spray_film_sources(SbSpray s, SbGasSource ***Q, double 
   const double dp = s->cfg.d_p, r = 1.0 / (s->V * dt);
   PetscFunctionBegin;
   s->nf = 0;
+  const PetscScalar ****U;
+  PetscCall(sb_gas_get_velocity(s->gas, s->ug));
+  PetscCall(DMGlobalToLocal(s->dm3, s->ug, INSERT_VALUES, s->ul));
+  PetscCall(DMDAVecGetArrayDOFRead(s->dm3, s->ul, (void *)&U));
   for (int i = 0; i < p->n_owned; i++) {
     if (!(p->m_surface[i] > 0)) continue;
     PetscInt c[3];
     SbGasSample g;
-    double xc[3];
+    /* the particle's cell may be a ghost (it drifted across since the last migration) */
     if (!sb_spray_particle_cell(s, &p->x[3 * i], c)) continue;
-    sb_grid_cell_center(s->grid, c[0], c[1], c[2], xc);
-    if (!sb_gas_sample(s->gas, xc, PETSC_TRUE, &g)) continue;
+    if (!sb_gas_cell_state(s->gas, c[0], c[1], c[2], &g)) continue;
+    for (int e = 0; e < 3; e++)
+      g.u[e] = U[c[2]][c[1]][c[0]][e];
     double slip2 = 0;
     for (int e = 0; e < 3; e++)
       slip2 += (g.u[e] - p->v[3 * i + e]) * (g.u[e] - p->v[3 * i + e]);
@@ -390,13 +515,14 @@ static PetscErrorCode sb_spray_film_sources(SbSpray s, SbGasSource ***Q, double 
     for (int e = 0; e < 3; e++)
       q->f[e] += f->m_pred * p->v[3 * i + e] * r;
   }
+  PetscCall(DMDAVecRestoreArrayDOFRead(s->dm3, s->ul, (void *)&U));
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode sb_spray_sources(SbSpray s, SbGasSource ***Q, double t, double dt) {
   PetscFunctionBegin;
   s->dt_last = dt;
-  for (int k = 0; k < s->nn; k++) {
+  for (int k = 0; k < s->nn && s->rank == 0; k++) { /* the gas' point source: counted once */
     s->tot.energy_air += s->noz[k].air_rate * s->noz[k].air_h * dt;
     s->tot.energy_to_gas += s->noz[k].air_rate * s->noz[k].air_h * dt;
   }
@@ -430,11 +556,9 @@ static PetscErrorCode sb_spray_film_update(SbSpray s, double t1) {
   for (int k = 0; k < s->nf; k++) {
     const SbFilmStep *f = &s->film[k];
     int i = f->i;
-    double xc[3];
     SbGasSample g;
-    sb_grid_cell_center(s->grid, f->c[0], f->c[1], f->c[2], xc);
-    PetscCheck(sb_gas_sample(s->gas, xc, PETSC_TRUE, &g), PETSC_COMM_SELF, PETSC_ERR_PLIB,
-               "film cell lost");
+    PetscCheck(sb_gas_cell_state(s->gas, f->c[0], f->c[1], f->c[2], &g), PETSC_COMM_SELF,
+               PETSC_ERR_PLIB, "film cell lost");
     double m = f->A * (f->ys - g.y) * dt;
     double C = sb_spray_cp(s, p, i), E = C * (p->temperature[i] - SB_T_REF);
     E -= m * L + f->m_pred * f->hv;
@@ -447,19 +571,21 @@ static PetscErrorCode sb_spray_film_update(SbSpray s, double t1) {
   PetscFunctionReturn(0);
 }
 
-/* Particles binned by the (ghosted, local) cell of their centre. */
+/* Particles binned by the (ghosted, local) cell of their centre: the owned ones and the
+ * halo copies (a parcel of another rank whose centre lies in a cell of this one). */
 static PetscErrorCode sb_spray_bin(SbSpray s, const SbParticles *p) {
   SbGrid g = s->grid;
+  const int n = p->n_owned + p->n_halo;
   PetscFunctionBegin;
-  if (p->n_owned > s->capl) {
+  if (n > s->capl) {
     PetscCall(PetscFree(s->clist));
-    s->capl = p->n_owned + p->n_owned / 4 + 64;
+    s->capl = n + n / 4 + 64;
     PetscCall(PetscMalloc1(s->capl, &s->clist));
   }
   PetscCall(PetscArrayzero(s->cstart, s->ncell + 1));
   int *cell;
-  PetscCall(PetscMalloc1(p->n_owned + 1, &cell));
-  for (int i = 0; i < p->n_owned; i++) {
+  PetscCall(PetscMalloc1(n + 1, &cell));
+  for (int i = 0; i < n; i++) {
     PetscInt c[3];
     cell[i] = -1;
     if (!sb_grid_locate(g, &p->x[3 * i], c)) continue;
@@ -474,10 +600,42 @@ static PetscErrorCode sb_spray_bin(SbSpray s, const SbParticles *p) {
   int *fill;
   PetscCall(PetscMalloc1(s->ncell, &fill));
   PetscCall(PetscArraycpy(fill, s->cstart, s->ncell));
-  for (int i = 0; i < p->n_owned; i++)
+  for (int i = 0; i < n; i++)
     if (cell[i] >= 0) s->clist[fill[cell[i]]++] = i;
   PetscCall(PetscFree(fill));
   PetscCall(PetscFree(cell));
+  PetscFunctionReturn(0);
+}
+
+/* (3), (4): the water, solids and energy of a deposited parcel join owned particle j; the
+ * film state and the tracker's impact record. */
+static PetscErrorCode sb_spray_apply_impact(SbSpray s, SbParticles *p, int j,
+                                            const SbRemoteImpact *ri) {
+  PetscFunctionBegin;
+  double C = sb_spray_cp(s, p, j), E = C * (p->temperature[j] - SB_T_REF);
+  E += ri->energy;
+  p->m_surface[j] += ri->water;
+  p->m_solid[j] += ri->solids;
+  p->temperature[j] = SB_T_REF + E / sb_spray_cp(s, p, j);
+  SbFilmState st = {
+      .t_wet = p->time_wetted[j], .water = p->water_received[j], .impacts = p->impacts[j]};
+  int wetting = sb_track_film_deposit(&st, ri->t, ri->water);
+  p->time_wetted[j] = st.t_wet;
+  p->water_received[j] = st.water;
+  p->impacts[j] = st.impacts;
+  p->wet[j] = 1;
+  SbImpact ev = {.t = ri->t,
+                 .particle = p->id[j],
+                 .x_s = ri->x_s,
+                 .v = ri->v,
+                 .mass = ri->mass,
+                 .wetting = wetting};
+  for (int e = 0; e < 3; e++)
+    ev.x[e] = ri->x[e];
+  if (s->cfg.tracker) PetscCall(sb_tracker_impact(s->cfg.tracker, &ev));
+  s->tot.water_deposited += ri->water;
+  s->tot.solids_deposited += ri->solids;
+  s->tot.parcels_deposited++;
   PetscFunctionReturn(0);
 }
 
@@ -487,7 +645,7 @@ static PetscErrorCode sb_spray_deposit(SbSpray s, double t1) {
   SbGrid g = s->grid;
   const double dt = s->dt_last, N = s->n_drop, dp = s->cfg.d_p;
   PetscFunctionBegin;
-  if (!s->nd) PetscFunctionReturn(0);
+  if (!s->nd) PetscFunctionReturn(0); /* several ranks: sb_spray_deposit_remote follows */
   PetscCall(sb_spray_bin(s, p));
   for (int k = 0; k < s->nd;) {
     SbDroplet *d = &s->d[k];
@@ -530,33 +688,82 @@ static PetscErrorCode sb_spray_deposit(SbSpray s, double t1) {
         break;
       }
     }
-    /* (3), (4): water, solids and energy of the parcel join the particle */
-    double C = sb_spray_cp(s, p, j), E = C * (p->temperature[j] - SB_T_REF);
-    E += N * sb_droplet_energy(d, &s->dp);
-    p->m_surface[j] += N * d->m_w;
-    p->m_solid[j] += N * d->m_s;
-    p->temperature[j] = SB_T_REF + E / sb_spray_cp(s, p, j);
-    SbFilmState st = {
-        .t_wet = p->time_wetted[j], .water = p->water_received[j], .impacts = p->impacts[j]};
-    int wetting = sb_track_film_deposit(&st, t1, N * d->m_w);
-    p->time_wetted[j] = st.t_wet;
-    p->water_received[j] = st.water;
-    p->impacts[j] = st.impacts;
-    p->wet[j] = 1;
-    SbImpact ev = {.t = t1,
-                   .particle = p->id[j],
-                   .x_s = sb_droplet_solids_fraction(d),
-                   .v = vimp,
-                   .mass = d->m_w + d->m_s,
-                   .wetting = wetting};
+    SbRemoteImpact ri = {.particle = p->id[j],
+                         .t = t1,
+                         .water = N * d->m_w,
+                         .solids = N * d->m_s,
+                         .energy = N * sb_droplet_energy(d, &s->dp),
+                         .x_s = sb_droplet_solids_fraction(d),
+                         .v = vimp,
+                         .mass = d->m_w + d->m_s};
     for (int e = 0; e < 3; e++)
-      ev.x[e] = d->x[e];
-    if (s->cfg.tracker) PetscCall(sb_tracker_impact(s->cfg.tracker, &ev));
-    s->tot.water_deposited += N * d->m_w;
-    s->tot.solids_deposited += N * d->m_s;
-    s->tot.parcels_deposited++;
+      ri.x[e] = d->x[e];
+    if (j < p->n_owned)
+      PetscCall(sb_spray_apply_impact(s, p, j, &ri));
+    else { /* a halo copy: its owner applies it */
+      if (s->nremote == s->capremote) {
+        s->capremote = 2 * s->capremote + 64;
+        PetscCall(PetscRealloc(sizeof(SbRemoteImpact) * s->capremote, &s->remote));
+        PetscCall(PetscRealloc(sizeof(int) * s->capremote, &s->remote_rank));
+      }
+      s->remote_rank[s->nremote] = sb_dem_mpi_halo_rank(s->cfg.mpi, j - p->n_owned);
+      s->remote[s->nremote++] = ri;
+    }
     sb_spray_remove(s, k);
   }
+  PetscFunctionReturn(0);
+}
+
+typedef struct {
+  int64_t id;
+  int i;
+} SbIdIndex;
+
+static int sb_id_cmp(const void *a, const void *b) {
+  int64_t x = ((const SbIdIndex *)a)->id, y = ((const SbIdIndex *)b)->id;
+  return (x > y) - (x < y);
+}
+
+/* The deposits on other ranks' parcels to their owners, applied there in the order of
+ * arrival (by source rank).  Collective. */
+static PetscErrorCode sb_spray_deposit_remote(SbSpray s) {
+  SbParticles *p = sb_dem_particles(s->dem);
+  int P = s->size, *cnt, nin;
+  SbRemoteImpact *out, *in;
+  PetscFunctionBegin;
+  if (P == 1) PetscFunctionReturn(0);
+  PetscCall(PetscCalloc1(P + 1, &cnt));
+  for (int q = 0; q < s->nremote; q++)
+    cnt[s->remote_rank[q]]++;
+  PetscCall(PetscMalloc1(s->nremote + 1, &out));
+  int *off;
+  PetscCall(PetscCalloc1(P + 1, &off));
+  for (int r = 0; r < P; r++)
+    off[r + 1] = off[r] + cnt[r];
+  for (int q = 0; q < s->nremote; q++)
+    out[off[s->remote_rank[q]]++] = s->remote[q];
+  s->nremote = 0;
+  PetscCall(sb_spray_exchange(s, out, cnt, sizeof *out, (void **)&in, &nin));
+  if (nin > 0) { /* owned index by id */
+    SbIdIndex *map;
+    PetscCall(PetscMalloc1(p->n_owned + 1, &map));
+    for (int i = 0; i < p->n_owned; i++)
+      map[i] = (SbIdIndex){p->id[i], i};
+    qsort(map, (size_t)p->n_owned, sizeof *map, sb_id_cmp);
+    for (int q = 0; q < nin; q++) {
+      SbIdIndex key = {in[q].particle, 0};
+      const SbIdIndex *hit = bsearch(&key, map, (size_t)p->n_owned, sizeof *map, sb_id_cmp);
+      PetscCheck(hit, PETSC_COMM_SELF, PETSC_ERR_PLIB,
+                 "a deposit for parcel %lld, which this rank does not own",
+                 (long long)in[q].particle);
+      PetscCall(sb_spray_apply_impact(s, p, hit->i, &in[q]));
+    }
+    PetscCall(PetscFree(map));
+  }
+  PetscCall(PetscFree(in));
+  PetscCall(PetscFree(out));
+  PetscCall(PetscFree(off));
+  PetscCall(PetscFree(cnt));
   PetscFunctionReturn(0);
 }
 
@@ -564,15 +771,35 @@ PetscErrorCode sb_spray_after_step(SbSpray s, double t1) {
   PetscFunctionBegin;
   PetscCall(sb_spray_film_update(s, t1));
   PetscCall(sb_spray_deposit(s, t1));
+  PetscCall(sb_spray_deposit_remote(s));
   PetscFunctionReturn(0);
 }
 
-void sb_spray_totals(SbSpray s, SbSprayTotals *t) {
+/* The sums over ranks (SbSprayTotals holds doubles, then long longs). */
+#define SB_TOT_ND ((int)(offsetof(SbSprayTotals, parcels_injected) / sizeof(double)))
+#define SB_TOT_NL                                                                                  \
+  ((int)((sizeof(SbSprayTotals) - offsetof(SbSprayTotals, parcels_injected)) / sizeof(long long)))
+_Static_assert(offsetof(SbSprayTotals, parcels_injected) % sizeof(double) == 0 &&
+                   (sizeof(SbSprayTotals) - offsetof(SbSprayTotals, parcels_injected)) %
+                           sizeof(long long) ==
+                       0,
+               "SbSprayTotals: doubles first, then long longs");
+
+PetscErrorCode sb_spray_totals(SbSpray s, SbSprayTotals *t) {
+  PetscFunctionBegin;
   *t = s->tot;
+  if (s->size > 1) {
+    PetscCallMPI(
+        MPI_Allreduce(MPI_IN_PLACE, (double *)t, SB_TOT_ND, MPI_DOUBLE, MPI_SUM, s->grid->comm));
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &t->parcels_injected, SB_TOT_NL, MPI_LONG_LONG,
+                               MPI_SUM, s->grid->comm));
+  }
+  PetscFunctionReturn(0);
 }
 
-void sb_spray_state(SbSpray s, SbSprayState *st) {
+PetscErrorCode sb_spray_state(SbSpray s, SbSprayState *st) {
   SbParticles *p = sb_dem_particles(s->dem);
+  PetscFunctionBegin;
   *st = (SbSprayState){0};
   for (int i = 0; i < p->n_owned; i++) {
     st->water_films += p->m_surface[i];
@@ -586,7 +813,15 @@ void sb_spray_state(SbSpray s, SbSprayState *st) {
     st->energy_droplets += s->n_drop * sb_droplet_energy(&s->d[k], &s->dp);
   }
   st->droplet_parcels = s->nd;
-  st->M_s_mean = p->n_owned ? st->water_films / p->n_owned : 0;
+  long long np = p->n_owned;
+  if (s->size > 1) {
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, st, 6, MPI_DOUBLE, MPI_SUM, s->grid->comm));
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &st->droplet_parcels, 2, MPI_LONG_LONG, MPI_SUM,
+                               s->grid->comm));
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &np, 1, MPI_LONG_LONG, MPI_SUM, s->grid->comm));
+  }
+  st->M_s_mean = np ? st->water_films / np : 0;
+  PetscFunctionReturn(0);
 }
 
 static double sb_spray_evaporated(const SbSprayTotals *t) {
@@ -596,15 +831,17 @@ static double sb_spray_evaporated(const SbSprayTotals *t) {
 PetscErrorCode sb_spray_balance_reference(SbSpray s, double t) {
   SbSprayState st;
   PetscFunctionBegin;
+  SbSprayTotals T;
   PetscCall(sb_gas_monitor(s->gas, &s->g0));
-  sb_spray_state(s, &st);
+  PetscCall(sb_spray_state(s, &st));
+  PetscCall(sb_spray_totals(s, &T));
   s->have_ref = 1;
   s->t0 = t;
   s->E0 = s->g0.energy + st.energy_particles + st.energy_droplets;
-  s->air0 = s->tot.energy_air;
-  s->sprayed0 = s->tot.energy_sprayed;
-  s->lost0 = s->tot.energy_lost;
-  s->evap0 = sb_spray_evaporated(&s->tot);
+  s->air0 = T.energy_air;
+  s->sprayed0 = T.energy_sprayed;
+  s->lost0 = T.energy_lost;
+  s->evap0 = sb_spray_evaporated(&T);
   PetscFunctionReturn(0);
 }
 
@@ -616,9 +853,11 @@ static void sb_balance_close(SbBalance *b, double scale) {
 PetscErrorCode sb_spray_balances(SbSpray s, SbSprayBalances *b) {
   SbSprayState st;
   SbGasMonitor gm;
-  const SbSprayTotals *t = &s->tot;
+  SbSprayTotals T;
+  const SbSprayTotals *t = &T;
   PetscFunctionBegin;
-  sb_spray_state(s, &st);
+  PetscCall(sb_spray_totals(s, &T));
+  PetscCall(sb_spray_state(s, &st));
   PetscCall(sb_gas_monitor(s->gas, &gm));
   *b = (SbSprayBalances){0};
   b->water.in = t->water_sprayed;
@@ -664,10 +903,12 @@ PetscErrorCode sb_spray_balance_json(SbSpray s, double t, char **text, size_t *l
   SbSprayBalances b;
   SbSprayState st;
   SbJson j;
-  const SbSprayTotals *T = &s->tot;
+  SbSprayTotals TT;
+  const SbSprayTotals *T = &TT;
   PetscFunctionBegin;
+  PetscCall(sb_spray_totals(s, &TT));
   PetscCall(sb_spray_balances(s, &b));
-  sb_spray_state(s, &st);
+  PetscCall(sb_spray_state(s, &st));
   FILE *f = open_memstream(text, len);
   PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
   PetscCall(sb_json_create(f, &j));
@@ -732,11 +973,14 @@ PetscErrorCode sb_spray_monitor_row(SbSpray s, FILE *f) {
   SbSprayState st;
   SbSprayBalances b;
   SbGasMonitor gm;
-  const SbSprayTotals *t = &s->tot;
+  SbSprayTotals T;
+  const SbSprayTotals *t = &T;
   PetscFunctionBegin;
-  sb_spray_state(s, &st);
+  PetscCall(sb_spray_totals(s, &T));
+  PetscCall(sb_spray_state(s, &st));
   PetscCall(sb_spray_balances(s, &b));
   PetscCall(sb_gas_monitor(s->gas, &gm));
+  if (!f) PetscFunctionReturn(0); /* several ranks: rank 0 writes */
   fprintf(f,
           ",%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%lld,%lld,%lld,%lld,%.3e,%.3e",
           st.M_s_mean, st.water_films, st.water_droplets, gm.vapour, t->water_sprayed,

@@ -36,10 +36,19 @@
  * Order within a CFD step: sb_spray_sources() inside the coupling's source hook (after
  * the DEM sub-steps, before the gas step), sb_spray_after_step() after the coupling step
  * (film mass and energy with the new gas, dry-outs, then deposition at the new time).
- * Serial (the coupled run is).
+ * Several ranks (with the DEM decomposed by the gas grid, dem/sb_dem_mpi.h): a droplet
+ * parcel lives on the rank owning its cell and migrates after its flight; a nozzle sprays
+ * from the rank owning its injection cell; each rank draws from its own random stream
+ * (rank 0's is the serial run's), so runs on different rank counts are different samples
+ * of the same process.  Deposition sees the owned parcels and the halo copies in the
+ * droplet's cell; a deposit on a halo copy is sent to the parcel's owner and applied (and
+ * recorded by the owner's tracker) there, once.  Films use the cell-centred gas state of
+ * the particle's cell, which may be a ghost cell (sources to ghosts go to their owners).
+ * Totals, state, balances and monitors are sums over the ranks.
  */
 #pragma once
 #include "dem/sb_dem.h"
+#include "dem/sb_dem_mpi.h"
 #include "gas/sb_gas.h"
 #include "spray/sb_droplet.h"
 #include "spray/sb_spray_options.h"
@@ -56,7 +65,8 @@ typedef struct {
   double gravity[3]; /* m/s2 */
   double threshold;  /* kg per ORIGINAL particle: a film below it is dry */
   uint64_t seed;
-  SbTracker tracker; /* may be NULL */
+  SbTracker tracker; /* may be NULL; on several ranks each rank's own */
+  SbDemMpi mpi;      /* the DEM's decomposition (the gas grid's); NULL on one rank */
 } SbSprayConfig;
 
 /* Cumulative amounts since the start (kg, J, counts). */
@@ -101,8 +111,9 @@ PetscErrorCode sb_spray_sources(SbSpray s, SbGasSource ***Q, double t, double dt
 PetscErrorCode sb_spray_after_step(SbSpray s, double t1);
 /* Start the energy balance here (the coupling's reference: after the first step). */
 PetscErrorCode sb_spray_balance_reference(SbSpray s, double t);
-void sb_spray_totals(SbSpray s, SbSprayTotals *t);
-void sb_spray_state(SbSpray s, SbSprayState *st);
+/* Sums over the ranks (collective). */
+PetscErrorCode sb_spray_totals(SbSpray s, SbSprayTotals *t);
+PetscErrorCode sb_spray_state(SbSpray s, SbSprayState *st);
 /* Collective: the three balances (the energy balance includes the gas). */
 PetscErrorCode sb_spray_balances(SbSpray s, SbSprayBalances *b);
 /* The text of balance.json at time t (malloc'ed; the caller writes it atomically and

@@ -6,9 +6,10 @@
 # monitors start equal (the same bed) and end equal to the serial run within the round-off
 # that 40 steps of a bubbling bed grow (mean particle temperature and heat to 1e-6, bed
 # pressure drop to 1e-3; the trajectories are tests/physics/couple_parallel.c); the exchange's
-# energy balance holds on every rank count (1e-10).  On several ranks: a case with nozzles is
-# refused with one line (the spray is serial for now), -dem_processors is refused with one
-# line (the coupled run decomposes the parcels with the gas grid).
+# energy balance holds on every rank count (1e-10).  The spray on 2 ranks (0.1 s of the demo):
+# the run's own check that the tracked impacts account for the deposited water and solids,
+# one track file per rank read by `stats`, the balances closed.  -dem_processors is refused
+# with one line (the coupled run decomposes the parcels with the gas grid).
 set -u
 SPRAYBED=${SPRAYBED:?path of the spraybed program}
 SRC=${SB_SOURCE_DIR:-.}
@@ -38,9 +39,15 @@ for np in 2 4; do
     "paste -d, <(tail -1 '$tmp/r1/monitors.csv') <(tail -1 '$tmp/$r/monitors.csv') | awk -F, '{m = NF / 2; d = \$2 - \$(m + 2); t = \$5 - \$(m + 5); q = \$10 - \$(m + 10); e = \$(m + 11);
       exit !(d * d < 1e-6 * \$2 * \$2 && t * t < 1e-12 * \$5 * \$5 && q * q < 1e-12 * \$10 * \$10 && e * e < 1e-20)}'"
 done
-timeout 120 mpirun --oversubscribe -np 2 "$SPRAYBED" run "$case" -o "$tmp/s2" --set 'time.end=0.002 s' 2>"$tmp/errs"; rc=$?
-check "2 ranks with nozzles: refused with one line" \
-  "[ $rc -eq 2 ] && [ \$(grep -c 'error:' '$tmp/errs') -eq 1 ] && grep -q 'spray.active_nozzles' '$tmp/errs'"
+# the spray on 2 ranks: droplets migrate, deposits on other ranks' parcels go to their owners
+spr=(--set 'time.end=0.1 s' --set 'time.monitor_interval=0.05 s' --set 'time.snapshot_interval=0 s')
+timeout 300 mpirun --oversubscribe -np 2 "$SPRAYBED" run "$case" -o "$tmp/s2" "${spr[@]}" 2>"$tmp/errs"; rc=$?
+check "2 ranks with the spray: exit 0, the tracked events account for the deposits" \
+  "[ $rc -eq 0 ] && grep -q 'they account for the deposited water and solids' '$tmp/errs'"
+check "2 ranks with the spray: one track file per rank, stats reads both" \
+  "[ -s '$tmp/s2/track_0000.h5' ] && [ -s '$tmp/s2/track_0001.h5' ] && '$SPRAYBED' stats '$tmp/s2' >'$tmp/stats2' 2>&1"
+check "2 ranks with the spray: water, solids and energy balances close (1e-9, 1e-9, 1e-6)" \
+  "python3 -c \"import json,sys; b=json.load(open('$tmp/s2/balance.json')); sys.exit(not (b['parcels']['deposited'] > 1000 and abs(b['water']['relative_error']) < 1e-9 and abs(b['solids']['relative_error']) < 1e-9 and abs(b['energy']['relative_error']) < 1e-6))\""
 timeout 120 mpirun --oversubscribe -np 2 "$SPRAYBED" run "$case" -o "$tmp/d2" "${sets[@]}" --petsc "-dem_processors 2,1,1" 2>"$tmp/errd"; rc=$?
 check "2 ranks with -dem_processors: refused with one line" \
   "[ $rc -eq 2 ] && [ \$(grep -c 'error:' '$tmp/errd') -eq 1 ] && grep -q 'dem_processors is for DEM-only runs' '$tmp/errd'"

@@ -285,6 +285,18 @@ PetscErrorCode sb_gas_point_source_set(SbGas g, PetscInt id, const SbGasPointSou
       for (PetscInt i = lo[0]; i <= hi[0]; i++)
         n += sb_ps_hits(gr, s, i, j, k);
   PetscCall(MPIU_Allreduce(&n, &all, 1, MPIU_INT, MPI_SUM, gr->comm));
+  SbGasPointSource one = *s;
+  if (all == 0 && s->radius > 0) { /* no cell centre within the radius: the cell holding x */
+    one.radius = 0;
+    s = &one;
+    n = 0;
+    sb_ps_range(gr, s, lo, hi);
+    for (PetscInt k = lo[2]; k <= hi[2]; k++)
+      for (PetscInt j = lo[1]; j <= hi[1]; j++)
+        for (PetscInt i = lo[0]; i <= hi[0]; i++)
+          n += sb_ps_hits(gr, s, i, j, k);
+    PetscCall(MPIU_Allreduce(&n, &all, 1, MPIU_INT, MPI_SUM, gr->comm));
+  }
   SB_USER_CHECK(all > 0,
                 "gas point source at (%g, %g, %g) m lies outside the gas (in a wall or outside the "
                 "apparatus); move it "

@@ -78,6 +78,7 @@ typedef struct {
 /* A point or patch source of gas (nozzle atomisation air): mass, momentum
  * mass_rate*velocity and enthalpy mass_rate*h(T, y) enter the cell holding x, or, with
  * radius > 0, are spread evenly over the gas cells whose centres lie within radius of x
+ * (the cell holding x when no centre does: a radius below the cell size)
  * (a jet of 4 kg/h through one 7.8 mm cell moves at 17 m/s: CFL > 1 at 5e-4 s). */
 typedef struct {
   double x[3];

@@ -117,14 +117,16 @@ PetscErrorCode sb_spray_state(SbSpray s, SbSprayState *st);
 /* Collective: the three balances (the energy balance includes the gas). */
 PetscErrorCode sb_spray_balances(SbSpray s, SbSprayBalances *b);
 /* The text of balance.json at time t (malloc'ed; the caller writes it atomically and
- * frees it): the keys of docs/model.md "Balances". */
+ * frees it): the keys of docs/model.md "Balances".  Collective: sums over the ranks. */
 PetscErrorCode sb_spray_balance_json(SbSpray s, double t, char **text, size_t *len);
-/* Parcels whose film is wet now (censored lifetimes at the end of a run). */
+/* This rank's parcels whose film is wet now (censored lifetimes at the end of a run, for
+ * this rank's tracker). */
 long long sb_spray_open_films(SbSpray s);
 /* Monitor columns (appended to the coupling's row; each starts with a comma). */
 void sb_spray_monitor_header(FILE *f);
+/* Collective; f NULL: the values are computed (every rank must) but not written. */
 PetscErrorCode sb_spray_monitor_row(SbSpray s, FILE *f);
-/* The droplets in flight (for tests and snapshots). */
+/* This rank's droplets in flight (for tests and snapshots). */
 int sb_spray_droplets(SbSpray s, const SbDroplet **d);
 /* Heat capacity of particle i (J/K): m c_p + M_solid c_s + M_s c_l. */
 double sb_spray_heat_capacity(const SbParticles *p, int i, double cp_p, double c_s, double c_l);

@@ -386,6 +386,18 @@ static double sb_gas_amu(const SbGasCell *c) {
   return c->alpha * (c->mu + c->mut);
 }
 
+/* Exchange terms at a face between cells l and h (face weights 1/2, 1/2; 1, 0 at the
+ * outlet): af^2 times the mean of K/alpha^2, so that a layer of constant K and alpha next
+ * to open gas has the pressure drop of its thickness (exact Ergun over a packed layer; the
+ * arithmetic mean of K loses 0.3 cell).  sb_gas_get_exchange_view is its adjoint. */
+static void sb_face_exchange(const SbGasCell *cl, const SbGasCell *ch, const SbGasSource *ql,
+                             const SbGasSource *qh, int out, int d, double *Kf, double *ff) {
+  double w = out ? 1.0 : 0.5, wh = out ? 0.0 : 0.5;
+  double af = w * cl->an + wh * ch->an;
+  *Kf = af * af * (w * ql->K / (cl->an * cl->an) + wh * qh->K / (ch->an * ch->an));
+  *ff = af * af * (w * ql->f[d] / (cl->an * cl->an) + wh * qh->f[d] / (ch->an * ch->an));
+}
+
 static PetscErrorCode sb_gas_momentum(SbGas g, double dt, double *cfl, double *dnum) {
   SbGrid gr = g->grid;
   SbGasCell ***C;
@@ -418,11 +430,8 @@ static PetscErrorCode sb_gas_momentum(SbGas g, double dt, double *cfl, double *d
       double w = out ? 1.0 : 0.5, wh = out ? 0.0 : 0.5;
       double mf = w * cl->m + wh * ch->m;
       double af = w * cl->an + wh * ch->an;
-      /* Exchange terms at the face: af^2 times the mean of K/alpha^2, so that a layer of
-       * constant K and alpha next to open gas has the pressure drop of its thickness
-       * (exact Ergun over a packed layer; the arithmetic mean of K loses 0.3 cell). */
-      double Kf = af * af * (w * ql->K / (cl->an * cl->an) + wh * qh->K / (ch->an * ch->an));
-      double ff = af * af * (w * ql->f[d] / (cl->an * cl->an) + wh * qh->f[d] / (ch->an * ch->an));
+      double Kf, ff;
+      sb_face_exchange(cl, ch, ql, qh, out, d, &Kf, &ff);
       double Sf = w * ql->mass + wh * qh->mass;
       double amu_l = sb_gas_amu(cl);
       double amu_h = out ? amu_l : sb_gas_amu(ch);
@@ -1091,5 +1100,87 @@ PetscErrorCode sb_gas_get_average(SbGas g, SbGasField f, Vec out) {
   PetscCheck(g->avg_time > 0, g->grid->comm, PETSC_ERR_ORDER, "no time average accumulated yet");
   PetscCall(VecStrideGather(g->avg, f, out, INSERT_VALUES));
   PetscCall(VecScale(out, 1.0 / g->avg_time));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_gas_get_exchange_view(SbGas g, Vec s, Vec u) {
+  SbGrid gr = g->grid;
+  const PetscScalar ***Al;
+  SbV3 ***U;
+  Vec alpha_l;
+  PetscScalar *S, *O;
+  PetscFunctionBegin;
+  PetscCall(DMGetLocalVector(gr->da, &alpha_l));
+  PetscCall(DMGlobalToLocal(gr->da, g->alpha, INSERT_VALUES, alpha_l));
+  PetscCall(DMDAVecGetArrayRead(gr->da, alpha_l, &Al));
+  PetscCall(DMDAVecGetArrayRead(g->dmV, g->U, &U));
+  PetscCall(VecGetArray(s, &S));
+  PetscCall(VecGetArray(u, &O));
+  PetscInt q = 0;
+  LOOP_OWNED(gr)
+  for (int d = 0; d < 3; d++, q++) {
+    S[q] = O[q] = 0;
+    if (sb_grid_cell_type(gr, i, j, k) != SB_CELL_FLUID) continue;
+      /* the alpha the next step gives the cells (sb_gas_step: clipped, at most 1) */
+#define SB_AN(a, b, c) PetscMin(PetscMax(Al[c][b][a], g->cfg.alpha_min), 1.0)
+    double ac = SB_AN(i, j, k);
+    for (int side = 0; side < 2; side++) {
+      /* side 0: the low face of the cell (the cell is its high cell, weight wh);
+       * side 1: the high face (the cell is its low cell, weight w) */
+      PetscInt F[3] = {i, j, k};
+      F[d] += side;
+      if (F[d] >= gr->n[d]) continue;
+      SbFaceType ft = sb_face(gr, d, F[0], F[1], F[2]);
+      if (ft != FACE_INTERIOR && ft != FACE_OUTLET) continue; /* walls, the inlet */
+      int out = ft == FACE_OUTLET;
+      double w = out ? 1.0 : 0.5, wh = out ? 0.0 : 0.5;
+      PetscInt L[3] = {F[0], F[1], F[2]};
+      L[d]--;
+      double af = w * SB_AN(L[0], L[1], L[2]) + wh * (out ? 0 : SB_AN(F[0], F[1], F[2]));
+      /* the outlet face's momentum balance spans the half cell below it (the pressure
+       * gradient over h/2): its weight 1 counts over half a cell volume */
+      double wc = out ? 0.5 * w : side ? w : wh;
+      double r = wc * (af / ac) * (af / ac);
+      S[q] += r;
+      O[q] += r * U[F[2]][F[1]][F[0]].c[d];
+    }
+#undef SB_AN
+  }
+  PetscCall(VecRestoreArray(u, &O));
+  PetscCall(VecRestoreArray(s, &S));
+  PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->U, &U));
+  PetscCall(DMDAVecRestoreArrayRead(gr->da, alpha_l, &Al));
+  PetscCall(DMRestoreLocalVector(gr->da, &alpha_l));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_gas_exchange_force(SbGas g, double out3[3]) {
+  SbGrid gr = g->grid;
+  SbGasCell ***C;
+  SbV3 ***U;
+  SbGasSource ***Q;
+  const double V = gr->h * gr->h * gr->h;
+  double loc[3] = {0, 0, 0};
+  PetscFunctionBegin;
+  PetscCall(DMDAVecGetArrayRead(g->dmC, g->C, &C));
+  PetscCall(DMDAVecGetArrayRead(g->dmV, g->U, &U));
+  PetscCall(DMDAVecGetArrayRead(g->dmQ, g->Qw, &Q));
+  LOOP_OWNED(gr)
+  for (int d = 0; d < 3; d++) {
+    SbFaceType ft = sb_face(gr, d, i, j, k);
+    if (ft != FACE_INTERIOR && ft != FACE_OUTLET) continue;
+    PetscInt L[3] = {i, j, k};
+    L[d]--;
+    int out = ft == FACE_OUTLET;
+    double Kf, ff;
+    sb_face_exchange(&C[L[2]][L[1]][L[0]], &C[k][j][i], &Q[L[2]][L[1]][L[0]], &Q[k][j][i], out, d,
+                     &Kf, &ff);
+    /* the outlet face's momentum balance spans the half cell below it */
+    loc[d] += (out ? 0.5 * V : V) * (Kf * U[k][j][i].c[d] - ff);
+  }
+  PetscCall(DMDAVecRestoreArrayRead(g->dmQ, g->Qw, &Q));
+  PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->U, &U));
+  PetscCall(DMDAVecRestoreArrayRead(g->dmC, g->C, &C));
+  PetscCall(MPIU_Allreduce(loc, out3, 3, MPI_DOUBLE, MPI_SUM, gr->comm));
   PetscFunctionReturn(0);
 }

@@ -153,6 +153,25 @@ const char *sb_gas_field_name(SbGasField f);
 /* Cell-centred velocity (mean of the two faces per component) into a global vector of a
  * dof-3 DMDA made by sb_grid_create_dm(grid, 3, ...). */
 PetscErrorCode sb_gas_get_velocity(SbGas g, Vec out);
+/* The adjoint of the momentum predictor's face weighting of the sources K and f: per gas
+ * cell c and direction d (dof 3, global vectors of a DMDA made by sb_grid_create_dm(grid,
+ * 3, ...)), over the two faces of c along d that carry a momentum equation (interior
+ * faces and the outlet; not walls or the inlet),
+ *   s_cd = sum_f w_cf (a_f/alpha_c)^2,   u_cd = sum_f w_cf (a_f/alpha_c)^2 u_f,
+ * with a_f = w_l alpha_l + w_h alpha_h and w_cf the cell's weight in the face means
+ * (1/2; the outlet face takes all of its low cell over its half-cell volume: 1/2), alpha
+ * the void fraction now in sb_gas_alpha() as the next step will clip it, u_f the current
+ * face velocities.  A step with sources K_c, f_c then takes from the gas
+ *   sum_faces V (K_f u_f - f_f) = sum_c V (K_c u_cd - f_cd s_cd)
+ * (u_f of the step's end), so that a particle side that deposits K, f with kernel weights
+ * and feels beta (sum_c w u_cd - v sum_c w s_cd) receives what the gas loses (with the
+ * one-step lag of the semi-implicit exchange).  s_cd = 1, u_cd = the cell-centred mean
+ * where alpha is uniform between interior faces. */
+PetscErrorCode sb_gas_get_exchange_view(SbGas g, Vec s, Vec u);
+/* The momentum the sources K, f took from the gas in the last step, N per direction: the
+ * face sum of V_f (K_f u_f - f_f) with the step's face exchange terms and end velocities
+ * (V_f = h^3, half of it at the outlet; collective). */
+PetscErrorCode sb_gas_exchange_force(SbGas g, double F[3]);
 /* Time averages of P, T, Y, RHO, ALPHA, UX, UY, UZ: start (reset) a window; every
  * later step adds with weight dt; get the mean so far into out. */
 PetscErrorCode sb_gas_average_start(SbGas g);

@@ -16,12 +16,15 @@ struct SbCouple_ {
   int n, cap;
   int64_t *id;                     /* particle ids in the order of the arrays below */
   double *ug, *gp, *beta, *H, *vs; /* per particle: 3, 3, 1, 1, 3 */
+  double *sg;                      /* per particle: 3, the gas' exchange weights s (ug: u~) */
   int *ns;
   double *vol;
   SbKernelWeights *w;
   int64_t *map;
   long long map_cap;
   Vec f[F_N], tmp;
+  DM dm3;               /* dof 3: the gas' exchange view (sb_gas_get_exchange_view) */
+  Vec xs, xu, xsl, xul; /* its s and u~, global and local */
   SbCoupleSourceHook hook;
   void *hook_ctx;
   double hook_time; /* s spent in the DEM force hook during the current sub-cycle */
@@ -37,7 +40,9 @@ static PetscErrorCode sb_couple_reserve(SbCouple c, int n) {
     PetscCall(PetscFree(c->id));
     PetscCall(PetscFree4(c->ug, c->gp, c->beta, c->H));
     PetscCall(PetscFree4(c->vs, c->ns, c->vol, c->w));
+    PetscCall(PetscFree(c->sg));
     PetscCall(PetscCalloc1(cap, &c->id));
+    PetscCall(PetscCalloc1(3 * cap, &c->sg));
     PetscCall(PetscCalloc4(3 * cap, &c->ug, 3 * cap, &c->gp, cap, &c->beta, cap, &c->H));
     PetscCall(PetscCalloc4(3 * cap, &c->vs, cap, &c->ns, cap, &c->vol, cap, &c->w));
     c->cap = cap;
@@ -59,16 +64,17 @@ static PetscErrorCode sb_couple_remap(SbCouple c, const SbParticles *p) {
   for (int i = 0; i < c->n; i++)
     c->map[c->id[i]] = i;
   int n = p->n_owned;
-  double *ug, *gp, *beta, *H, *vs;
+  double *ug, *gp, *beta, *H, *vs, *sg;
   int *ns;
   PetscCall(PetscMalloc4(3 * n, &ug, 3 * n, &gp, n, &beta, n, &H));
-  PetscCall(PetscMalloc2(3 * n, &vs, n, &ns));
+  PetscCall(PetscMalloc3(3 * n, &vs, n, &ns, 3 * n, &sg));
   for (int i = 0; i < n; i++) {
     int64_t o = p->id[i] < p->next_id ? c->map[p->id[i]] : -1;
     for (int d = 0; d < 3; d++) {
       ug[3 * i + d] = o >= 0 ? c->ug[3 * o + d] : 0;
       gp[3 * i + d] = o >= 0 ? c->gp[3 * o + d] : 0;
       vs[3 * i + d] = o >= 0 ? c->vs[3 * o + d] : 0;
+      sg[3 * i + d] = o >= 0 ? c->sg[3 * o + d] : 0;
     }
     beta[i] = o >= 0 ? c->beta[o] : 0;
     H[i] = o >= 0 ? c->H[o] : 0;
@@ -78,17 +84,20 @@ static PetscErrorCode sb_couple_remap(SbCouple c, const SbParticles *p) {
   PetscCall(PetscArraycpy(c->ug, ug, 3 * n));
   PetscCall(PetscArraycpy(c->gp, gp, 3 * n));
   PetscCall(PetscArraycpy(c->vs, vs, 3 * n));
+  PetscCall(PetscArraycpy(c->sg, sg, 3 * n));
   PetscCall(PetscArraycpy(c->beta, beta, n));
   PetscCall(PetscArraycpy(c->H, H, n));
   PetscCall(PetscArraycpy(c->ns, ns, n));
   for (int i = 0; i < n; i++)
     c->id[i] = p->id[i];
   PetscCall(PetscFree4(ug, gp, beta, H));
-  PetscCall(PetscFree2(vs, ns));
+  PetscCall(PetscFree3(vs, ns, sg));
   PetscFunctionReturn(0);
 }
 
-/* Drag and pressure-gradient force at every DEM sub-step. */
+/* Drag and pressure-gradient force at every DEM sub-step: per direction d the adjoint of
+ * the gas' face exchange, beta (u~_d - s_d v_d) (sb_couple_interpolate), which is
+ * beta (u - v) where alpha is uniform. */
 static PetscErrorCode sb_couple_force_hook(void *ctx, SbParticles *p, double t) {
   SbCouple c = ctx;
   double t0 = MPI_Wtime();
@@ -103,7 +112,7 @@ static PetscErrorCode sb_couple_force_hook(void *ctx, SbParticles *p, double t) 
     const double *v = &p->v[3 * i];
     double vol = sb_sphere_volume(p->radius[i]);
     for (int d = 0; d < 3; d++) {
-      double F = c->beta[i] * (c->ug[3 * i + d] - v[d]) - vol * c->gp[3 * i + d];
+      double F = c->beta[i] * (c->ug[3 * i + d] - c->sg[3 * i + d] * v[d]) - vol * c->gp[3 * i + d];
       p->f[3 * i + d] += F;
       c->vs[3 * i + d] += v[d];
       c->tot.impulse_particles[d] += F * dt;
@@ -175,21 +184,65 @@ static PetscErrorCode sb_couple_fetch(SbCouple c, int only_T) {
   PetscFunctionReturn(0);
 }
 
-/* Step 1: gas at the parcels, frozen drag and heat coefficients. */
+/* The gas' exchange view s, u~ (sb_gas_get_exchange_view) as ghosted local arrays, plus
+ * the strip y < h/2 of the bottom row below the first momentum faces, which no gas
+ * momentum equation holds: weight 1/2, a_f = alpha_c, at the row's cell-centred
+ * velocity (the monitors add its drag, drag_low, to the distributor pressure). */
+static PetscErrorCode sb_couple_fetch_exchange(SbCouple c) {
+  SbGrid g = c->grid;
+  PetscFunctionBegin;
+  if (!c->dm3) {
+    PetscCall(sb_grid_create_dm(g, 3, DMDA_STENCIL_BOX, &c->dm3));
+    PetscCall(DMCreateGlobalVector(c->dm3, &c->xs));
+    PetscCall(DMCreateGlobalVector(c->dm3, &c->xu));
+    PetscCall(DMCreateLocalVector(c->dm3, &c->xsl));
+    PetscCall(DMCreateLocalVector(c->dm3, &c->xul));
+  }
+  PetscCall(sb_gas_get_exchange_view(c->gas, c->xs, c->xu));
+  PetscCall(DMGlobalToLocal(c->dm3, c->xs, INSERT_VALUES, c->xsl));
+  PetscCall(DMGlobalToLocal(c->dm3, c->xu, INSERT_VALUES, c->xul));
+  if (g->gxs[1] == 0) {
+    PetscScalar *S, *U;
+    const PetscScalar *UY;
+    PetscCall(VecGetArray(c->xsl, &S));
+    PetscCall(VecGetArray(c->xul, &U));
+    PetscCall(VecGetArrayRead(c->f[F_UY], &UY));
+    for (PetscInt k = g->gxs[2]; k < g->gxs[2] + g->gxm[2]; k++)
+      for (PetscInt i = g->gxs[0]; i < g->gxs[0] + g->gxm[0]; i++) {
+        if (sb_grid_cell_type(g, i, 0, k) != SB_CELL_FLUID) continue;
+        PetscInt q = sb_grid_gidx(g, i, 0, k);
+        S[3 * q + 1] += 0.5;
+        U[3 * q + 1] += 0.5 * UY[q];
+      }
+    PetscCall(VecRestoreArrayRead(c->f[F_UY], &UY));
+    PetscCall(VecRestoreArray(c->xul, &U));
+    PetscCall(VecRestoreArray(c->xsl, &S));
+  }
+  PetscFunctionReturn(0);
+}
+
+/* Step 1: gas at the parcels, frozen drag and heat coefficients.  The drag sees the
+ * adjoint of the gas' face weighting (s, u~ per direction, sb_gas_get_exchange_view):
+ * what the gas loses at its faces from the deposited K and f is what the parcels get;
+ * the drag law's slip is taken with the cell-centred velocity. */
 static PetscErrorCode sb_couple_interpolate(SbCouple c) {
   SbParticles *p = sb_dem_particles(c->dem);
   const PetscScalar *F[F_N];
   const SbCoupleConfig *cf = &c->cfg;
   const double d = cf->d_p, cg3 = cf->cg * cf->cg * cf->cg;
   PetscFunctionBegin;
+  const PetscScalar *XS, *XU;
   PetscCall(sb_couple_fetch(c, 0));
+  PetscCall(sb_couple_fetch_exchange(c));
   for (int q = 0; q < F_N; q++)
     PetscCall(VecGetArrayRead(c->f[q], &F[q]));
+  PetscCall(VecGetArrayRead(c->xsl, &XS));
+  PetscCall(VecGetArrayRead(c->xul, &XU));
   for (int i = 0; i < c->n; i++) {
     const SbKernelWeights *w = &c->w[i];
     c->ns[i] = 0;
     for (int e = 0; e < 3; e++)
-      c->vs[3 * i + e] = c->gp[3 * i + e] = c->ug[3 * i + e] = 0;
+      c->vs[3 * i + e] = c->gp[3 * i + e] = c->ug[3 * i + e] = c->sg[3 * i + e] = 0;
     c->beta[i] = c->H[i] = 0;
     if (!w->n) continue;
     double T = sb_couple_interp(c->grid, w, F[F_T], 1, 0),
@@ -198,9 +251,10 @@ static PetscErrorCode sb_couple_interpolate(SbCouple c) {
            a = sb_couple_interp(c->grid, w, F[F_ALPHA], 1, 0);
     double slip2 = 0;
     for (int e = 0; e < 3; e++) {
-      c->ug[3 * i + e] = sb_couple_interp(c->grid, w, F[F_UX + e], 1, 0);
-      double s = c->ug[3 * i + e] - p->v[3 * i + e];
+      double s = sb_couple_interp(c->grid, w, F[F_UX + e], 1, 0) - p->v[3 * i + e];
       slip2 += s * s;
+      c->ug[3 * i + e] = sb_couple_interp(c->grid, w, XU, 3, e);
+      c->sg[3 * i + e] = sb_couple_interp(c->grid, w, XS, 3, e);
     }
     double mu = sb_thermo_viscosity(T, y);
     SbDragInput din = {
@@ -215,6 +269,8 @@ static PetscErrorCode sb_couple_interpolate(SbCouple c) {
     for (int e = 0; e < 3; e++)
       c->gp[3 * i + e] = sb_couple_interp(c->grid, w, F[F_GX + e], 1, 0);
   }
+  PetscCall(VecRestoreArrayRead(c->xul, &XU));
+  PetscCall(VecRestoreArrayRead(c->xsl, &XS));
   for (int q = 0; q < F_N; q++)
     PetscCall(VecRestoreArrayRead(c->f[q], &F[q]));
   PetscFunctionReturn(0);
@@ -225,7 +281,9 @@ static PetscErrorCode sb_couple_deposit(SbCouple c) {
   SbParticles *p = sb_dem_particles(c->dem);
   SbGasSource ***Q;
   const double V = c->grid->h * c->grid->h * c->grid->h;
+  const PetscScalar *UY;
   PetscFunctionBegin;
+  PetscCall(VecGetArrayRead(c->f[F_UY], &UY)); /* of step 1 */
   PetscCall(sb_gas_sources_zero(c->gas));
   PetscCall(sb_gas_sources_get(c->gas, &Q));
   c->tot.drag_low = 0;
@@ -243,12 +301,14 @@ static PetscErrorCode sb_couple_deposit(SbCouple c) {
           s->f[e] += b * vb[e];
         s->h_im += hh;
         s->h_ex += hh * p->temperature[i];
-        if (w->c[q][1] == 0)
-          c->tot.drag_low += 0.5 * w->w[q] * c->beta[i] * (c->ug[3 * i + 1] - vb[1]);
+        if (w->c[q][1] == 0) /* the strip of sb_couple_fetch_exchange */
+          c->tot.drag_low += 0.5 * w->w[q] * c->beta[i] *
+                             (UY[sb_grid_gidx(c->grid, w->c[q][0], 0, w->c[q][2])] - vb[1]);
       }
     }
   if (c->hook) PetscCall(c->hook(c->hook_ctx, c, Q, c->tot.time, c->cfg.dt));
   PetscCall(sb_gas_sources_restore(c->gas, &Q));
+  PetscCall(VecRestoreArrayRead(c->f[F_UY], &UY));
   PetscFunctionReturn(0);
 }
 
@@ -312,6 +372,12 @@ PetscErrorCode sb_couple_destroy(SbCouple *pc) {
   for (int q = 0; q < F_N; q++)
     PetscCall(VecDestroy(&c->f[q]));
   PetscCall(VecDestroy(&c->tmp));
+  PetscCall(VecDestroy(&c->xs));
+  PetscCall(VecDestroy(&c->xu));
+  PetscCall(VecDestroy(&c->xsl));
+  PetscCall(VecDestroy(&c->xul));
+  PetscCall(DMDestroy(&c->dm3));
+  PetscCall(PetscFree(c->sg));
   PetscCall(PetscFree(c->id));
   PetscCall(PetscFree4(c->ug, c->gp, c->beta, c->H));
   PetscCall(PetscFree4(c->vs, c->ns, c->vol, c->w));

@@ -8,16 +8,14 @@
  *     fraction of a parcel;
  *   fluidised at U = 1.6 u_mf: the mean vertical fluid force (drag + pressure gradient)
  *     on the parcels, less their momentum change over the window (the bed slugs in this
- *     narrow duct), equals the buoyant bed weight within 3 %; the gas-side distributor
- *     pressure (monitors' dp_bed, time mean less the same momentum term) within 5 %, not
- *     the 3 % of the issue: the gas takes more momentum from the bed than the parcels
- *     receive.  Its face drag is af^2 times the mean of K/alpha^2 of the two cells
- *     (sb_gas.c, exact Ergun over a packed layer), while the parcels' drag at the cell
- *     centres sums to the arithmetic mean of K; where alpha jumps (the bed surface, the
- *     floor row) a face takes up to (af/alpha)^2 times the parcels' share.  With the
- *     arithmetic mean in sb_gas.c the gap is -0.9 % (gas side 0.7 % from W/A) and this
- *     fixed bed falls 5.1 % below Ergun over the rows (docs/coupling.md, "Known
- *     problems"; not the strip below the first momentum faces).  The gap is printed.
+ *     narrow duct), and the gas-side distributor pressure (monitors' dp_bed, time mean less
+ *     the same momentum term) both equal the buoyant bed weight within 3 % (the issue's
+ *     criterion).  The gas' face drag is af^2 times the mean of K/alpha^2 of the two cells
+ *     (sb_gas.c, exact Ergun over a packed layer); the parcels feel its adjoint,
+ *     beta (u~ - s v) per direction (sb_gas_get_exchange_view), so that what the gas loses
+ *     where alpha jumps (the bed surface, the floor row) is what they receive.  With the
+ *     cell-centred drag the gas side was 3.2 % above W/A (docs/coupling.md).  The gap
+ *     between the two is printed.
  * The measured dp is the distributor pressure less the gas column's weight (monitors).
  * A 5.46 cm square duct, 7 x 7 cells of 7.8 mm (3 parcel diameters), 6000 parcels. */
 #include <setjmp.h>
@@ -143,7 +141,7 @@ static void test_fluidisation_points(void **state) {
          "gas-side dp exceeds it by %.2f %%\n",
          Fc, 100 * err3, 100 * (dp2c - Fc) / Fc);
   assert_true(err3 < 0.03);
-  assert_true(err2 < 0.05);
+  assert_true(err2 < 0.03);
   sb_couple_destroy(&cpl);
   sb_dem_destroy(&dem);
   sb_gas_destroy(&gas);

@@ -2,8 +2,11 @@
  *
  * For a parcel p of cg^3 original particles of diameter d (coarse graining, DESIGN 3),
  * volume V_p, mass m_p, at x_p with velocity v_p and temperature T_p:
- *   drag      F_d = beta_p (u_g(x_p) - v_p), beta_p of the drag law named in the case
- *             (closure/: one original particle times cg^3), Re = alpha rho |u_g - v_p| d/mu;
+ *   drag      F_d = beta_p (u~(x_p) - s(x_p) v_p) per direction: the adjoint of the gas'
+ *             face exchange (sb_gas_get_exchange_view; = beta_p (u_g(x_p) - v_p) where
+ *             alpha is uniform), beta_p of the drag law named in the case (closure/: one
+ *             original particle times cg^3), Re = alpha rho |u_g - v_p| d/mu with the
+ *             cell-centred u_g;
  *   pressure  F_p = -V_p grad p (with the gas' -alpha grad p: "model A", the two add to
  *             -grad p);
  *   heat      Q_p = H_p (T_g(x_p) - T_p), H_p = cg^3 pi d^2 Nu k_g/d, Nu of Gunn (5) at the
@@ -29,8 +32,11 @@
  *      round-off while the stiff gas side (its heat capacity per cell is far below the
  *      particles') stays implicit; the particle side is explicit with
  *      dt H_p/(m_p c_p) ~ 1e-3.
- * Momentum given to the parcels in 2 and taken from the gas in 5 differ only by
- * beta_p (u_g^{n+1} - u_g^n) dt (the semi-implicit lag).
+ * Momentum taken from the gas in 5 (its face sum of K_f u_f - f_f) is what the parcels
+ * receive in 2 of the next step (s, u~ of the gas' new state at the same weights), up to
+ * the refrozen beta_p and v_p against <v_p> (the semi-implicit lag); the parcels also feel
+ * the strip y < h/2 under the first momentum faces, which no gas momentum equation holds
+ * (its drag is the totals' drag_low, added by the monitors to the distributor pressure).
  * Serial for now (the DEM store has no halo exchange yet): one rank.
  */
 #pragma once

@@ -11,13 +11,14 @@ enum { F_T, F_Y, F_RHO, F_UX, F_UY, F_UZ, F_ALPHA, F_GX, F_GY, F_GZ, F_N };
 /* The per-parcel state of a CFD step, kept in the DEM store's aux values so that it moves
  * with the parcel (sorting, migration to another rank in the middle of the sub-steps). */
 enum {
-  AUX_UG = 0,   /* 3: gas velocity at the parcel, m/s */
+  AUX_UG = 0,   /* 3: the gas' exchange velocity u~ at the parcel, m/s */
   AUX_GP = 3,   /* 3: pressure gradient at the parcel, Pa/m */
   AUX_BETA = 6, /* drag coefficient, kg/s */
   AUX_H = 7,    /* heat transfer coefficient times area, W/K */
   AUX_VS = 8,   /* 3: sum of the velocities the drag saw, m/s */
   AUX_NS = 11,  /* their number */
-  AUX_USED = 12
+  AUX_SG = 12,  /* 3: the gas' exchange weights s at the parcel (AUX_UG holds u~) */
+  AUX_USED = 15
 };
 _Static_assert(AUX_USED <= SB_DEM_AUX, "the coupling needs more aux values per particle");
 #define AUX(p, i) (&(p)->aux[SB_DEM_AUX * (size_t)(i)])
@@ -31,6 +32,8 @@ struct SbCouple_ {
   double *vol;
   SbKernelWeights *w; /* of the owned parcels at their current positions */
   Vec f[F_N], tmp, gtmp[3];
+  DM dm3;               /* dof 3: the gas' exchange view (sb_gas_get_exchange_view) */
+  Vec xs, xu, xsl, xul; /* its s and u~, global and local */
   SbCoupleSourceHook hook;
   void *hook_ctx;
   double hook_time;  /* s spent in the DEM force hook during the current sub-cycle */
@@ -51,7 +54,9 @@ static PetscErrorCode sb_couple_reserve(SbCouple c, int n) {
   PetscFunctionReturn(0);
 }
 
-/* Drag and pressure-gradient force at every DEM sub-step. */
+/* Drag and pressure-gradient force at every DEM sub-step: per direction d the adjoint of
+ * the gas' face exchange, beta (u~_d - s_d v_d) (sb_couple_interpolate), which is
+ * beta (u - v) where alpha is uniform. */
 static PetscErrorCode sb_couple_force_hook(void *ctx, SbParticles *p, double t) {
   SbCouple c = ctx;
   double t0 = MPI_Wtime();
@@ -63,7 +68,7 @@ static PetscErrorCode sb_couple_force_hook(void *ctx, SbParticles *p, double t) 
     double *a = AUX(p, i);
     double vol = sb_sphere_volume(p->radius[i]);
     for (int d = 0; d < 3; d++) {
-      double F = a[AUX_BETA] * (a[AUX_UG + d] - v[d]) - vol * a[AUX_GP + d];
+      double F = a[AUX_BETA] * (a[AUX_UG + d] - a[AUX_SG + d] * v[d]) - vol * a[AUX_GP + d];
       p->f[3 * i + d] += F;
       a[AUX_VS + d] += v[d];
       c->impulse[d] += F * dt;
@@ -133,16 +138,60 @@ static PetscErrorCode sb_couple_fetch(SbCouple c, int only_T) {
   PetscFunctionReturn(0);
 }
 
-/* Step 1: gas at the parcels, frozen drag and heat coefficients. */
+/* The gas' exchange view s, u~ (sb_gas_get_exchange_view) as ghosted local arrays, plus
+ * the strip y < h/2 of the bottom row below the first momentum faces, which no gas
+ * momentum equation holds: weight 1/2, a_f = alpha_c, at the row's cell-centred
+ * velocity (the monitors add its drag, drag_low, to the distributor pressure). */
+static PetscErrorCode sb_couple_fetch_exchange(SbCouple c) {
+  SbGrid g = c->grid;
+  PetscFunctionBegin;
+  if (!c->dm3) {
+    PetscCall(sb_grid_create_dm(g, 3, DMDA_STENCIL_BOX, &c->dm3));
+    PetscCall(DMCreateGlobalVector(c->dm3, &c->xs));
+    PetscCall(DMCreateGlobalVector(c->dm3, &c->xu));
+    PetscCall(DMCreateLocalVector(c->dm3, &c->xsl));
+    PetscCall(DMCreateLocalVector(c->dm3, &c->xul));
+  }
+  PetscCall(sb_gas_get_exchange_view(c->gas, c->xs, c->xu));
+  PetscCall(DMGlobalToLocal(c->dm3, c->xs, INSERT_VALUES, c->xsl));
+  PetscCall(DMGlobalToLocal(c->dm3, c->xu, INSERT_VALUES, c->xul));
+  if (g->gxs[1] == 0) {
+    PetscScalar *S, *U;
+    const PetscScalar *UY;
+    PetscCall(VecGetArray(c->xsl, &S));
+    PetscCall(VecGetArray(c->xul, &U));
+    PetscCall(VecGetArrayRead(c->f[F_UY], &UY));
+    for (PetscInt k = g->gxs[2]; k < g->gxs[2] + g->gxm[2]; k++)
+      for (PetscInt i = g->gxs[0]; i < g->gxs[0] + g->gxm[0]; i++) {
+        if (sb_grid_cell_type(g, i, 0, k) != SB_CELL_FLUID) continue;
+        PetscInt q = sb_grid_gidx(g, i, 0, k);
+        S[3 * q + 1] += 0.5;
+        U[3 * q + 1] += 0.5 * UY[q];
+      }
+    PetscCall(VecRestoreArrayRead(c->f[F_UY], &UY));
+    PetscCall(VecRestoreArray(c->xul, &U));
+    PetscCall(VecRestoreArray(c->xsl, &S));
+  }
+  PetscFunctionReturn(0);
+}
+
+/* Step 1: gas at the parcels, frozen drag and heat coefficients.  The drag sees the
+ * adjoint of the gas' face weighting (s, u~ per direction, sb_gas_get_exchange_view):
+ * what the gas loses at its faces from the deposited K and f is what the parcels get;
+ * the drag law's slip is taken with the cell-centred velocity. */
 static PetscErrorCode sb_couple_interpolate(SbCouple c) {
   SbParticles *p = sb_dem_particles(c->dem);
   const PetscScalar *F[F_N];
   const SbCoupleConfig *cf = &c->cfg;
   const double d = cf->d_p, cg3 = cf->cg * cf->cg * cf->cg;
   PetscFunctionBegin;
+  const PetscScalar *XS, *XU;
   PetscCall(sb_couple_fetch(c, 0));
+  PetscCall(sb_couple_fetch_exchange(c));
   for (int q = 0; q < F_N; q++)
     PetscCall(VecGetArrayRead(c->f[q], &F[q]));
+  PetscCall(VecGetArrayRead(c->xsl, &XS));
+  PetscCall(VecGetArrayRead(c->xul, &XU));
   for (int i = 0; i < p->n_owned; i++) {
     const SbKernelWeights *w = &c->w[i];
     double *ax = AUX(p, i);
@@ -155,9 +204,10 @@ static PetscErrorCode sb_couple_interpolate(SbCouple c) {
            a = sb_couple_interp(c->grid, w, F[F_ALPHA], 1, 0);
     double slip2 = 0;
     for (int e = 0; e < 3; e++) {
-      ax[AUX_UG + e] = sb_couple_interp(c->grid, w, F[F_UX + e], 1, 0);
-      double s = ax[AUX_UG + e] - p->v[3 * i + e];
+      double s = sb_couple_interp(c->grid, w, F[F_UX + e], 1, 0) - p->v[3 * i + e];
       slip2 += s * s;
+      ax[AUX_UG + e] = sb_couple_interp(c->grid, w, XU, 3, e);
+      ax[AUX_SG + e] = sb_couple_interp(c->grid, w, XS, 3, e);
     }
     double mu = sb_thermo_viscosity(T, y);
     SbDragInput din = {
@@ -172,6 +222,8 @@ static PetscErrorCode sb_couple_interpolate(SbCouple c) {
     for (int e = 0; e < 3; e++)
       ax[AUX_GP + e] = sb_couple_interp(c->grid, w, F[F_GX + e], 1, 0);
   }
+  PetscCall(VecRestoreArrayRead(c->xul, &XU));
+  PetscCall(VecRestoreArrayRead(c->xsl, &XS));
   for (int q = 0; q < F_N; q++)
     PetscCall(VecRestoreArrayRead(c->f[q], &F[q]));
   PetscFunctionReturn(0);
@@ -182,7 +234,9 @@ static PetscErrorCode sb_couple_deposit(SbCouple c) {
   SbParticles *p = sb_dem_particles(c->dem);
   SbGasSource ***Q;
   const double V = c->grid->h * c->grid->h * c->grid->h;
+  const PetscScalar *UY;
   PetscFunctionBegin;
+  PetscCall(VecGetArrayRead(c->f[F_UY], &UY)); /* of step 1 */
   PetscCall(sb_gas_sources_zero(c->gas));
   PetscCall(sb_gas_sources_get(c->gas, &Q));
   double drag_low = 0;
@@ -201,12 +255,15 @@ static PetscErrorCode sb_couple_deposit(SbCouple c) {
           s->f[e] += b * vb[e];
         s->h_im += hh;
         s->h_ex += hh * p->temperature[i];
-        if (w->c[q][1] == 0) drag_low += 0.5 * w->w[q] * ax[AUX_BETA] * (ax[AUX_UG + 1] - vb[1]);
+        if (w->c[q][1] == 0) /* the strip of sb_couple_fetch_exchange */
+          drag_low += 0.5 * w->w[q] * ax[AUX_BETA] *
+                      (UY[sb_grid_gidx(c->grid, w->c[q][0], 0, w->c[q][2])] - vb[1]);
       }
     }
   PetscCall(MPIU_Allreduce(&drag_low, &c->tot.drag_low, 1, MPI_DOUBLE, MPI_SUM, c->grid->comm));
   if (c->hook) PetscCall(c->hook(c->hook_ctx, c, Q, c->tot.time, c->cfg.dt));
   PetscCall(sb_gas_sources_restore(c->gas, &Q));
+  PetscCall(VecRestoreArrayRead(c->f[F_UY], &UY));
   PetscFunctionReturn(0);
 }
 
@@ -267,6 +324,11 @@ PetscErrorCode sb_couple_destroy(SbCouple *pc) {
   PetscCall(VecDestroy(&c->tmp));
   for (int e = 0; e < 3; e++)
     PetscCall(VecDestroy(&c->gtmp[e]));
+  PetscCall(VecDestroy(&c->xs));
+  PetscCall(VecDestroy(&c->xu));
+  PetscCall(VecDestroy(&c->xsl));
+  PetscCall(VecDestroy(&c->xul));
+  PetscCall(DMDestroy(&c->dm3));
   PetscCall(PetscFree2(c->vol, c->w));
   PetscCall(PetscFree(c));
   *pc = NULL;

@@ -15,10 +15,11 @@
  *    serial run with every initial position scaled by 1 + 1e-15 (a few ulps).  Asserted:
  *    while that perturbation's effect is below 1e-3 d, N ranks never drift further from
  *    the serial run (max |dx| / d by id); up to step 40 the positions agree within 1e-7 d
- *    and the temperatures within 1e-9 K.  Measured (2 and 4 ranks): 1e-11 and 2e-11 d at
- *    step 20, 1e-8 and 2e-9 d at step 40, where the perturbed serial run is at 4.6e-9 and
- *    1.8e-7 d; by step 60 the bed's chaos has grown both to the scale of the parcels
- *    (1e-2 d), so "the same trajectories for 100 CFD steps" holds in this sense only.
+ *    and the temperatures within 1e-9 K.  Measured (2 and 4 ranks): 2.0e-12 and 4.5e-12 d
+ *    at step 20, 1.1e-9 and 1.7e-9 d at step 40, where the perturbed serial run is at
+ *    3.8e-10 and 4.1e-8 d; by step 60-80 the bed's chaos has grown both to the scale of the
+ *    parcels (1e-2 d), so "the same trajectories for 100 CFD steps" holds in this sense
+ *    only.
  *    The pressure is solved to 1e-14 here: at the default gas.ksp_rtol = 1e-9 the
  *    decompositions differ by the solver's tolerance (1.8e-11 d after 20 steps against
  *    1.7e-14 for the perturbation, without agitation).

@@ -20,7 +20,8 @@
  *         dp_rows    the drag law's fixed-bed dp at this U over the time-mean row
  *                    voidages, sum_j h dp/L(eps_j, U) (the grid's own fixed-bed
  *                    prediction, floor and surface rows included).
- *       CSV on stdout, used by scripts/validate-couple.sh.
+ *       CSV on stdout, used by scripts/validate-couple.sh.  Under mpirun the parcels are
+ *       decomposed with the gas grid, as in a coupled run.
  *   bench_couple cells CASE
  *       gas cells and parcels of a case (for extrapolating timings by counts).
  * Timings of whole runs come from `spraybed run` (timings.json): bench/couple/run.sh. */
@@ -29,6 +30,7 @@
 #include "couple/sb_setup.h"
 #include "couple/sb_exchange.h"
 #include "couple/sb_monitor.h"
+#include "dem/sb_dem_mpi.h"
 #include "thermo/sb_thermo.h"
 #include <math.h>
 #include <stdio.h>
@@ -36,11 +38,13 @@
 
 #define T85 358.15
 
+/* Sum over the ranks' parcels of m v_y. */
 static double momentum_y(SbDem dem) {
   SbParticles *p = sb_dem_particles(dem);
   double s = 0;
   for (int i = 0; i < p->n_owned; i++)
     s += p->mass[i] * p->v[3 * i + 1];
+  MPI_Allreduce(MPI_IN_PLACE, &s, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
   return s;
 }
 
@@ -73,18 +77,19 @@ static double ergun_beta(const SbDragInput *in) {
 #define MAXROWS 256
 
 /* Add the area-mean gas fraction of every gas row to rows[], and the sums over the cells
- * touching a side wall and over the others to wall[] and inner[] (counts in nw[], ni[]). */
+ * touching a side wall and over the others to wall[] and inner[] (counts in nw[], ni[]);
+ * over the cells of every rank. */
 static PetscErrorCode row_alpha(SbGas gas, double *rows, double *wall, double *inner, int *nw,
                                 int *ni) {
   SbGrid g = sb_gas_grid(gas);
   const PetscScalar ***A;
+  double lw[MAXROWS] = {0}, li[MAXROWS] = {0}, ls[MAXROWS] = {0};
+  int lnw[MAXROWS] = {0}, lni[MAXROWS] = {0}, ln[MAXROWS] = {0};
   PetscFunctionBegin;
   PetscCall(DMDAVecGetArrayRead(g->da, sb_gas_alpha(gas), &A));
-  for (PetscInt j = 0; j < g->ny_fluid && j < MAXROWS; j++) {
-    double s = 0;
-    int n = 0;
-    for (PetscInt k = 0; k < g->n[2]; k++)
-      for (PetscInt i = 0; i < g->n[0]; i++) {
+  for (PetscInt j = g->xs[1]; j < g->xs[1] + g->xm[1] && j < g->ny_fluid && j < MAXROWS; j++) {
+    for (PetscInt k = g->xs[2]; k < g->xs[2] + g->xm[2]; k++)
+      for (PetscInt i = g->xs[0]; i < g->xs[0] + g->xm[0]; i++) {
         if (sb_grid_cell_type(g, i, j, k) != SB_CELL_FLUID) continue;
         int at_wall = 0;
         for (int q = 0; q < 4; q++) {
@@ -92,15 +97,25 @@ static PetscErrorCode row_alpha(SbGas gas, double *rows, double *wall, double *i
           at_wall |= a < 0 || b < 0 || a >= g->n[0] || b >= g->n[2] ||
                      sb_grid_cell_type(g, a, j, b) != SB_CELL_FLUID;
         }
-        s += A[k][j][i], n++;
+        ls[j] += A[k][j][i], ln[j]++;
         if (at_wall)
-          wall[j] += A[k][j][i], nw[j]++;
+          lw[j] += A[k][j][i], lnw[j]++;
         else
-          inner[j] += A[k][j][i], ni[j]++;
+          li[j] += A[k][j][i], lni[j]++;
       }
-    rows[j] += n ? s / n : 1;
   }
   PetscCall(DMDAVecRestoreArrayRead(g->da, sb_gas_alpha(gas), &A));
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, ls, MAXROWS, MPI_DOUBLE, MPI_SUM, g->comm));
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, lw, MAXROWS, MPI_DOUBLE, MPI_SUM, g->comm));
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, li, MAXROWS, MPI_DOUBLE, MPI_SUM, g->comm));
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, ln, MAXROWS, MPI_INT, MPI_SUM, g->comm));
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, lnw, MAXROWS, MPI_INT, MPI_SUM, g->comm));
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, lni, MAXROWS, MPI_INT, MPI_SUM, g->comm));
+  for (PetscInt j = 0; j < g->ny_fluid && j < MAXROWS; j++) {
+    rows[j] += ln[j] ? ls[j] / ln[j] : 1;
+    wall[j] += lw[j], nw[j] += lnw[j];
+    inner[j] += li[j], ni[j] += lni[j];
+  }
   PetscFunctionReturn(0);
 }
 
@@ -159,6 +174,13 @@ static PetscErrorCode curve(void) {
   for (int d = 0; d < 3; d++)
     ins.lo[d] = lo[d], ins.hi[d] = hi[d];
   PetscCall(sb_dem_insert(dem, &ins));
+  SbDemMpi mp = NULL;
+  int size;
+  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
+  if (size > 1) { /* the parcels decomposed with the gas grid, as a coupled run does */
+    PetscCall(sb_dem_mpi_create_da(dem, grid->da, grid->origin, grid->h, 1, &mp));
+    PetscCall(sb_dem_mpi_distribute(mp));
+  }
   SbCoupleConfig cc = {.drag = sb_closure_drag_find(drag),
                        .kernel = SB_KERNEL_CIC,
                        .d_p = dp,
@@ -175,12 +197,17 @@ static PetscErrorCode curve(void) {
   double M = 0;
   for (int i = 0; i < p->n_owned; i++)
     M += p->mass[i];
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &M, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD));
   double W = M * 9.81 * (1 - rho / rho_p) / A;
-  printf("# drag %s cg %d parcels %lld duct %.4f m; u_mf(Wen-Yu) %.5f m/s; buoyant W/A %.4f Pa\n",
-         drag, (int)cg, N, ax, umf, W);
-  printf("U [m/s],U/u_mf_wenyu [-],dp [Pa],fluid_force [Pa],bed_height [m],W/A [Pa],"
-         "eps_bulk [-],eps_core [-],eps_inner [-],eps_wall [-],umf_law [m/s],umf_ergun [m/s],"
-         "dp_rows [Pa]\n");
+  PetscCall(PetscPrintf(
+      PETSC_COMM_WORLD,
+      "# drag %s cg %d parcels %lld duct %.4f m; u_mf(Wen-Yu) %.5f m/s; buoyant W/A %.4f Pa\n",
+      drag, (int)cg, N, ax, umf, W));
+  PetscCall(PetscPrintf(
+      PETSC_COMM_WORLD,
+      "U [m/s],U/u_mf_wenyu [-],dp [Pa],fluid_force [Pa],bed_height [m],W/A [Pa],"
+      "eps_bulk [-],eps_core [-],eps_inner [-],eps_wall [-],umf_law [m/s],umf_ergun [m/s],"
+      "dp_rows [Pa]\n"));
   fflush(stdout);
   const double fr[] = {2.0, 1.6, 1.3, 1.15, 1.0, 0.9, 0.8, 0.6, 0.4, 0.2};
   int na = (int)llround(t_avg / cc.dt), np = (int)llround(t_point / cc.dt);
@@ -222,13 +249,15 @@ static PetscErrorCode curve(void) {
         sc += e, nc++, sw += wall[j], cw += nw[j], si += inner[j], ci += ni[j];
     }
     double ec = nc ? sc / nc : eb;
-    printf("%.5f,%.3f,%.4f,%.4f,%.5f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f\n", U, fr[q],
-           s / k - dP, Ff - dP, L, W, eb, ec, ci ? si / ci : ec, cw ? sw / cw : ec,
-           law_umf(cc.drag, ec, dp, rho_p, rho, mu), law_umf(ergun_beta, ec, dp, rho_p, rho, mu),
-           dpr);
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                          "%.5f,%.3f,%.4f,%.4f,%.5f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f\n", U,
+                          fr[q], s / k - dP, Ff - dP, L, W, eb, ec, ci ? si / ci : ec,
+                          cw ? sw / cw : ec, law_umf(cc.drag, ec, dp, rho_p, rho, mu),
+                          law_umf(ergun_beta, ec, dp, rho_p, rho, mu), dpr));
     fflush(stdout);
   }
   PetscCall(sb_couple_destroy(&cpl));
+  PetscCall(sb_dem_mpi_destroy(&mp));
   PetscCall(sb_dem_destroy(&dem));
   PetscCall(sb_gas_destroy(&gas));
   PetscCall(sb_grid_destroy(&grid));

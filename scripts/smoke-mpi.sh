@@ -3,7 +3,7 @@
 # N ranks (default 4, oversubscribed on a small machine): each must finish with exit 0 and
 # a finished run.json (issue 10: `mpirun -np N spraybed run CASE` works on every case).
 # The full GF25 cases insert 1.24 million parcels on every rank (minutes, about 1 GB per
-# rank); SKIP_FULL=1 leaves them out.
+# rank); SKIP_FULL=1 leaves them out, ONLY=PATTERN runs the cases whose path contains it.
 #   scripts/smoke-mpi.sh [BUILD_DIR] [N]
 set -u
 src=$(cd "$(dirname "$0")/.." && pwd)
@@ -15,6 +15,7 @@ trap 'rm -rf "$out"' EXIT
 fail=0
 for c in $(cd "$src" && find cases -name '*.cfg' ! -name geometry.cfg | sort); do
   case "$c" in cases/gf25/gf25-*) [ "${SKIP_FULL:-0}" = 1 ] && continue ;; esac
+  case "$c" in *"${ONLY:-}"*) ;; *) continue ;; esac
   name=$(echo "$c" | tr / _)
   end="0.001 s" # two CFD steps of Table 4's 5e-4 s; 10 or 20 DEM steps without the gas
   t0=$(date +%s)

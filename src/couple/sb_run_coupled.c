@@ -348,10 +348,13 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
   PetscCall(sb_progress_create("cfd-dem", total * dt, "s simulated", &pg));
   if (rc.serial) sb_run_signals_catch();
   PetscErrorCode ierr = 0;
+  double t_after = 0;
   res->interrupted = 0;
   for (long long n = n0 + 1; !ierr && n <= total; n++) {
     ierr = sb_couple_step(cpl);
+    double w_after = sb_wtime();
     if (!ierr && spray) ierr = sb_spray_after_step(spray, n * dt);
+    t_after += sb_wtime() - w_after; /* the spray's films and deposition: coupling time */
     if (!ierr && spray && n == 1) ierr = sb_spray_balance_reference(spray, n * dt);
     if (!ierr) ierr = sb_run_dem_guard(&rc, dem, mp, n);
     if (!ierr) ierr = sb_run_guard_gas(&rc, gas, n);
@@ -382,7 +385,7 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
   res->steps = tot.steps;
   res->t_end = tot.time;
   res->t_dem = tot.t_dem;
-  res->t_couple = tot.t_couple;
+  res->t_couple = tot.t_couple + t_after;
   res->t_gas = tot.t_gas;
   /* the series' count (continued by a restart); several ranks: rank 0 writes, all count */
   res->snapshots = mp ? nsnap : sb_snapshot_particles_count(snap);
@@ -399,7 +402,7 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
         "\"simulated_s\": %.6g, \"wall_s\": %.6g, \"per_step_s\": {\"dem\": %.6g, \"coupling\": "
         "%.6g, \"gas\": %.6g}}\n",
         res->parcels, res->cells, res->steps, sub, res->t_end, res->wall, tot.t_dem / ns,
-        tot.t_couple / ns, tot.t_gas / ns);
+        res->t_couple / ns, tot.t_gas / ns);
   if (tj) fclose(tj);
   if (spray) {
     PetscCall(sb_run_write_balance(spray, dir, total * dt));

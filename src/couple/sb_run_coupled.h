@@ -24,7 +24,8 @@ typedef struct {
   long long steps_run;           /* steps of this process (fewer after a restart) */
   double t_end;                  /* s simulated */
   double wall;                   /* s */
-  double t_dem, t_couple, t_gas; /* s of wall time in the three parts (this process) */
+  double t_dem, t_couple, t_gas; /* s of wall time in the three parts (this process; the
+                                    coupling includes the spray: sources, films, deposition) */
   SbCoupleMonitor last;
   int snapshots;
   int interrupted;      /* the signal that stopped the run (a checkpoint was written), 0: none */

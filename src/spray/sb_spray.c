@@ -479,11 +479,18 @@ static PetscErrorCode sb_spray_film_sources(SbSpray s, SbGasSource ***Q, double 
     if (!(p->m_surface[i] > 0)) continue;
     PetscInt c[3];
     SbGasSample g;
-    /* the particle's cell may be a ghost (it drifted across since the last migration) */
+    double xc[3];
     if (!sb_spray_particle_cell(s, &p->x[3 * i], c)) continue;
-    if (!sb_gas_cell_state(s->gas, c[0], c[1], c[2], &g)) continue;
-    for (int e = 0; e < 3; e++)
-      g.u[e] = U[c[2]][c[1]][c[0]][e];
+    sb_grid_cell_center(s->grid, c[0], c[1], c[2], xc);
+    /* the gas at the cell centre; in the outer ghost layer (a parcel that drifted across
+     * since the last migration) the cell's own state and its centred velocity.  Both
+     * agree to round-off, yet the 5 s demo's statistics differ systematically between
+     * the two reads (docs/validation.md, "Spray"): the serial run keeps the first. */
+    if (!sb_gas_sample(s->gas, xc, PETSC_TRUE, &g)) {
+      if (!sb_gas_cell_state(s->gas, c[0], c[1], c[2], &g)) continue;
+      for (int e = 0; e < 3; e++)
+        g.u[e] = U[c[2]][c[1]][c[0]][e];
+    }
     double slip2 = 0;
     for (int e = 0; e < 3; e++)
       slip2 += (g.u[e] - p->v[3 * i + e]) * (g.u[e] - p->v[3 * i + e]);
@@ -557,8 +564,11 @@ static PetscErrorCode sb_spray_film_update(SbSpray s, double t1) {
     const SbFilmStep *f = &s->film[k];
     int i = f->i;
     SbGasSample g;
-    PetscCheck(sb_gas_cell_state(s->gas, f->c[0], f->c[1], f->c[2], &g), PETSC_COMM_SELF,
-               PETSC_ERR_PLIB, "film cell lost");
+    double xc[3];
+    sb_grid_cell_center(s->grid, f->c[0], f->c[1], f->c[2], xc);
+    PetscCheck(sb_gas_sample(s->gas, xc, PETSC_TRUE, &g) ||
+                   sb_gas_cell_state(s->gas, f->c[0], f->c[1], f->c[2], &g),
+               PETSC_COMM_SELF, PETSC_ERR_PLIB, "film cell lost");
     double m = f->A * (f->ys - g.y) * dt;
     double C = sb_spray_cp(s, p, i), E = C * (p->temperature[i] - SB_T_REF);
     E -= m * L + f->m_pred * f->hv;

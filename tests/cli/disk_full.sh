@@ -4,13 +4,7 @@
 # snapshot, a gas snapshot, a checkpoint, the track file.  Each time: exit 2 and one error line naming the
 # file, run.json "failed" with that reason, no checkpoint_*.h5.tmp or partial snapshot
 # left, every checkpoint_*.h5 left complete (a restart reads it), no crash.
-set -u
-SPRAYBED=${SPRAYBED:?path of the spraybed program}
-SRC=${SB_SOURCE_DIR:-.}
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
+source "$(dirname "$0")/lib/prelude.bash"
 demo="$SRC/cases/demo/demo.cfg"
 # run LIMIT_KB DIR SETS...: the demo for 0.05 s under a file size limit
 run() {

@@ -8,13 +8,7 @@
 # kill -TERM during a coupled run leaves a checkpoint and run.json "interrupted", and the
 # restart finishes identical to the uninterrupted run; guards stop a run with a one-line
 # error naming the step; refusals.
-set -u
-SPRAYBED=${SPRAYBED:?path of the spraybed program}
-SRC=${SB_SOURCE_DIR:-.}
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
+source "$(dirname "$0")/lib/prelude.bash"
 same() { cmp -s "$1" "$2"; }
 
 # --- DEM only: 1000 steps versus 500 + restart + 500

@@ -5,13 +5,7 @@
 # blows, the spray is off: tests/cli/run_spray.sh has the spray); refusal: a CFD step that
 # is not a whole number of DEM steps; a
 # height that is no multiple of the cell size runs (the top row keeps the outlet).
-set -u
-SPRAYBED=${SPRAYBED:?path of the spraybed program}
-SRC=${SB_SOURCE_DIR:-.}
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
+source "$(dirname "$0")/lib/prelude.bash"
 case="$SRC/cases/demo/demo.cfg"
 sets=(--set 'spray.rate=0 g/min' --set 'bed.mass=0.01 kg' --set 'time.end=0.02 s'
       --set 'time.monitor_interval=0.005 s' --set 'apparatus.height=0.156 m')

@@ -10,13 +10,7 @@
 # the run's own check that the tracked impacts account for the deposited water and solids,
 # one track file per rank read by `stats`, the balances closed.  -dem_processors is refused
 # with one line (the coupled run decomposes the parcels with the gas grid).
-set -u
-SPRAYBED=${SPRAYBED:?path of the spraybed program}
-SRC=${SB_SOURCE_DIR:-.}
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
+source "$(dirname "$0")/lib/prelude.bash"
 case="$SRC/cases/demo/demo.cfg"
 sets=(--set 'spray.rate=0 g/min' --set 'spray.active_nozzles=[]' --set 'time.end=0.02 s'
       --set 'time.monitor_interval=0.01 s' --set 'time.snapshot_interval=0.02 s')

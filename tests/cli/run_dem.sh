@@ -2,13 +2,7 @@
 # spraybed run, DEM only: a small GF3 bed settles; run directory, monitors.csv with its
 # header of names and units, particle snapshots (HDF5 + XDMF); refusals: a spray without
 # the gas (DEM only, spray.rate > 0), an existing run directory without --force.
-set -u
-SPRAYBED=${SPRAYBED:?path of the spraybed program}
-SRC=${SB_SOURCE_DIR:-.}
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
+source "$(dirname "$0")/lib/prelude.bash"
 case="$SRC/cases/gf3/gf3-ref.cfg"
 sets=(--set gas.enabled=false --set 'spray.rate=0 g/min' --set 'bed.mass=0.02 kg' --set 'time.end=0.1 s'
       --set 'time.monitor_interval=0.01 s' --set 'time.snapshot_interval=0.05 s')

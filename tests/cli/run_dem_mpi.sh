@@ -9,13 +9,7 @@
 # round-off are tests/physics/dem_parallel.c); checkpoints are serial: none on 2 ranks (a
 # warning where asked for), --restart on 2 ranks refused; the guards and a blow-up stop
 # every rank with one line.
-set -u
-SPRAYBED=${SPRAYBED:?path of the spraybed program}
-SRC=${SB_SOURCE_DIR:-.}
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
+source "$(dirname "$0")/lib/prelude.bash"
 case="$SRC/cases/gf3/gf3-ref.cfg"
 sets=(--set gas.enabled=false --set 'spray.rate=0 g/min' --set 'bed.mass=0.02 kg' --set 'time.end=0.05 s'
       --set 'time.monitor_interval=0.01 s' --set 'time.snapshot_interval=0.025 s' --set 'dem.agitation=0.5 m/s')

@@ -4,13 +4,7 @@
 # with the spray's columns (M_s_mean, the water inventory) and every row's water balance
 # below 1e-9; the tracker's file and `stats` on it; a nozzle outside the apparatus and a
 # spray without the gas are one-line user errors.
-set -u
-SPRAYBED=${SPRAYBED:?path of the spraybed program}
-SRC=${SB_SOURCE_DIR:-.}
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
+source "$(dirname "$0")/lib/prelude.bash"
 case="$SRC/cases/demo/demo.cfg"
 sets=(--set 'time.end=0.1 s' --set 'time.monitor_interval=0.01 s' --set 'time.snapshot_interval=0 s')
 "$SPRAYBED" run "$case" -o "$tmp/r" "${sets[@]}" >"$tmp/out" 2>"$tmp/err"; rc=$?

@@ -122,23 +122,17 @@ if(TARGET phys_gas_parallel)
   set_tests_properties(physics/gas_parallel_np2 PROPERTIES LABELS physics ENVIRONMENT "${SB_TEST_ENV}" TIMEOUT 600)
 endif()
 
-# The DEM decomposition test on two and four ranks (issue 10: 1, 2, 4 ranks agree).
-if(TARGET phys_dem_parallel)
-  foreach(np 2 4)
-    add_test(NAME physics/dem_parallel_np${np} COMMAND mpirun --oversubscribe -np ${np} $<TARGET_FILE:phys_dem_parallel>
-             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests)
-    set_tests_properties(physics/dem_parallel_np${np} PROPERTIES LABELS physics ENVIRONMENT "${SB_TEST_ENV}" TIMEOUT 600)
-  endforeach()
-endif()
-
-# The coupled step on two and four ranks (issue 10: trajectories to round-off).
-if(TARGET phys_couple_parallel)
-  foreach(np 2 4)
-    add_test(NAME physics/couple_parallel_np${np} COMMAND mpirun --oversubscribe -np ${np} $<TARGET_FILE:phys_couple_parallel>
-             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests)
-    set_tests_properties(physics/couple_parallel_np${np} PROPERTIES LABELS physics ENVIRONMENT "${SB_TEST_ENV}" TIMEOUT 600)
-  endforeach()
-endif()
+# The DEM decomposition and the coupled step on two and four ranks (issue 10: 1, 2, 4
+# ranks agree to round-off).
+foreach(name dem_parallel couple_parallel)
+  if(TARGET phys_${name})
+    foreach(np 2 4)
+      add_test(NAME physics/${name}_np${np} COMMAND mpirun --oversubscribe -np ${np} $<TARGET_FILE:phys_${name}>
+               WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests)
+      set_tests_properties(physics/${name}_np${np} PROPERTIES LABELS physics ENVIRONMENT "${SB_TEST_ENV}" TIMEOUT 600)
+    endforeach()
+  endif()
+endforeach()
 
 # End-to-end command-line tests: tests/cli/*.sh, run against the built program.
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/cli/*.sh)

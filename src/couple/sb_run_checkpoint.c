@@ -131,6 +131,20 @@ PetscErrorCode sb_run_monitors_resume(const char *path, double t, double dt, FIL
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode sb_run_monitors_create(const char *path, FILE **f) {
+  int rank, bad = 0;
+  PetscFunctionBegin;
+  *f = NULL;
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  if (rank == 0) {
+    *f = fopen(path, "w");
+    bad = !*f;
+  }
+  PetscCallMPI(MPI_Bcast(&bad, 1, MPI_INT, 0, PETSC_COMM_WORLD));
+  PetscCheck(!bad, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode sb_run_guard_dem(const SbRunControl *rc, SbDem dem, long long n) {
   SbParticles *p = sb_dem_particles(dem);
   SbDemState st;

@@ -325,13 +325,7 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
   } else {
     PetscCall(sb_run_spray_create(s, dir, gas, dem, mp, NULL, &tracker, &spray));
     if (spray) sb_couple_set_source_hook(cpl, sb_run_spray_hook, spray);
-    int bad = 0;
-    if (rank == 0) {
-      mon = fopen(path, "w");
-      bad = !mon;
-    }
-    PetscCallMPI(MPI_Bcast(&bad, 1, MPI_INT, 0, PETSC_COMM_WORLD));
-    PetscCheck(!bad, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
+    PetscCall(sb_run_monitors_create(path, &mon));
     if (mon) {
       sb_couple_monitor_header(mon, spray ? "" : "\n");
       if (spray) {

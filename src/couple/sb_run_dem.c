@@ -278,13 +278,7 @@ PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, PetscBool restart,
     PetscCall(sb_run_monitors_resume(path, t_ck, dt, &mon));
     rc.last = done;
   } else {
-    int bad = 0;
-    if (rank == 0) {
-      mon = fopen(path, "w");
-      bad = !mon;
-    }
-    PetscCallMPI(MPI_Bcast(&bad, 1, MPI_INT, 0, PETSC_COMM_WORLD));
-    PetscCheck(!bad, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
+    PetscCall(sb_run_monitors_create(path, &mon));
     if (mon)
       fprintf(mon, "time [s],kinetic_energy [J],contacts [-],wall_contacts [-],max_overlap [m],"
                    "max_overlap_ratio [-],mean_overlap_ratio [-],bed_height [m],list_builds [-]\n");

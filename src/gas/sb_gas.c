@@ -273,29 +273,31 @@ static void sb_ps_range(SbGrid gr, const SbGasPointSource *s, PetscInt lo[3], Pe
   }
 }
 
-PetscErrorCode sb_gas_point_source_set(SbGas g, PetscInt id, const SbGasPointSource *s) {
-  SbGrid gr = g->grid;
-  PetscInt lo[3], hi[3], n = 0, all;
+/* Gas cells that point source s reaches, over all ranks (collective). */
+static PetscErrorCode sb_ps_count(SbGrid gr, const SbGasPointSource *s, PetscInt *all) {
+  PetscInt lo[3], hi[3], n = 0;
   PetscFunctionBegin;
-  PetscCheck(id >= 0 && id < g->nps, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
-             "no point source %" PetscInt_FMT, id);
   sb_ps_range(gr, s, lo, hi);
   for (PetscInt k = lo[2]; k <= hi[2]; k++)
     for (PetscInt j = lo[1]; j <= hi[1]; j++)
       for (PetscInt i = lo[0]; i <= hi[0]; i++)
         n += sb_ps_hits(gr, s, i, j, k);
-  PetscCall(MPIU_Allreduce(&n, &all, 1, MPIU_INT, MPI_SUM, gr->comm));
+  PetscCall(MPIU_Allreduce(&n, all, 1, MPIU_INT, MPI_SUM, gr->comm));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_gas_point_source_set(SbGas g, PetscInt id, const SbGasPointSource *s) {
+  SbGrid gr = g->grid;
+  PetscInt all;
+  PetscFunctionBegin;
+  PetscCheck(id >= 0 && id < g->nps, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+             "no point source %" PetscInt_FMT, id);
+  PetscCall(sb_ps_count(gr, s, &all));
   SbGasPointSource one = *s;
   if (all == 0 && s->radius > 0) { /* no cell centre within the radius: the cell holding x */
     one.radius = 0;
     s = &one;
-    n = 0;
-    sb_ps_range(gr, s, lo, hi);
-    for (PetscInt k = lo[2]; k <= hi[2]; k++)
-      for (PetscInt j = lo[1]; j <= hi[1]; j++)
-        for (PetscInt i = lo[0]; i <= hi[0]; i++)
-          n += sb_ps_hits(gr, s, i, j, k);
-    PetscCall(MPIU_Allreduce(&n, &all, 1, MPIU_INT, MPI_SUM, gr->comm));
+    PetscCall(sb_ps_count(gr, s, &all));
   }
   SB_USER_CHECK(all > 0,
                 "gas point source at (%g, %g, %g) m lies outside the gas (in a wall or outside the "

@@ -312,15 +312,24 @@ static int sb_spray_owner(SbSpray s, const double x[3]) {
   return s->size > 1 ? sb_dem_mpi_owner(s->cfg.mpi, x) : 0;
 }
 
-/* Items of es bytes, `send` ordered by destination rank with cnt[r] for rank r, to their
- * ranks; *recv (PetscMalloc'd) gets what arrived, ordered by source rank. Collective. */
-static PetscErrorCode sb_spray_exchange(SbSpray s, const void *send, const int *cnt, size_t es,
-                                        void **recv, int *nrecv) {
-  int P = s->size, *sc, *rc, *sd, *rd;
+/* n items of es bytes, item q to rank dest[q] (< 0: nowhere); *recv (PetscMalloc'd) gets
+ * what arrived, ordered by source rank, then by the senders' order. Collective. */
+static PetscErrorCode sb_spray_exchange(SbSpray s, const void *items, const int *dest, int n,
+                                        size_t es, void **recv, int *nrecv) {
+  int P = s->size, *sc, *rc, *sd, *rd, *off;
+  char *send;
   PetscFunctionBegin;
   PetscCall(PetscMalloc4(P, &sc, P, &rc, P, &sd, P, &rd));
-  for (int r = 0; r < P; r++)
-    sc[r] = cnt[r];
+  PetscCall(PetscCalloc1(P + 1, &off));
+  for (int q = 0; q < n; q++)
+    if (dest[q] >= 0) off[dest[q] + 1]++;
+  for (int r = 0; r < P; r++) {
+    sc[r] = off[r + 1];
+    off[r + 1] += off[r];
+  }
+  PetscCall(PetscMalloc((size_t)(off[P] > 0 ? off[P] : 1) * es, &send));
+  for (int q = 0; q < n; q++)
+    if (dest[q] >= 0) memcpy(send + (size_t)off[dest[q]]++ * es, (const char *)items + q * es, es);
   PetscCallMPI(MPI_Alltoall(sc, 1, MPI_INT, rc, 1, MPI_INT, s->grid->comm));
   int ns = 0, nr = 0;
   for (int r = 0; r < P; r++) {
@@ -331,6 +340,8 @@ static PetscErrorCode sb_spray_exchange(SbSpray s, const void *send, const int *
   PetscCall(PetscMalloc((size_t)(nr > 0 ? nr : 1) * es, recv));
   PetscCallMPI(MPI_Alltoallv(send, sc, sd, MPI_BYTE, *recv, rc, rd, MPI_BYTE, s->grid->comm));
   *nrecv = nr;
+  PetscCall(PetscFree(send));
+  PetscCall(PetscFree(off));
   PetscCall(PetscFree4(sc, rc, sd, rd));
   PetscFunctionReturn(0);
 }
@@ -343,31 +354,25 @@ typedef struct {
 } SbDropletEntry;
 
 static PetscErrorCode sb_spray_migrate(SbSpray s) {
-  int P = s->size, *cnt, *dest, nout = 0, nin;
+  int *dest, nout = 0, nin;
   SbDropletEntry *out, *in;
   PetscFunctionBegin;
-  if (P == 1) PetscFunctionReturn(0);
-  PetscCall(PetscCalloc1(P, &cnt));
+  if (s->size == 1) PetscFunctionReturn(0);
   PetscCall(PetscMalloc1(s->nd + 1, &dest));
-  for (int k = 0; k < s->nd; k++) {
-    dest[k] = sb_spray_owner(s, s->d[k].x);
-    if (dest[k] != s->rank) cnt[dest[k]]++, nout++;
-  }
-  PetscCall(PetscMalloc1(nout + 1, &out));
-  int *off;
-  PetscCall(PetscCalloc1(P + 1, &off));
-  for (int r = 0; r < P; r++)
-    off[r + 1] = off[r] + cnt[r];
+  PetscCall(PetscMalloc1(s->nd + 1, &out));
   int kept = 0;
   for (int k = 0; k < s->nd; k++) {
-    if (dest[k] == s->rank) {
+    int r = sb_spray_owner(s, s->d[k].x);
+    if (r == s->rank) {
       s->d[kept] = s->d[k];
       s->first[kept++] = s->first[k];
-    } else
-      out[off[dest[k]]++] = (SbDropletEntry){s->d[k], s->first[k]};
+    } else {
+      dest[nout] = r;
+      out[nout++] = (SbDropletEntry){s->d[k], s->first[k]};
+    }
   }
   s->nd = kept;
-  PetscCall(sb_spray_exchange(s, out, cnt, sizeof *out, (void **)&in, &nin));
+  PetscCall(sb_spray_exchange(s, out, dest, nout, sizeof *out, (void **)&in, &nin));
   PetscCall(sb_spray_reserve(s, s->nd + nin));
   for (int q = 0; q < nin; q++) {
     PetscInt c[3];
@@ -380,9 +385,7 @@ static PetscErrorCode sb_spray_migrate(SbSpray s) {
   }
   PetscCall(PetscFree(in));
   PetscCall(PetscFree(out));
-  PetscCall(PetscFree(off));
   PetscCall(PetscFree(dest));
-  PetscCall(PetscFree(cnt));
   PetscFunctionReturn(0);
 }
 
@@ -738,22 +741,13 @@ static int sb_id_cmp(const void *a, const void *b) {
  * arrival (by source rank).  Collective. */
 static PetscErrorCode sb_spray_deposit_remote(SbSpray s) {
   SbParticles *p = sb_dem_particles(s->dem);
-  int P = s->size, *cnt, nin;
-  SbRemoteImpact *out, *in;
+  int nin;
+  SbRemoteImpact *in;
   PetscFunctionBegin;
-  if (P == 1) PetscFunctionReturn(0);
-  PetscCall(PetscCalloc1(P + 1, &cnt));
-  for (int q = 0; q < s->nremote; q++)
-    cnt[s->remote_rank[q]]++;
-  PetscCall(PetscMalloc1(s->nremote + 1, &out));
-  int *off;
-  PetscCall(PetscCalloc1(P + 1, &off));
-  for (int r = 0; r < P; r++)
-    off[r + 1] = off[r] + cnt[r];
-  for (int q = 0; q < s->nremote; q++)
-    out[off[s->remote_rank[q]]++] = s->remote[q];
+  if (s->size == 1) PetscFunctionReturn(0);
+  PetscCall(sb_spray_exchange(s, s->remote, s->remote_rank, s->nremote, sizeof *s->remote,
+                              (void **)&in, &nin));
   s->nremote = 0;
-  PetscCall(sb_spray_exchange(s, out, cnt, sizeof *out, (void **)&in, &nin));
   if (nin > 0) { /* owned index by id */
     SbIdIndex *map;
     PetscCall(PetscMalloc1(p->n_owned + 1, &map));
@@ -771,9 +765,6 @@ static PetscErrorCode sb_spray_deposit_remote(SbSpray s) {
     PetscCall(PetscFree(map));
   }
   PetscCall(PetscFree(in));
-  PetscCall(PetscFree(out));
-  PetscCall(PetscFree(off));
-  PetscCall(PetscFree(cnt));
   PetscFunctionReturn(0);
 }
 

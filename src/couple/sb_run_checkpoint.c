@@ -163,33 +163,8 @@ PetscErrorCode sb_run_guard_dem(const SbRunControl *rc, SbDem dem, long long n) 
                       sb_dem_params(dem)->dt / sb_dem_rayleigh_dt(dem));
   sb_dem_state_view(dem, &st);
   if (st.max_overlap_rel <= rc->max_overlap) PetscFunctionReturn(0);
-  /* find the worst contact (the error path only): pairs of the list, then walls */
-  double worst = -1;
-  long long a = -1, b = -1;
-  int wall = -1;
-  for (int i = 0; i < st.list_n && i < p->n_owned; i++) {
-    for (int q = st.nb_start[i]; q < st.nb_start[i + 1]; q++) {
-      int j = st.nb_j[q];
-      if (j >= p->n_owned) continue;
-      double d2 = 0;
-      for (int k = 0; k < 3; k++)
-        d2 += (p->x[3 * j + k] - p->x[3 * i + k]) * (p->x[3 * j + k] - p->x[3 * i + k]);
-      double ov = p->radius[i] + p->radius[j] - sqrt(d2);
-      double rel = ov / (2 * PetscMin(p->radius[i], p->radius[j]));
-      if (rel > worst) worst = rel, a = p->id[i], b = p->id[j], wall = -1;
-    }
-    for (int w = 0; w < sb_dem_n_walls(dem); w++) {
-      double dir[3];
-      double ov = p->radius[i] - sb_dem_wall_distance(sb_dem_wall(dem, w), &p->x[3 * i], dir);
-      if (ov / (2 * p->radius[i]) > worst)
-        worst = ov / (2 * p->radius[i]), a = p->id[i], b = -1, wall = w;
-    }
-  }
-  char who[96] = "a particle";
-  if (a >= 0 && wall >= 0)
-    snprintf(who, sizeof who, "particle %lld and wall %d", a, wall);
-  else if (a >= 0)
-    snprintf(who, sizeof who, "particles %lld and %lld", a, b);
+  char who[SB_RUN_WHO_MAX];
+  sb_run_worst_contact(dem, who, sizeof who);
   SB_USER_CHECK(st.max_overlap_rel <= rc->max_overlap,
                 "step %lld (t = %g s): %s overlap by %.3g of the diameter, above "
                 "time.max_overlap = %g; the contacts are too soft for the impacts or "
@@ -197,6 +172,56 @@ PetscErrorCode sb_run_guard_dem(const SbRunControl *rc, SbDem dem, long long n) 
                 n, sb_dem_time(dem), who, st.max_overlap_rel, rc->max_overlap,
                 sb_dem_params(dem)->dt, sb_dem_params(dem)->dt / sb_dem_rayleigh_dt(dem));
   PetscFunctionReturn(0);
+}
+
+double sb_run_worst_contact(SbDem dem, char *who, size_t len) {
+  SbParticles *p = sb_dem_particles(dem);
+  SbDemState st;
+  sb_dem_state_view(dem, &st);
+  /* pairs of the list (halo copies included), then walls */
+  double worst = -1, at[3] = {0}, vn = 0;
+  long long a = -1, b = -1;
+  int wall = -1;
+  const int nall = p->n_owned + p->n_halo;
+  for (int i = 0; i < st.list_n && i < p->n_owned; i++) {
+    for (int q = st.nb_start[i]; q < st.nb_start[i + 1]; q++) {
+      int j = st.nb_j[q];
+      if (j >= nall) continue;
+      double d[3], d2 = 0;
+      for (int k = 0; k < 3; k++)
+        d[k] = p->x[3 * j + k] - p->x[3 * i + k], d2 += d[k] * d[k];
+      double r = sqrt(d2), ov = p->radius[i] + p->radius[j] - r;
+      double rel = ov / (2 * PetscMin(p->radius[i], p->radius[j]));
+      if (rel <= worst || !(r > 0)) continue;
+      worst = rel, a = p->id[i], b = p->id[j], wall = -1, vn = 0;
+      for (int k = 0; k < 3; k++) {
+        at[k] = p->x[3 * i + k] + d[k] * p->radius[i] / r;
+        vn -= (p->v[3 * j + k] - p->v[3 * i + k]) * d[k] / r; /* > 0: approaching */
+      }
+    }
+    for (int w = 0; w < sb_dem_n_walls(dem); w++) {
+      double dir[3];
+      double dist = sb_dem_wall_distance(sb_dem_wall(dem, w), &p->x[3 * i], dir);
+      double rel = (p->radius[i] - dist) / (2 * p->radius[i]);
+      if (rel <= worst) continue;
+      worst = rel, a = p->id[i], b = -1, wall = w, vn = 0;
+      for (int k = 0; k < 3; k++)
+        at[k] = p->x[3 * i + k] + dist * dir[k], vn += p->v[3 * i + k] * dir[k];
+    }
+  }
+  if (a < 0)
+    snprintf(who, len, "a particle");
+  else if (wall >= 0)
+    snprintf(who, len,
+             "particle %lld and wall %d (contact at x = %.4g, %.4g, %.4g m; speed towards the wall "
+             "%.3g m/s)",
+             a, wall, at[0], at[1], at[2], vn);
+  else
+    snprintf(who, len,
+             "particles %lld and %lld (contact at x = %.4g, %.4g, %.4g m; approach speed "
+             "%.3g m/s)",
+             a, b, at[0], at[1], at[2], vn);
+  return worst;
 }
 
 PetscErrorCode sb_run_guard_gas(const SbRunControl *rc, SbGas gas, long long n) {

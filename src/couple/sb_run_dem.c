@@ -218,11 +218,22 @@ static PetscErrorCode guard_ranks(const SbRunControl *rc, SbDem dem, long long n
                 "reduce it",
                 n, sb_dem_time(dem), sb_dem_params(dem)->dt,
                 sb_dem_params(dem)->dt / sb_dem_rayleigh_dt(dem));
+  if (all[1] <= rc->max_overlap) PetscFunctionReturn(0);
+  /* the rank holding the deepest contact names it to every rank */
+  char who[SB_RUN_WHO_MAX];
+  struct {
+    double v;
+    int rank;
+  } mine, top;
+  mine.v = sb_run_worst_contact(dem, who, sizeof who);
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &mine.rank));
+  PetscCallMPI(MPI_Allreduce(&mine, &top, 1, MPI_DOUBLE_INT, MPI_MAXLOC, PETSC_COMM_WORLD));
+  PetscCallMPI(MPI_Bcast(who, sizeof who, MPI_CHAR, top.rank, PETSC_COMM_WORLD));
   SB_USER_CHECK(all[1] <= rc->max_overlap,
-                "step %lld (t = %g s): a particle overlap by %.3g of the diameter, above "
+                "step %lld (t = %g s): %s overlap by %.3g of the diameter, above "
                 "time.max_overlap = %g; the contacts are too soft for the impacts or "
                 "dem.timestep = %g s (%.2f of the Rayleigh step) is too long: reduce it",
-                n, sb_dem_time(dem), all[1], rc->max_overlap, sb_dem_params(dem)->dt,
+                n, sb_dem_time(dem), who, all[1], rc->max_overlap, sb_dem_params(dem)->dt,
                 sb_dem_params(dem)->dt / sb_dem_rayleigh_dt(dem));
   PetscFunctionReturn(0);
 }

@@ -1,8 +1,9 @@
 /* Coupling drivers run on purpose (not tests):
  *   bench_couple curve [-drag NAME] [-cg N] [-ax M] [-height M] [-bed M] [-t_point S] [-t_avg S]
- *                      [-dt_dem S]
+ *                      [-dt_dem S] [-h M]
  *       the defluidisation curve of the paper's particles (650 um, 1400 kg/m3) in dry N2 at
- *       85 degC in a square duct of side ax (Table 4 contacts, dt 5e-4 / 1e-4 s): the bed of
+ *       85 degC in a square duct of side ax with cells of h (7.8 mm; Table 4 contacts,
+ *       dt 5e-4 / 1e-4 s): the bed of
  *       `bed` m settled height-equivalent is fluidised at 2 u_mf (Wen-Yu), then the gas
  *       velocity steps down; per point the time means over the last t_avg of t_point of
  *       the distributor pressure (less the gas column) and of the fluid force on the
@@ -133,6 +134,7 @@ static PetscErrorCode curve(void) {
   PetscCall(PetscOptionsGetReal(NULL, NULL, "-t_point", &t_point, NULL));
   PetscCall(PetscOptionsGetReal(NULL, NULL, "-t_avg", &t_avg, NULL));
   PetscCall(PetscOptionsGetReal(NULL, NULL, "-dt_dem", &dt_dem, NULL));
+  PetscCall(PetscOptionsGetReal(NULL, NULL, "-h", &h, NULL));
   double rho = sb_thermo_density(T85, 101325, 0), mu = sb_thermo_viscosity(T85, 0);
   double umf = sb_closure_umf_wenyu(dp, rho_p, rho, mu), A = ax * ax, dpar = cg * dp;
   long long N = llround(bed * A * 0.6 / (M_PI / 6 * dpar * dpar * dpar));
@@ -201,8 +203,9 @@ static PetscErrorCode curve(void) {
   double W = M * 9.81 * (1 - rho / rho_p) / A;
   PetscCall(PetscPrintf(
       PETSC_COMM_WORLD,
-      "# drag %s cg %d parcels %lld duct %.4f m; u_mf(Wen-Yu) %.5f m/s; buoyant W/A %.4f Pa\n",
-      drag, (int)cg, N, ax, umf, W));
+      "# drag %s cg %d parcels %lld duct %.4f m cells %.4f m; u_mf(Wen-Yu) %.5f m/s; buoyant W/A "
+      "%.4f Pa\n",
+      drag, (int)cg, N, ax, h, umf, W));
   PetscCall(PetscPrintf(
       PETSC_COMM_WORLD,
       "U [m/s],U/u_mf_wenyu [-],dp [Pa],fluid_force [Pa],bed_height [m],W/A [Pa],"

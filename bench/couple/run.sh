@@ -6,6 +6,10 @@
 # GF25 pilot case at delta_CG = 4: DEM and coupling scale with parcels, gas with cells
 # (AMG-preconditioned CG: about linear), hours for the paper's 60 s.  The machine and its
 # load go into the output: numbers from a shared machine are upper bounds.
+# With FULL_T=S (e.g. 0.01) the GF3 case (cases/validation/couple_gf3.cfg) and the GF25
+# 4-nozzle case without spray are then run themselves for S simulated seconds on NP ranks
+# (default 1; mpirun): their measured split per step (the first steps after insertion,
+# the bed settling: not a bubbling steady state) and the hours for 60 s at that rate.
 #   bench/couple/run.sh [BUILD_DIR] [T]
 set -eu
 src=$(cd "$(dirname "$0")/../.." && pwd)
@@ -35,3 +39,24 @@ for js in sys.argv[3:]:
     print("%s: %d parcels, %d cells: %.3f s per step (DEM %.3f, coupling %.3f, gas %.3f); 60 s = 120000 steps: %.0f h"
           % (os.path.basename(c["case"]), c["parcels"], c["gas_cells"], step, dem, cpl, gas, step * 120000 / 3600))
 PY
+
+[ -n "${FULL_T:-}" ] || exit 0
+np=${NP:-1}
+launch=()
+[ "$np" -gt 1 ] && launch=(mpirun -np "$np")
+for c in validation/couple_gf3.cfg gf25/gf25-120gmin-n4.cfg; do
+  name=$(basename "$c" .cfg)
+  "${launch[@]}" "$build/spraybed" run "$src/cases/$c" -o "$out/$name" --set "time.end=$FULL_T s" \
+    --set 'spray.rate=0 g/min' --set 'time.snapshot_interval=0 s' \
+    --set "time.monitor_interval=$FULL_T s" >/dev/null 2>&1
+  python3 - "$out/$name/timings.json" "$name" "$np" <<'PY'
+import json, os, sys
+t, name, np_ = json.load(open(sys.argv[1])), sys.argv[2], int(sys.argv[3])
+ps = t["per_step_s"]
+step = sum(ps.values())
+print("%s measured on %d rank(s), load %.1f: %d parcels, %d cells, %d steps in %.1f s of wall time"
+      " (set-up included): %.3f s per step (DEM %.3f, coupling %.3f, gas %.3f); 60 s: %.1f h"
+      % (name, np_, os.getloadavg()[0], t["parcels"], t["gas_cells"], t["steps"], t["wall_s"], step,
+         ps["dem"], ps["coupling"], ps["gas"], step * 120000 / 3600))
+PY
+done

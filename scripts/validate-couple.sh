@@ -4,25 +4,32 @@
 #   1. defluidisation curves of the paper's particles (650 um, 1400 kg/m3) in N2 at
 #      85 degC (bench_couple curve): Beetstra and Gidaspow at delta_CG = 4 in a 5.46 cm
 #      square duct with a 3 cm bed (3.9 cells tall); Beetstra at delta_CG = 4 with the GF3
-#      bed height, 7.6 cm (9.7 cells); Beetstra at delta_CG = 4 and 2 in a 3.9 cm duct with a
-#      2 cm bed.  u_mf is read off as experimenters do: the fixed-bed points below 0.6 of
-#      the plateau fitted by dp = a U + b U^2, cut with the plateau (mean of the points at
-#      U >= 1.5 u_mf,WY).  Checks: the plateau (distributor pressure and fluid force on the
-#      parcels) within 3 % of the buoyant weight / area; u_mf within 5 % of the drag law's
-#      own prediction, the same reading of the law summed over the bed's measured rows
-#      (dp_rows: the packing and the grid as they are); u_mf of the GF3-height bed within
-#      15 % of Wen-Yu (the shallow beds' figures are reported: their floor and surface rows
-#      are half the bed, docs/validation.md); delta_CG 2 and 4 give u_mf and plateau within
-#      5 % of each other, and each its own drag-law prediction within 5 %.
+#      bed height, 7.6 cm (9.7 cells); Beetstra at delta_CG = 4 and 2 with a 4 cm bed in a
+#      7.8 cm duct (the coarse-graining pair) and with a 2 cm bed in a 3.9 cm duct (the
+#      same pair where walls and floor are a larger share of the bed: reported).  u_mf is
+#      read off as experimenters do: the fixed-bed points below 0.6 of the plateau fitted
+#      by dp = a U + b U^2, cut with the plateau (mean of the points at U >= 1.5 u_mf,WY).
+#      Checks: the plateau (distributor pressure and fluid force on the parcels) within 3 %
+#      of the buoyant weight / area; u_mf within 5 % of the drag law's own prediction, the
+#      same reading of the law summed over the bed's measured rows (dp_rows: the packing
+#      and the grid as they are); u_mf of the GF3-height bed within 15 % of Wen-Yu (the
+#      shallow beds' figures are reported: their floor and surface rows are half the bed,
+#      docs/validation.md); delta_CG 2 and 4 give u_mf and plateau within 5 % of each
+#      other in the 4 cm bed.
 #   2. the demo bed without spray for 2 s (cases/validation/couple_demo_heat.cfg) and a
 #      reduced-cost GF3 reference case (Table 2, ID 4) without spray for 3 s
 #      (cases/validation/couple_gf3_reduced.cfg: delta_CG 8, 15.6 mm cells): the mean
 #      particle temperature against the lumped bed balance
-#      T = T_in + (T_0 - T_in) exp(-m_g c_g t / (M c_p)) (gas leaving at bed temperature),
+#      M c_p dT/dt = c_g (m_g (T_in - T) + m_a (T_a - T)) (nozzle air m_a at T_a; gas leaving
+#      at bed temperature): the heating rate after 0.5 s (the start differs: the gas filling
+#      the bed at t = 0 is at the initial gas temperature), the whole rise reported,
 #      the exchange's energy balance (monitors' energy_error) below 1e-6, the bed pressure
 #      drop fluctuating (bubbling) about weight / inlet area.
 #   3. with SB_VALIDATE_LONG=1 only: the GF3 reference case at the paper's resolution,
-#      cases/validation/couple_gf3.cfg (hours here).
+#      cases/validation/couple_gf3.cfg, for SB_GF3_END (default the case's 10 s; hours
+#      here), with the checks of 2.
+# SB_VALIDATE_NP=N runs the curves and the coupled runs on N ranks (mpirun); the delta_CG 2
+# curve of the 4 cm bed (126,932 parcels) takes about an hour on 2 ranks.
 # Figures: SVG into $OUT and docs/validation/ (written by the Python below, no libraries).
 # SB_VALIDATE_REUSE=1 keeps curves and runs already in $OUT.
 #   scripts/validate-couple.sh [BUILD_DIR]
@@ -34,25 +41,32 @@ out=${OUT:-$build/validate-couple}
 mkdir -p "$out" "$src/docs/validation"
 [ -x "$build/bench_couple" ] || { echo "validate-couple: build bench_couple first" >&2; exit 2; }
 [ -x "$build/spraybed" ] || { echo "validate-couple: build spraybed first" >&2; exit 2; }
-# tag, then bench_couple curve options; the delta_CG pair shares a smaller duct (3.9 cm,
-# 2 cm bed) and the same DEM step relative to the Rayleigh time (0.38): 1e-4 s for the
-# 2.6 mm parcels, 5e-5 s for 1.3 mm (1e-4 s is 0.76 of theirs and the bed blows up).
+launch=()
+[ "${SB_VALIDATE_NP:-1}" -gt 1 ] && launch=(mpirun -np "$SB_VALIDATE_NP")
+# tag, then bench_couple curve options; each delta_CG pair shares its duct and bed and the
+# same DEM step relative to the Rayleigh time (0.38): 1e-4 s for the 2.6 mm parcels, 5e-5 s
+# for 1.3 mm (1e-4 s is 0.76 of theirs and the bed blows up).
 while read -r tag opts; do
   f="$out/curve_$tag.csv"
-  [ -s "$f" ] && [ "${SB_VALIDATE_REUSE:-0}" = 1 ] || "$build/bench_couple" curve $opts >"$f"
+  [ -s "$f" ] && [ "${SB_VALIDATE_REUSE:-0}" = 1 ] || "${launch[@]}" "$build/bench_couple" curve $opts >"$f"
 done <<'LIST'
 beetstra_cg4 -drag beetstra -cg 4
 gidaspow_cg4 -drag gidaspow -cg 4
 beetstra_cg4_tall -drag beetstra -cg 4 -bed 0.076
 beetstra_cg4_small -drag beetstra -cg 4 -ax 0.039 -bed 0.02
 beetstra_cg2_small -drag beetstra -cg 2 -ax 0.039 -bed 0.02 -dt_dem 5e-5
+beetstra_cg4_deep -drag beetstra -cg 4 -ax 0.078 -bed 0.04
+beetstra_cg2_deep -drag beetstra -cg 2 -ax 0.078 -bed 0.04 -dt_dem 5e-5
 LIST
 [ -s "$out/demo_heat/timings.json" ] && [ "${SB_VALIDATE_REUSE:-0}" = 1 ] ||
-  "$build/spraybed" run "$src/cases/validation/couple_demo_heat.cfg" -o "$out/demo_heat" --force
+  "${launch[@]}" "$build/spraybed" run "$src/cases/validation/couple_demo_heat.cfg" -o "$out/demo_heat" --force
 [ -s "$out/gf3_reduced/timings.json" ] && [ "${SB_VALIDATE_REUSE:-0}" = 1 ] ||
-  "$build/spraybed" run "$src/cases/validation/couple_gf3_reduced.cfg" -o "$out/gf3_reduced" --force
+  "${launch[@]}" "$build/spraybed" run "$src/cases/validation/couple_gf3_reduced.cfg" -o "$out/gf3_reduced" --force
 if [ "${SB_VALIDATE_LONG:-0}" = 1 ]; then
-  "$build/spraybed" run "$src/cases/validation/couple_gf3.cfg" -o "$out/gf3" --force
+  [ -s "$out/gf3/timings.json" ] && [ "${SB_VALIDATE_REUSE:-0}" = 1 ] ||
+    "${launch[@]}" "$build/spraybed" run "$src/cases/validation/couple_gf3.cfg" -o "$out/gf3" --force \
+      ${SB_GF3_END:+--set "time.end=$SB_GF3_END s"}
+  "$build/bench_couple" cells "$src/cases/validation/couple_gf3.cfg" >"$out/gf3_cells.json"
 fi
 "$build/bench_couple" cells "$src/cases/validation/couple_demo_heat.cfg" >"$out/demo_cells.json"
 "$build/bench_couple" cells "$src/cases/validation/couple_gf3_reduced.cfg" >"$out/gf3_reduced_cells.json"
@@ -138,7 +152,8 @@ def svg_plot(path, title, xlabel, ylabel, series, hlines=()):
         open(os.path.join(d, path), "w").write("\n".join(o) + "\n")
 
 res, series, small = {}, [], []
-for tag in ("beetstra_cg4", "gidaspow_cg4", "beetstra_cg4_tall", "beetstra_cg4_small", "beetstra_cg2_small"):
+for tag in ("beetstra_cg4", "gidaspow_cg4", "beetstra_cg4_tall", "beetstra_cg4_small", "beetstra_cg2_small",
+            "beetstra_cg4_deep", "beetstra_cg2_deep"):
     data, wy = read_curve(os.path.join(out, "curve_%s.csv" % tag))
     r = res[tag] = umf_from_curve(data, wy)
     u, p, pf, W = r["u"], r["p"], r["pf"], r["W"]
@@ -157,32 +172,54 @@ for tag in ("beetstra_cg4", "gidaspow_cg4", "beetstra_cg4_tall", "beetstra_cg4_s
     else:
         print("info %s u_mf vs Wen-Yu: %.4f vs %.4f m/s (%+.1f %%; a bed %.1f cells tall)" % (tag, u, wy, 100 * (u - wy) / wy, r["H"] / 0.0078))
     pts = (tag.replace("_", " "), [x["U"] for x in data], [x["dp"] for x in data], "points")
-    (small if tag.endswith("small") else series).append(pts)
-a, b = res["beetstra_cg4_small"], res["beetstra_cg2_small"]
-check("cg 2 vs 4: u_mf (5 %)", abs(a["u"] - b["u"]) <= 0.05 * a["u"], "%.4f vs %.4f m/s (%+.1f %%)" % (b["u"], a["u"], 100 * (b["u"] - a["u"]) / a["u"]))
-check("cg 2 vs 4: plateau (5 %)", abs(a["p"] - b["p"]) <= 0.05 * a["p"], "%.2f vs %.2f Pa (%+.1f %%)" % (b["p"], a["p"], 100 * (b["p"] - a["p"]) / a["p"]))
-print("info cg 2 vs 4: the drag law over the measured rows predicts %.4f vs %.4f m/s (%+.1f %%); voidage at u_mf:"
-      " core %.4f vs %.4f, inner cells %.4f vs %.4f, wall cells %.4f vs %.4f, bulk %.4f vs %.4f"
-      % (b["u_rows"], a["u_rows"], 100 * (b["u_rows"] - a["u_rows"]) / a["u_rows"], b["eps_core"], a["eps_core"],
-         b["eps_inner"], a["eps_inner"], b["eps_wall"], a["eps_wall"], b["eps_bulk"], a["eps_bulk"]))
+    (small if tag.endswith(("small", "deep")) else series).append(pts)
+for bed, checked in (("deep", True), ("small", False)):
+    a, b = res["beetstra_cg4_" + bed], res["beetstra_cg2_" + bed]
+    du, dp_ = (b["u"] - a["u"]) / a["u"], (b["p"] - a["p"]) / a["p"]
+    if checked:  # the 4 cm bed in the 7.8 cm duct: the coarse-graining criterion
+        check("cg 2 vs 4, %s bed: u_mf (5 %%)" % bed, abs(du) <= 0.05, "%.4f vs %.4f m/s (%+.1f %%)" % (b["u"], a["u"], 100 * du))
+        check("cg 2 vs 4, %s bed: plateau (5 %%)" % bed, abs(dp_) <= 0.05, "%.2f vs %.2f Pa (%+.1f %%)" % (b["p"], a["p"], 100 * dp_))
+    else:  # walls and floor layers a parcel thick are a larger share here: reported
+        print("info cg 2 vs 4, %s bed: u_mf %.4f vs %.4f m/s (%+.1f %%), plateau %.2f vs %.2f Pa (%+.1f %%)"
+              % (bed, b["u"], a["u"], 100 * du, b["p"], a["p"], 100 * dp_))
+    print("info cg 2 vs 4, %s bed: the drag law over the measured rows predicts %.4f vs %.4f m/s (%+.1f %%); voidage at u_mf:"
+          " core %.4f vs %.4f, inner cells %.4f vs %.4f, wall cells %.4f vs %.4f, bulk %.4f vs %.4f"
+          % (bed, b["u_rows"], a["u_rows"], 100 * (b["u_rows"] - a["u_rows"]) / a["u_rows"], b["eps_core"], a["eps_core"],
+             b["eps_inner"], a["eps_inner"], b["eps_wall"], a["eps_wall"], b["eps_bulk"], a["eps_bulk"]))
 svg_plot("couple_fluidisation.svg", "Defluidisation curves, 650 um in N2 at 85 degC, 5.46 cm duct", "U [m/s]", "dp / (W/A) [-]",
          [(n, x, [v / res[t]["W"] for v in y], k) for (n, x, y, k), t in zip(series, ("beetstra_cg4", "gidaspow_cg4", "beetstra_cg4_tall"))],
          hlines=((1.0, "W/A"),))
-svg_plot("couple_cg.svg", "Coarse graining: delta_CG 4 and 2, 3.9 cm duct", "U [m/s]", "dp [Pa]", small,
-         hlines=((a["W"], "W/A"),))
+svg_plot("couple_cg.svg", "Coarse graining: delta_CG 4 and 2 (2 cm bed, 3.9 cm duct; 4 cm, 7.8 cm)", "U [m/s]",
+         "dp / (W/A) [-]", [(n, x, [v / res[t]["W"] for v in y], k) for (n, x, y, k), t in
+                            zip(small, ("beetstra_cg4_small", "beetstra_cg2_small", "beetstra_cg4_deep", "beetstra_cg2_deep"))],
+         hlines=((1.0, "W/A"),))
 
-def heated_bed(tag, title, cells, mg, M, T0, t_from, fig):
-    # Lumped bed balance: m_g of N2 (normal density 1.2504 kg/m3), bed mass M at 1250 J/(kg K)
-    # from T0 towards 85 degC; c_g of N2 1040.6 J/(kg K) (345 K; within 0.3 % over 293-358 K).
+def heated_bed(tag, title, cells, mg, M, T0, t_from, fig, ma=0.0, Ta=343.15):
+    # Lumped bed balance: m_g of N2 (normal density 1.2504 kg/m3) at T_in and m_a of nozzle
+    # air at T_a (one dry gas in the model: the same c_g), bed mass M at 1250 J/(kg K) from
+    # T0: M c_p dT/dt = c_g (m_g (T_in - T) + m_a (T_a - T)), the gas leaving at bed
+    # temperature; c_g of N2 1040.6 J/(kg K) (345 K; within 0.3 % over 293-358 K).
     mon = list(csv.reader(open(os.path.join(out, tag, "monitors.csv"))))
     col = {h.split(" ")[0]: i for i, h in enumerate(mon[0])}
     rows = [[float(v) for v in r] for r in mon[1:]]
     cg_, cp, Tin = 1040.6, 1250.0, 358.15
+    k, Teq = (mg + ma) * cg_ / (M * cp), (mg * Tin + ma * Ta) / (mg + ma)
     t = [r[col["t"]] for r in rows]; Tp = [r[col["T_p"]] for r in rows]
-    lump = [Tin + (T0 - Tin) * math.exp(-mg * cg_ * x / (M * cp)) for x in t]
+    lump = [Teq + (T0 - Teq) * math.exp(-k * x) for x in t]
     rise, rise_l = Tp[-1] - T0, lump[-1] - T0
-    check(tag + " heating vs lumped balance (5 % of the rise)", abs(rise - rise_l) <= 0.05 * rise_l,
-          "T_p(%.2f s) - T_0 = %.3f K, lumped %.3f K (%+.1f %%); T_in - T_p %.2f K" % (t[-1], rise, rise_l, 100 * (rise - rise_l) / rise_l, Tin - Tp[-1]))
+    # The lumped balance describes the rate; its start differs: the gas that fills the bed
+    # at t = 0 is at the initial gas temperature and heats the parcels within the first
+    # steps.  Checked: the heating rate after t_from (a least-squares line through T_p)
+    # against k (T_eq - T) at the window's mean T_p; reported: the whole rise.
+    w = [(a, b) for a, b in zip(t, Tp) if a >= t_from]
+    mt, mT = sum(a for a, _ in w) / len(w), sum(b for _, b in w) / len(w)
+    slope = sum((a - mt) * (b - mT) for a, b in w) / sum((a - mt) ** 2 for a, _ in w)
+    rate_l = k * (Teq - mT)
+    check(tag + " heating rate after %.1f s vs lumped balance (5 %%)" % t_from, abs(slope - rate_l) <= 0.05 * rate_l,
+          "dT_p/dt %.4f K/s, lumped %.4f K/s at T_p %.3f K (%+.1f %%)" % (slope, rate_l, mT, 100 * (slope - rate_l) / rate_l))
+    print("info %s rise: T_p(%.2f s) - T_0 = %.3f K, lumped %.3f K (%+.1f %%); T_in - T_p %.2f K%s"
+          % (tag, t[-1], rise, rise_l, 100 * (rise - rise_l) / rise_l, Tin - Tp[-1],
+             "; nozzle air %.3g kg/s at %.2f K in the balance" % (ma, Ta) if ma else ""))
     ee = max(abs(r[col["energy_error"]]) for r in rows[2:])
     check(tag + " exchange energy balance (1e-6)", ee < 1e-6, "largest |gas lost - particles gained| / gained %.1e" % ee)
     late = [r for r in rows if r[col["t"]] >= t_from]
@@ -205,7 +242,11 @@ def heated_bed(tag, title, cells, mg, M, T0, t_from, fig):
 
 # the demo: 16.8 Nm3/h, 80 g from 60 degC; GF3 (Table 2, ID 4): 105 Nm3/h, 2 kg from 20 degC
 heated_bed("demo_heat", "Demo bed", "demo_cells.json", 16.8 * 1.2504 / 3600, 0.08, 333.15, 0.5, "couple_demo")
-heated_bed("gf3_reduced", "GF3 bed (reduced: delta_CG 8)", "gf3_reduced_cells.json", 105 * 1.2504 / 3600, 2.0, 293.15, 0.5, "couple_gf3_reduced")
+heated_bed("gf3_reduced", "GF3 bed (reduced: delta_CG 8)", "gf3_reduced_cells.json", 105 * 1.2504 / 3600, 2.0, 293.15, 0.5,
+           "couple_gf3_reduced", ma=4 / 3600)
+if os.path.exists(os.path.join(out, "gf3", "monitors.csv")):
+    heated_bed("gf3", "GF3 bed (delta_CG 4, 7.8 mm cells)", "gf3_cells.json", 105 * 1.2504 / 3600, 2.0, 293.15, 0.5,
+               "couple_gf3", ma=4 / 3600)
 sys.exit(1 if fail else 0)
 PY
 echo "(see $out/summary.txt)"

@@ -33,7 +33,7 @@
 # Figures: SVG into $OUT and docs/validation/ (written by the Python below, no libraries).
 # SB_VALIDATE_REUSE=1 keeps curves and runs already in $OUT.
 #   scripts/validate-couple.sh [BUILD_DIR]
-set -eu
+set -euo pipefail
 src=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$src/build}
 [ "${build#/}" = "$build" ] && build=$src/$build
@@ -48,7 +48,8 @@ launch=()
 # for 1.3 mm (1e-4 s is 0.76 of theirs and the bed blows up).
 while read -r tag opts; do
   f="$out/curve_$tag.csv"
-  [ -s "$f" ] && [ "${SB_VALIDATE_REUSE:-0}" = 1 ] || "${launch[@]}" "$build/bench_couple" curve $opts >"$f"
+  # (</dev/null: mpirun would read the list below as its standard input)
+  [ -s "$f" ] && [ "${SB_VALIDATE_REUSE:-0}" = 1 ] || "${launch[@]}" "$build/bench_couple" curve $opts >"$f" </dev/null
 done <<'LIST'
 beetstra_cg4 -drag beetstra -cg 4
 gidaspow_cg4 -drag gidaspow -cg 4
@@ -70,7 +71,8 @@ if [ "${SB_VALIDATE_LONG:-0}" = 1 ]; then
 fi
 "$build/bench_couple" cells "$src/cases/validation/couple_demo_heat.cfg" >"$out/demo_cells.json"
 "$build/bench_couple" cells "$src/cases/validation/couple_gf3_reduced.cfg" >"$out/gf3_reduced_cells.json"
-python3 - "$out" "$src/docs/validation" <<'PY' | tee "$out/summary.txt"
+rc=0
+python3 - "$out" "$src/docs/validation" <<'PY' | tee "$out/summary.txt" || rc=$?
 import csv, json, math, os, sys
 out, figdir = sys.argv[1], sys.argv[2]
 fail = []
@@ -250,3 +252,4 @@ if os.path.exists(os.path.join(out, "gf3", "monitors.csv")):
 sys.exit(1 if fail else 0)
 PY
 echo "(see $out/summary.txt)"
+exit "$rc"

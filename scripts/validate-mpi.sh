@@ -8,7 +8,7 @@
 # every run's water, solids and energy balances close (1e-9, 1e-9, 1e-6) and its tracked
 # impacts account for the deposits (the run checks it itself).  Several minutes on 2 cores.
 #   scripts/validate-mpi.sh [BUILD_DIR]     OUT=dir (default BUILD_DIR/validate-mpi)
-set -eu
+set -euo pipefail
 src=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$src/build}
 [ "${build#/}" = "$build" ] && build=$src/$build

@@ -9,7 +9,7 @@
 #   rate; water and solids balances below 1e-9 and the energy balance below 1e-4.
 # Output: $OUT (default BUILD/validate-spray): the run, summary.txt.
 #   scripts/validate-spray.sh [BUILD_DIR]
-set -eu
+set -euo pipefail
 src=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$src/build}
 [ "${build#/}" = "$build" ] && build=$src/$build

@@ -4,12 +4,8 @@
 # backward elimination, which must keep exactly eq (32)'s five features and drop the
 # intercept; Lasso with CV; predictions from the fitted model and from
 # models/paper-eq32.json with range warnings; bad tables give one line and exit 2.
-set -u
-SPRAYBED=${SPRAYBED:?path of the spraybed program}
-SRC=${SB_SOURCE_DIR:-.}
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
+source "$(dirname "$0")/lib/prelude.bash"
+# this test's check takes the condition's exit status and a message instead
 check() { # NAME CONDITION-STATUS MESSAGE
   if [ "$2" -eq 0 ]; then echo "ok   $1"; else echo "FAIL $1: $3"; fail=$((fail + 1)); fi
 }

@@ -48,7 +48,8 @@ for c in validation/couple_gf3.cfg gf25/gf25-120gmin-n4.cfg; do
   name=$(basename "$c" .cfg)
   "${launch[@]}" "$build/spraybed" run "$src/cases/$c" -o "$out/$name" --set "time.end=$FULL_T s" \
     --set 'spray.rate=0 g/min' --set 'time.snapshot_interval=0 s' \
-    --set "time.monitor_interval=$FULL_T s" >/dev/null 2>&1
+    --set "time.monitor_interval=$FULL_T s" >"$out/$name.log" 2>&1 </dev/null ||
+    { echo "bench/couple/run.sh: the $name run failed:" >&2; tail -3 "$out/$name.log" >&2; exit 1; }
   python3 - "$out/$name/timings.json" "$name" "$np" <<'PY'
 import json, os, sys
 t, name, np_ = json.load(open(sys.argv[1])), sys.argv[2], int(sys.argv[3])

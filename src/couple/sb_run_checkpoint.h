@@ -43,10 +43,10 @@ PetscErrorCode sb_run_checkpoint_end(SbRunControl *rc, SbCheckpoint *ck);
 /* The latest complete checkpoint of dir, its step and time. */
 PetscErrorCode sb_run_checkpoint_open(const char *dir, SbCheckpoint *ck, long long *n, double *t);
 
-/* monitors.csv of a restart: drop the rows after time t (+ half a step), open to append. */
 /* monitors.csv opened for writing by rank 0 (*f NULL on the others); a failure to open it
  * stops every rank.  Collective. */
 PetscErrorCode sb_run_monitors_create(const char *path, FILE **f);
+/* monitors.csv of a restart: drop the rows after time t (+ half a step), open to append. */
 PetscErrorCode sb_run_monitors_resume(const char *path, double t, double dt, FILE **f);
 
 /* SIGINT/SIGTERM set a flag (sb_run_signal: the signal, 0 none) instead of ending the

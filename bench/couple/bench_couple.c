@@ -1,6 +1,6 @@
 /* Coupling drivers run on purpose (not tests):
  *   bench_couple curve [-drag NAME] [-cg N] [-ax M] [-height M] [-bed M] [-t_point S] [-t_avg S]
- *                      [-dt_dem S] [-h M]
+ *                      [-dt_dem S] [-h M] [-trace_from S] [-seed N]
  *       the defluidisation curve of the paper's particles (650 um, 1400 kg/m3) in dry N2 at
  *       85 degC in a square duct of side ax with cells of h (7.8 mm; Table 4 contacts,
  *       dt 5e-4 / 1e-4 s): the bed of
@@ -21,11 +21,12 @@
  *         dp_rows    the drag law's fixed-bed dp at this U over the time-mean row
  *                    voidages, sum_j h dp/L(eps_j, U) (the grid's own fixed-bed
  *                    prediction, floor and surface rows included).
- *       CSV on stdout, used by scripts/validate-couple.sh.  Under mpirun the parcels are
- *       decomposed with the gas grid, as in a coupled run.
- *   bench_couple cells CASE
- *       gas cells and parcels of a case (for extrapolating timings by counts).
- * Timings of whole runs come from `spraybed run` (timings.json): bench/couple/run.sh. */
+ *       -seed N: the insertion's random seed (7).  -trace_from S: from simulated time S on, one
+ * line per coupled step on stderr (Courant number, the fastest parcel, the lowest parcel) for
+ * diagnosing a blow-up. CSV on stdout, used by scripts/validate-couple.sh.  Under mpirun the
+ * parcels are decomposed with the gas grid, as in a coupled run. bench_couple cells CASE gas cells
+ * and parcels of a case (for extrapolating timings by counts). Timings of whole runs come from
+ * `spraybed run` (timings.json): bench/couple/run.sh. */
 #include "closure/sb_closure.h"
 #include "core/sb_case.h"
 #include "couple/sb_setup.h"
@@ -47,6 +48,43 @@ static double momentum_y(SbDem dem) {
     s += p->mass[i] * p->v[3 * i + 1];
   MPI_Allreduce(MPI_IN_PLACE, &s, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
   return s;
+}
+
+/* One line per coupled step from -trace_from on (diagnosing a blow-up): time, the gas'
+ * outflow Courant number, the fastest parcel (speed, id, position, velocity, its rank) and
+ * the lowest parcel height, all over the ranks. */
+static PetscErrorCode trace(SbDem dem, SbGas gas, double t) {
+  SbParticles *p = sb_dem_particles(dem);
+  int rank;
+  PetscFunctionBegin;
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  struct {
+    double v;
+    int r;
+  } loc = {-1, rank}, glob;
+  int imax = -1;
+  double ymin = 1e300, cfl = sb_gas_last_cfl(gas);
+  for (int i = 0; i < p->n_owned; i++) {
+    const double *v = p->v + 3 * i;
+    double s = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (s > loc.v) loc.v = s, imax = i;
+    if (p->x[3 * i + 1] < ymin) ymin = p->x[3 * i + 1];
+  }
+  PetscCallMPI(MPI_Allreduce(&loc, &glob, 1, MPI_DOUBLE_INT, MPI_MAXLOC, PETSC_COMM_WORLD));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &ymin, 1, MPI_DOUBLE, MPI_MIN, PETSC_COMM_WORLD));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &cfl, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD));
+  double b[7] = {0};
+  if (rank == glob.r && imax >= 0) {
+    b[0] = (double)p->id[imax];
+    for (int d = 0; d < 3; d++)
+      b[1 + d] = p->x[3 * imax + d], b[4 + d] = p->v[3 * imax + d];
+  }
+  PetscCallMPI(MPI_Bcast(b, 7, MPI_DOUBLE, glob.r, PETSC_COMM_WORLD));
+  PetscCall(PetscFPrintf(PETSC_COMM_WORLD, stderr,
+                         "trace t %.4f cfl %.3f vmax %.4g id %.0f x %.5f %.5f %.5f v %.4g %.4g "
+                         "%.4g rank %d ymin %.5f\n",
+                         t, cfl, glob.v, b[0], b[1], b[2], b[3], b[4], b[5], b[6], glob.r, ymin));
+  PetscFunctionReturn(0);
 }
 
 /* Model-A pressure gradient of a uniform fixed bed: (1 - eps) beta U / (V eps^2), Pa/m. */
@@ -123,7 +161,9 @@ static PetscErrorCode row_alpha(SbGas gas, double *rows, double *wall, double *i
 static PetscErrorCode curve(void) {
   char drag[32] = "beetstra";
   PetscInt cg = 4;
-  double ax = 0.0546, H = 0.2, bed = 0.03, t_point = 0.25, t_avg = 0.15, h = 0.0078, dt_dem = 1e-4;
+  double ax = 0.0546, H = 0.2, bed = 0.03, t_point = 0.25, t_avg = 0.15, h = 0.0078, dt_dem = 1e-4,
+         trace_from = -1;
+  PetscInt seed = 7;
   const double dp = 650e-6, rho_p = 1400;
   PetscFunctionBegin;
   PetscCall(PetscOptionsGetString(NULL, NULL, "-drag", drag, sizeof drag, NULL));
@@ -135,6 +175,8 @@ static PetscErrorCode curve(void) {
   PetscCall(PetscOptionsGetReal(NULL, NULL, "-t_avg", &t_avg, NULL));
   PetscCall(PetscOptionsGetReal(NULL, NULL, "-dt_dem", &dt_dem, NULL));
   PetscCall(PetscOptionsGetReal(NULL, NULL, "-h", &h, NULL));
+  PetscCall(PetscOptionsGetReal(NULL, NULL, "-trace_from", &trace_from, NULL));
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-seed", &seed, NULL));
   double rho = sb_thermo_density(T85, 101325, 0), mu = sb_thermo_viscosity(T85, 0);
   double umf = sb_closure_umf_wenyu(dp, rho_p, rho, mu), A = ax * ax, dpar = cg * dp;
   long long N = llround(bed * A * 0.6 / (M_PI / 6 * dpar * dpar * dpar));
@@ -172,7 +214,8 @@ static PetscErrorCode curve(void) {
   int nw = sb_dem_wall_box(lo, hi, w);
   for (int q = 0; q < nw; q++)
     PetscCall(sb_dem_add_wall(dem, &w[q]));
-  SbDemInsert ins = {.n = N, .radius = dpar / 2, .density = rho_p, .gap = 0.05, .seed = 7};
+  SbDemInsert ins = {
+      .n = N, .radius = dpar / 2, .density = rho_p, .gap = 0.05, .seed = (unsigned)seed};
   for (int d = 0; d < 3; d++)
     ins.lo[d] = lo[d], ins.hi[d] = hi[d];
   PetscCall(sb_dem_insert(dem, &ins));
@@ -223,6 +266,8 @@ static PetscErrorCode curve(void) {
     int nw[MAXROWS] = {0}, ni[MAXROWS] = {0};
     for (int step = 0; step < n; step++) {
       PetscCall(sb_couple_step(cpl));
+      if (trace_from >= 0 && sb_dem_time(dem) >= trace_from)
+        PetscCall(trace(dem, gas, sb_dem_time(dem)));
       if (step == n - na) {
         SbCoupleTotals t;
         sb_couple_totals(cpl, &t);

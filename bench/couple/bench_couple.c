@@ -21,6 +21,11 @@
  *         dp_rows    the drag law's fixed-bed dp at this U over the time-mean row
  *                    voidages, sum_j h dp/L(eps_j, U) (the grid's own fixed-bed
  *                    prediction, floor and surface rows included).
+ *         floor, side_walls  the time-mean upward force of the floor and of the side
+ *                    walls on the parcels per area over the window (contacts);
+ *         unbalanced fluid_force + floor + side_walls - M g / A: the parcels' momentum
+ *                    balance (fluid_force is less their momentum change; the fluid force
+ *                    carries the buoyancy), zero but for the half steps at the window ends.
  *       -seed N: the insertion's random seed (7).  -trace_from S: from simulated time S on, one
  * line per coupled step on stderr (Courant number, the fastest parcel, the lowest parcel) for
  * diagnosing a blow-up. CSV on stdout, used by scripts/validate-couple.sh.  Under mpirun the
@@ -84,6 +89,23 @@ static PetscErrorCode trace(SbDem dem, SbGas gas, double t) {
                          "trace t %.4f cfl %.3f vmax %.4g id %.0f x %.5f %.5f %.5f v %.4g %.4g "
                          "%.4g rank %d ymin %.5f\n",
                          t, cfl, glob.v, b[0], b[1], b[2], b[3], b[4], b[5], b[6], glob.r, ymin));
+  PetscFunctionReturn(0);
+}
+
+/* The upward impulse of the floor (wall 2 of the box, its y- face) and of the four side
+ * walls on the parcels, summed over the ranks (N s). */
+static PetscErrorCode wall_impulse_y(SbDem dem, double J[2]) {
+  PetscFunctionBegin;
+  J[0] = J[1] = 0;
+  for (int w = 0; w < sb_dem_n_walls(dem); w++) {
+    double j[3];
+    sb_dem_wall_impulse(dem, w, j);
+    if (w == 2)
+      J[0] += j[1];
+    else
+      J[1] += j[1];
+  }
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, J, 2, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD));
   PetscFunctionReturn(0);
 }
 
@@ -253,7 +275,7 @@ static PetscErrorCode curve(void) {
       PETSC_COMM_WORLD,
       "U [m/s],U/u_mf_wenyu [-],dp [Pa],fluid_force [Pa],bed_height [m],W/A [Pa],"
       "eps_bulk [-],eps_core [-],eps_inner [-],eps_wall [-],umf_law [m/s],umf_ergun [m/s],"
-      "dp_rows [Pa]\n"));
+      "dp_rows [Pa],floor [Pa],side_walls [Pa],unbalanced [Pa]\n"));
   fflush(stdout);
   const double fr[] = {2.0, 1.6, 1.3, 1.15, 1.0, 0.9, 0.8, 0.6, 0.4, 0.2};
   int na = (int)llround(t_avg / cc.dt), np = (int)llround(t_point / cc.dt);
@@ -261,18 +283,19 @@ static PetscErrorCode curve(void) {
     double U = fr[q] * umf;
     PetscCall(sb_gas_set_inlet(gas, rho * U * A, T85, 0));
     int n = q == 0 ? 2 * np : np, k = 0;
-    double s = 0, P0 = 0, I0 = 0, hb = 0, rows[MAXROWS] = {0}, wall[MAXROWS] = {0},
+    double s = 0, P0 = 0, I0 = 0, J0[2] = {0, 0}, hb = 0, rows[MAXROWS] = {0}, wall[MAXROWS] = {0},
            inner[MAXROWS] = {0};
     int nw[MAXROWS] = {0}, ni[MAXROWS] = {0};
     for (int step = 0; step < n; step++) {
       PetscCall(sb_couple_step(cpl));
       if (trace_from >= 0 && sb_dem_time(dem) >= trace_from)
         PetscCall(trace(dem, gas, sb_dem_time(dem)));
-      if (step == n - na) {
+      if (step == n - na - 1) { /* the state before the window's first step */
         SbCoupleTotals t;
         sb_couple_totals(cpl, &t);
         P0 = momentum_y(dem);
         I0 = t.impulse_particles[1];
+        PetscCall(wall_impulse_y(dem, J0));
       }
       if (step >= n - na) {
         SbCoupleMonitor m;
@@ -286,7 +309,9 @@ static PetscErrorCode curve(void) {
     SbCoupleTotals t;
     sb_couple_totals(cpl, &t);
     double dP = (momentum_y(dem) - P0) / (A * t_avg);
-    double Ff = (t.impulse_particles[1] - I0) / (A * t_avg);
+    double Ff = (t.impulse_particles[1] - I0) / (A * t_avg), J[2];
+    PetscCall(wall_impulse_y(dem, J));
+    double Pfloor = (J[0] - J0[0]) / (A * t_avg), Pside = (J[1] - J0[1]) / (A * t_avg);
     double L = hb / k, eb = 1 - N * M_PI / 6 * dpar * dpar * dpar / (A * L);
     double sc = 0, sw = 0, si = 0, dpr = 0;
     int nc = 0, cw = 0, ci = 0;
@@ -298,10 +323,12 @@ static PetscErrorCode curve(void) {
     }
     double ec = nc ? sc / nc : eb;
     PetscCall(PetscPrintf(PETSC_COMM_WORLD,
-                          "%.5f,%.3f,%.4f,%.4f,%.5f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f\n", U,
-                          fr[q], s / k - dP, Ff - dP, L, W, eb, ec, ci ? si / ci : ec,
+                          "%.5f,%.3f,%.4f,%.4f,%.5f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.4f,"
+                          "%.4f,%.3g\n",
+                          U, fr[q], s / k - dP, Ff - dP, L, W, eb, ec, ci ? si / ci : ec,
                           cw ? sw / cw : ec, law_umf(cc.drag, ec, dp, rho_p, rho, mu),
-                          law_umf(ergun_beta, ec, dp, rho_p, rho, mu), dpr));
+                          law_umf(ergun_beta, ec, dp, rho_p, rho, mu), dpr, Pfloor, Pside,
+                          Ff - dP + Pfloor + Pside - M * 9.81 / A));
     fflush(stdout);
   }
   PetscCall(sb_couple_destroy(&cpl));

@@ -17,6 +17,7 @@ struct SbDem_ {
   SbParticles p;
   SbWall walls[SB_MAX_WALLS];
   int nwalls;
+  double wall_impulse[SB_MAX_WALLS][3]; /* N s, each wall on this rank's own particles */
   /* half Verlet list, CSR by particle */
   int *nb_start;
   int *nb_j;               /* partner of each entry (j > i) */
@@ -169,6 +170,10 @@ int sb_dem_n_walls(SbDem d) {
 }
 const SbWall *sb_dem_wall(SbDem d, int k) {
   return &d->walls[k];
+}
+void sb_dem_wall_impulse(SbDem d, int k, double J[3]) {
+  for (int c = 0; c < 3; c++)
+    J[c] = d->wall_impulse[k][c];
 }
 
 PetscErrorCode sb_dem_add_wall(SbDem d, const SbWall *w) {
@@ -631,7 +636,7 @@ static void pair_batch(SbDem d, SbBatch *restrict b, double dt, int stats, SbPai
  * candidate (scalar), the law (vectorised), the forces, torques and history (scalar). */
 typedef struct {
   int n;
-  int i[SB_BATCH];
+  int i[SB_BATCH], w[SB_BATCH];
   SbWallHist *h[SB_BATCH];
   SbWallHist scratch[SB_BATCH]; /* history of contacts that found no free slot */
   double nrm[3][SB_BATCH], delta[SB_BATCH], r[SB_BATCH], m[SB_BATCH], arm[SB_BATCH];
@@ -674,11 +679,14 @@ static void wall_batch(SbDem d, SbWallBatch *restrict b, double dt, int stats, S
     const double n[3] = {b->nrm[0][k], b->nrm[1][k], b->nrm[2][k]};
     const double ft[3] = {b->ft[0][k], b->ft[1][k], b->ft[2][k]};
     double *f = &F[3 * i], *t = &T[3 * i];
+    double *J = i < p->n_owned ? d->wall_impulse[b->w[k]] : NULL; /* halos: their owners */
     for (int c = 0; c < 3; c++) {
+      const double fw = -b->fn[k] * n[c] + ft[c];
       h->shear[c] = b->xs[c][k];
       h->roll[c] = b->mr[c][k];
-      f[c] += -b->fn[k] * n[c] + ft[c];
+      f[c] += fw;
       t[c] += h->roll[c];
+      if (J) J[c] += dt * fw;
     }
     cross_add(b->arm[k], n, ft, t);
   }
@@ -731,6 +739,7 @@ static void wall_candidates(SbDem d, int i, SbWallBatch *b, double dt, int stats
     double vrel[3] = {vi[0], vi[1], vi[2]};
     cross_add(arm, wi, n, vrel);
     b->i[k] = i;
+    b->w[k] = w;
     b->h[k] = h;
     b->delta[k] = delta;
     b->r[k] = ri;

@@ -102,6 +102,10 @@ PetscErrorCode sb_dem_add(SbDem dem, const double x[3], double radius, double de
 PetscErrorCode sb_dem_add_wall(SbDem dem, const SbWall *w);
 int sb_dem_n_walls(SbDem dem);
 const SbWall *sb_dem_wall(SbDem dem, int k);
+/* The impulse (N s) that wall k has exerted on this rank's own particles since the DEM was
+ * created: dt times its contact forces summed over the force evaluations of the time loop
+ * (the convention of the coupling's impulse totals); a diagnostic, not checkpointed. */
+void sb_dem_wall_impulse(SbDem dem, int k, double J[3]);
 
 /* Advance n steps of dt. The first call computes the forces of the initial state. */
 PetscErrorCode sb_dem_run(SbDem dem, long long n);

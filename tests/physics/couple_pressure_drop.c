@@ -10,10 +10,13 @@
  *     on the parcels, less their momentum change over the window (the bed slugs in this
  *     narrow duct), and the gas-side distributor pressure (monitors' dp_bed, time mean less
  *     the same momentum term) both equal the buoyant bed weight within 3 % (the issue's
- *     criterion).  The gas' face drag is af^2 times the mean of K/alpha^2 of the two cells
- *     (sb_gas.c, exact Ergun over a packed layer); the parcels feel its adjoint,
- *     beta (u~ - s v) per direction (sb_gas_get_exchange_view), so that what the gas loses
- *     where alpha jumps (the bed surface, the floor row) is what they receive.  With the
+ *     criterion); the parcels' momentum balance (fluid force + walls - gravity = momentum
+ *     change) closes within 1e-5 of the weight (the half kicks at the window's ends;
+ *     4e-7 measured; the window one step short, as it was, gives 3e-3).  The gas' face
+ *     drag is af^2 times the mean of K/alpha^2 of the two cells (sb_gas.c, exact Ergun
+ *     over a packed layer); the parcels feel its adjoint, beta (u~ - s v) per direction
+ *     (sb_gas_get_exchange_view), so that what the gas loses where alpha jumps (the bed
+ *     surface, the floor row) is what they receive.  With the
  *     cell-centred drag the gas side was 3.2 % above W/A (docs/coupling.md).  The gap
  *     between the two is printed.
  * The measured dp is the distributor pressure less the gas column's weight (monitors).
@@ -34,19 +37,32 @@ static double momentum_y(SbCouple c) {
   return s;
 }
 
+/* The walls' (floor included) vertical impulse on the parcels so far, N s. */
+static double walls_impulse_y(SbDem dem) {
+  double s = 0, J[3];
+  for (int w = 0; w < sb_dem_n_walls(dem); w++) {
+    sb_dem_wall_impulse(dem, w, J);
+    s += J[1];
+  }
+  return s;
+}
+
 /* Mean of dp over the last t_avg of t_run; *dP: the parcels' momentum change over it, *Ff
- * the mean vertical fluid force (drag + pressure gradient) on them, N. */
-static double run_mean_dp(SbCouple c, double t_run, double t_avg, double *dP, double *Ff) {
+ * the mean vertical fluid force (drag + pressure gradient) on them, *Fw the walls' (floor
+ * included), N. */
+static double run_mean_dp(SbCouple c, double t_run, double t_avg, double *dP, double *Ff,
+                          double *Fw) {
   int n = (int)round(t_run / sb_couple_config(c)->dt),
       na = (int)round(t_avg / sb_couple_config(c)->dt), k = 0;
-  double s = 0, I0 = 0;
+  double s = 0, I0 = 0, J0 = 0;
   for (int q = 0; q < n; q++) {
     assert_int_equal(sb_couple_step(c), 0);
-    if (q == n - na) {
+    if (q == n - na - 1) { /* the state before the window's first step */
       SbCoupleTotals t;
       sb_couple_totals(c, &t);
       *dP = -momentum_y(c);
       I0 = t.impulse_particles[1];
+      J0 = walls_impulse_y(sb_couple_dem(c));
     }
     if (q >= n - na) {
       SbCoupleMonitor m;
@@ -59,6 +75,7 @@ static double run_mean_dp(SbCouple c, double t_run, double t_avg, double *dP, do
   SbCoupleTotals t;
   sb_couple_totals(c, &t);
   *Ff = (t.impulse_particles[1] - I0) / t_avg;
+  *Fw = (walls_impulse_y(sb_couple_dem(c)) - J0) / t_avg;
   return s / k;
 }
 
@@ -111,7 +128,7 @@ static void test_fluidisation_points(void **state) {
 
   /* fixed bed */
   double U = 0.5 * umf;
-  double dP, Ff, dp1 = run_mean_dp(cpl, 0.2, 0.05, &dP, &Ff), ym = 0;
+  double dP, Ff, Fw, dp1 = run_mean_dp(cpl, 0.2, 0.05, &dP, &Ff, &Fw), ym = 0;
   for (int i = 0; i < p->n_owned; i++)
     ym += p->x[3 * i + 1] / p->n_owned;
   double L = 2 * ym, e = 1 - N * Vp / (A * L);
@@ -128,7 +145,7 @@ static void test_fluidisation_points(void **state) {
   U = 1.6 * umf;
   assert_int_equal(sb_gas_set_inlet(gas, rho * U * A, CPL_T85, 0), 0);
   const double t_avg = 0.3;
-  double dp2 = run_mean_dp(cpl, 0.45, t_avg, &dP, &Ff);
+  double dp2 = run_mean_dp(cpl, 0.45, t_avg, &dP, &Ff, &Fw);
   double dp2c = dp2 - dP / (A * t_avg), err2 = fabs(dp2c - W) / W;
   double Fc = (Ff - dP / t_avg) / A, err3 = fabs(Fc - W) / W;
   printf(
@@ -140,8 +157,15 @@ static void test_fluidisation_points(void **state) {
          "%.2f %%; "
          "gas-side dp exceeds it by %.2f %%\n",
          Fc, 100 * err3, 100 * (dp2c - Fc) / Fc);
+  /* the parcels' momentum balance over the window: fluid force (it carries the buoyancy)
+   * + walls - gravity = momentum change; only the half kicks at the window's ends differ */
+  double Mg = M * 9.81, bal = (Ff + Fw - Mg - dP / t_avg) / Mg;
+  printf("  fluidised: the walls and the floor carry %.2f %% of the weight; momentum balance "
+         "%.2e of it\n",
+         100 * Fw / Mg, bal);
   assert_true(err3 < 0.03);
   assert_true(err2 < 0.03);
+  assert_true(fabs(bal) < 1e-5);
   sb_couple_destroy(&cpl);
   sb_dem_destroy(&dem);
   sb_gas_destroy(&gas);

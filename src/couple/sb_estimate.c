@@ -45,9 +45,10 @@ void sb_estimate_compute(const SbSetup *s, SbEstimate *e) {
 int sb_estimate_warn(const SbSetup *s, const SbEstimate *e) {
   int n = 0;
   if (e->dt_ratio > 0.3) {
-    sb_warn("dem.timestep = %g s is %.2f x the Rayleigh time step %.3g s (above 0.3): contacts may "
-            "be unstable",
-            s->dem.timestep, e->dt_ratio, e->dt_rayleigh);
+    sb_warn("dem.timestep = %g s is %.2f x the Rayleigh time step %.3g s (above 0.3): parcels at "
+            "rest jitter (a defluidised bed compacts, a deep one may blow up; docs/dem.md), %.3g s "
+            "is 0.19 of it",
+            s->dem.timestep, e->dt_ratio, e->dt_rayleigh, 0.19 * e->dt_rayleigh);
     n++;
   }
   if (s->gas.enabled && e->u_superficial < e->u_mf) {

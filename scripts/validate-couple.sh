@@ -43,17 +43,20 @@ mkdir -p "$out" "$src/docs/validation"
 [ -x "$build/spraybed" ] || { echo "validate-couple: build spraybed first" >&2; exit 2; }
 launch=()
 [ "${SB_VALIDATE_NP:-1}" -gt 1 ] && launch=(mpirun -np "$SB_VALIDATE_NP")
-# tag, then bench_couple curve options; each delta_CG pair shares its duct and bed and the
-# same DEM step relative to the Rayleigh time (0.38): 1e-4 s for the 2.6 mm parcels, 5e-5 s
-# for 1.3 mm (1e-4 s is 0.76 of theirs and the bed blows up).
+# tag, then bench_couple curve options.  The single curves run the DEM at 5e-5 s, 0.19 of
+# the 2.6 mm parcels' Rayleigh step: at Table 4's 1e-4 s (0.38) a defluidised bed jitters
+# and compacts (u_mf from the curve 14 % lower) and the 7.6 cm bed blew up in three of four
+# runs (docs/dem.md).  Each delta_CG pair shares its duct and bed and the same DEM step
+# relative to the Rayleigh time, 0.38: 1e-4 s for 2.6 mm, 5e-5 s for 1.3 mm (the pair's gap
+# does not depend on it: -13.7 % at 0.38, -13.1 % at 0.19 in the 4 cm, 3.9 cm bed).
 while read -r tag opts; do
   f="$out/curve_$tag.csv"
   # (</dev/null: mpirun would read the list below as its standard input)
   [ -s "$f" ] && [ "${SB_VALIDATE_REUSE:-0}" = 1 ] || "${launch[@]}" "$build/bench_couple" curve $opts >"$f" </dev/null
 done <<'LIST'
-beetstra_cg4 -drag beetstra -cg 4
-gidaspow_cg4 -drag gidaspow -cg 4
-beetstra_cg4_tall -drag beetstra -cg 4 -bed 0.076
+beetstra_cg4 -drag beetstra -cg 4 -dt_dem 5e-5
+gidaspow_cg4 -drag gidaspow -cg 4 -dt_dem 5e-5
+beetstra_cg4_tall -drag beetstra -cg 4 -bed 0.076 -dt_dem 5e-5
 beetstra_cg4_small -drag beetstra -cg 4 -ax 0.039 -bed 0.02
 beetstra_cg2_small -drag beetstra -cg 2 -ax 0.039 -bed 0.02 -dt_dem 5e-5
 beetstra_cg4_deep -drag beetstra -cg 4 -ax 0.078 -bed 0.04
@@ -116,7 +119,14 @@ def umf_from_curve(data, wy):
     k = max(i for i in range(len(pts) - 1) if pts[i]["U"] <= u or i == 0)
     lo, hi = pts[k], pts[k + 1]
     at = lambda key: lo[key] + (hi[key] - lo[key]) * (u - lo["U"]) / (hi["U"] - lo["U"])
+    # who carries the rest of the weight at the plateau (contacts), and the parcels' momentum
+    # balance (fluid + walls - gravity = momentum change) at every point (bench_couple.c)
+    walls = "floor" in data[0]
+    floor = mean(plat, "floor") if walls else float("nan")
+    side = mean(plat, "side_walls") if walls else float("nan")
+    unbal = max(abs(r["unbalanced"]) for r in data) if walls else float("nan")
     return dict(u=u, u_force=fit_cut(fixed, "dp", pf), u_rows=fit_cut(fixed, "dp_rows", p), p=p, pf=pf, W=W,
+                floor=floor, side=side, unbal=unbal, walls=walls,
                 wy=wy, eps_core=at("eps_core"), eps_bulk=at("eps_bulk"), eps_inner=at("eps_inner"),
                 eps_wall=at("eps_wall"), u_law=at("umf_law"), u_ergun=at("umf_ergun"),
                 eps_fixed=mean(fixed, "eps_core"), H=at("bed_height"))
@@ -167,6 +177,11 @@ for tag in ("beetstra_cg4", "gidaspow_cg4", "beetstra_cg4_tall", "beetstra_cg4_s
              r["eps_core"], r["u_law"], 100 * (u - r["u_law"]) / r["u_law"], r["u_ergun"], r["eps_core"],
              r["eps_inner"], r["eps_wall"], r["eps_bulk"], r["H"], p, pf, W, 100 * (p - W) / W, 100 * (pf - W) / W))
     check(tag + " plateau = W/A (3 %)", abs(p - W) <= 0.03 * W and abs(pf - W) <= 0.03 * W, "%.2f / %.2f Pa of %.2f" % (p, pf, W))
+    if r["walls"]:
+        print("info %s plateau: the floor carries %.2f Pa (%.2f %% of W/A), the side walls %.2f Pa"
+              % (tag, r["floor"], 100 * r["floor"] / W, r["side"]))
+        check(tag + " the parcels' momentum balance (1e-4 of W/A)", r["unbal"] <= 1e-4 * W,
+              "largest residual %.3g Pa" % r["unbal"])
     check(tag + " u_mf vs the drag law over the bed's rows (5 %)", abs(u - r["u_rows"]) <= 0.05 * r["u_rows"],
           "%.4f vs %.4f m/s" % (u, r["u_rows"]))
     if tag == "beetstra_cg4_tall":

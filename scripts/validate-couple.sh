@@ -48,7 +48,9 @@ launch=()
 # and compacts (u_mf from the curve 14 % lower) and the 7.6 cm bed blew up in three of four
 # runs (docs/dem.md).  Each delta_CG pair shares its duct and bed and the same DEM step
 # relative to the Rayleigh time, 0.38: 1e-4 s for 2.6 mm, 5e-5 s for 1.3 mm (the pair's gap
-# does not depend on it: -13.7 % at 0.38, -13.1 % at 0.19 in the 4 cm, 3.9 cm bed).
+# does not depend on it: -13.7 % at 0.38, -13.1 % at 0.19 in the 4 cm, 3.9 cm bed).  u_mf
+# is not converged in the step at 5e-5 s: the GF3-height bed runs at 2.5e-5 s too, and
+# the check against Wen-Yu uses that one.
 while read -r tag opts; do
   f="$out/curve_$tag.csv"
   # (</dev/null: mpirun would read the list below as its standard input)
@@ -57,6 +59,7 @@ done <<'LIST'
 beetstra_cg4 -drag beetstra -cg 4 -dt_dem 5e-5
 gidaspow_cg4 -drag gidaspow -cg 4 -dt_dem 5e-5
 beetstra_cg4_tall -drag beetstra -cg 4 -bed 0.076 -dt_dem 5e-5
+beetstra_cg4_tall_dt25 -drag beetstra -cg 4 -bed 0.076 -dt_dem 2.5e-5
 beetstra_cg4_small -drag beetstra -cg 4 -ax 0.039 -bed 0.02
 beetstra_cg2_small -drag beetstra -cg 2 -ax 0.039 -bed 0.02 -dt_dem 5e-5
 beetstra_cg4_deep -drag beetstra -cg 4 -ax 0.078 -bed 0.04
@@ -164,8 +167,8 @@ def svg_plot(path, title, xlabel, ylabel, series, hlines=()):
         open(os.path.join(d, path), "w").write("\n".join(o) + "\n")
 
 res, series, small = {}, [], []
-for tag in ("beetstra_cg4", "gidaspow_cg4", "beetstra_cg4_tall", "beetstra_cg4_small", "beetstra_cg2_small",
-            "beetstra_cg4_deep", "beetstra_cg2_deep"):
+for tag in ("beetstra_cg4", "gidaspow_cg4", "beetstra_cg4_tall", "beetstra_cg4_tall_dt25", "beetstra_cg4_small",
+            "beetstra_cg2_small", "beetstra_cg4_deep", "beetstra_cg2_deep"):
     data, wy = read_curve(os.path.join(out, "curve_%s.csv" % tag))
     r = res[tag] = umf_from_curve(data, wy)
     u, p, pf, W = r["u"], r["p"], r["pf"], r["W"]
@@ -184,7 +187,7 @@ for tag in ("beetstra_cg4", "gidaspow_cg4", "beetstra_cg4_tall", "beetstra_cg4_s
               "largest residual %.3g Pa" % r["unbal"])
     check(tag + " u_mf vs the drag law over the bed's rows (5 %)", abs(u - r["u_rows"]) <= 0.05 * r["u_rows"],
           "%.4f vs %.4f m/s" % (u, r["u_rows"]))
-    if tag == "beetstra_cg4_tall":
+    if tag == "beetstra_cg4_tall_dt25":  # the shortest DEM step: the GF3-height bed's u_mf
         check(tag + " u_mf vs Wen-Yu (15 %)", abs(u - wy) <= 0.15 * wy, "%.4f vs %.4f m/s (%+.1f %%)" % (u, wy, 100 * (u - wy) / wy))
     else:
         print("info %s u_mf vs Wen-Yu: %.4f vs %.4f m/s (%+.1f %%; a bed %.1f cells tall)" % (tag, u, wy, 100 * (u - wy) / wy, r["H"] / 0.0078))
@@ -204,7 +207,7 @@ for bed, checked in (("deep", True), ("small", False)):
           % (bed, b["u_rows"], a["u_rows"], 100 * (b["u_rows"] - a["u_rows"]) / a["u_rows"], b["eps_core"], a["eps_core"],
              b["eps_inner"], a["eps_inner"], b["eps_wall"], a["eps_wall"], b["eps_bulk"], a["eps_bulk"]))
 svg_plot("couple_fluidisation.svg", "Defluidisation curves, 650 um in N2 at 85 degC, 5.46 cm duct", "U [m/s]", "dp / (W/A) [-]",
-         [(n, x, [v / res[t]["W"] for v in y], k) for (n, x, y, k), t in zip(series, ("beetstra_cg4", "gidaspow_cg4", "beetstra_cg4_tall"))],
+         [(n, x, [v / res[t]["W"] for v in y], k) for (n, x, y, k), t in zip(series, ("beetstra_cg4", "gidaspow_cg4", "beetstra_cg4_tall", "beetstra_cg4_tall_dt25"))],
          hlines=((1.0, "W/A"),))
 svg_plot("couple_cg.svg", "Coarse graining: delta_CG 4 and 2 (2 cm bed, 3.9 cm duct; 4 cm, 7.8 cm)", "U [m/s]",
          "dp / (W/A) [-]", [(n, x, [v / res[t]["W"] for v in y], k) for (n, x, y, k), t in

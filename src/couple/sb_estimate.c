@@ -46,9 +46,9 @@ int sb_estimate_warn(const SbSetup *s, const SbEstimate *e) {
   int n = 0;
   if (e->dt_ratio > 0.3) {
     sb_warn("dem.timestep = %g s is %.2f x the Rayleigh time step %.3g s (above 0.3): parcels at "
-            "rest jitter (a defluidised bed compacts, a deep one may blow up; docs/dem.md), %.3g s "
-            "is 0.19 of it",
-            s->dem.timestep, e->dt_ratio, e->dt_rayleigh, 0.19 * e->dt_rayleigh);
+            "rest jitter (a defluidised bed compacts, a deep one may blow up; docs/dem.md); its "
+            "packing converges at 0.1 of it, %.3g s",
+            s->dem.timestep, e->dt_ratio, e->dt_rayleigh, 0.1 * e->dt_rayleigh);
     n++;
   }
   if (s->gas.enabled && e->u_superficial < e->u_mf) {

@@ -26,12 +26,14 @@
  *         unbalanced fluid_force + floor + side_walls - M g / A: the parcels' momentum
  *                    balance (fluid_force is less their momentum change; the fluid force
  *                    carries the buoyancy), zero but for the half steps at the window ends.
- *       -seed N: the insertion's random seed (7).  -trace_from S: from simulated time S on, one
- * line per coupled step on stderr (Courant number, the fastest parcel, the lowest parcel) for
- * diagnosing a blow-up. CSV on stdout, used by scripts/validate-couple.sh.  Under mpirun the
- * parcels are decomposed with the gas grid, as in a coupled run. bench_couple cells CASE gas cells
- * and parcels of a case (for extrapolating timings by counts). Timings of whole runs come from
- * `spraybed run` (timings.json): bench/couple/run.sh. */
+ *       -seed N: the insertion's random seed (7).  -trace_from S: from simulated time S
+ *       on, one line per coupled step on stderr (Courant number, the fastest parcel, the
+ *       lowest parcel), for diagnosing a blow-up.
+ *       CSV on stdout, used by scripts/validate-couple.sh.  Under mpirun the parcels are
+ *       decomposed with the gas grid, as in a coupled run.
+ *   bench_couple cells CASE
+ *       gas cells and parcels of a case (for extrapolating timings by counts).
+ * Timings of whole runs come from `spraybed run` (timings.json): bench/couple/run.sh. */
 #include "closure/sb_closure.h"
 #include "core/sb_case.h"
 #include "couple/sb_setup.h"

@@ -267,7 +267,7 @@ static PetscErrorCode curve(void) {
   for (int i = 0; i < p->n_owned; i++)
     M += p->mass[i];
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &M, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD));
-  double W = M * 9.81 * (1 - rho / rho_p) / A;
+  double W = M * o.gravity * (1 - rho / rho_p) / A;
   PetscCall(PetscPrintf(
       PETSC_COMM_WORLD,
       "# drag %s cg %d parcels %lld duct %.4f m cells %.4f m; u_mf(Wen-Yu) %.5f m/s; buoyant W/A "
@@ -330,7 +330,7 @@ static PetscErrorCode curve(void) {
                           U, fr[q], s / k - dP, Ff - dP, L, W, eb, ec, ci ? si / ci : ec,
                           cw ? sw / cw : ec, law_umf(cc.drag, ec, dp, rho_p, rho, mu),
                           law_umf(ergun_beta, ec, dp, rho_p, rho, mu), dpr, Pfloor, Pside,
-                          Ff - dP + Pfloor + Pside - M * 9.81 / A));
+                          Ff - dP + Pfloor + Pside - M * o.gravity / A));
     fflush(stdout);
   }
   PetscCall(sb_couple_destroy(&cpl));

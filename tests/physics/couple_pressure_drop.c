@@ -16,9 +16,8 @@
  *     drag is af^2 times the mean of K/alpha^2 of the two cells (sb_gas.c, exact Ergun
  *     over a packed layer); the parcels feel its adjoint, beta (u~ - s v) per direction
  *     (sb_gas_get_exchange_view), so that what the gas loses where alpha jumps (the bed
- *     surface, the floor row) is what they receive.  With the
- *     cell-centred drag the gas side was 3.2 % above W/A (docs/coupling.md).  The gap
- *     between the two is printed.
+ *     surface, the floor row) is what they receive.  With the cell-centred drag the gas
+ *     side was 3.2 % above W/A (docs/coupling.md).  The gap between the two is printed.
  * The measured dp is the distributor pressure less the gas column's weight (monitors).
  * A 5.46 cm square duct, 7 x 7 cells of 7.8 mm (3 parcel diameters), 6000 parcels. */
 #include <setjmp.h>
@@ -124,7 +123,7 @@ static void test_fluidisation_points(void **state) {
   double Vp = M_PI / 6 * dpar * dpar * dpar, M = 0;
   for (int i = 0; i < p->n_owned; i++)
     M += p->mass[i];
-  double W = M * 9.81 * (1 - rho / CPL_RHO) / A;
+  const double Mg = -M * sb_dem_params(dem)->gravity[1], W = Mg * (1 - rho / CPL_RHO) / A;
 
   /* fixed bed */
   double U = 0.5 * umf;
@@ -159,7 +158,7 @@ static void test_fluidisation_points(void **state) {
          Fc, 100 * err3, 100 * (dp2c - Fc) / Fc);
   /* the parcels' momentum balance over the window: fluid force (it carries the buoyancy)
    * + walls - gravity = momentum change; only the half kicks at the window's ends differ */
-  double Mg = M * 9.81, bal = (Ff + Fw - Mg - dP / t_avg) / Mg;
+  double bal = (Ff + Fw - Mg - dP / t_avg) / Mg;
   printf("  fluidised: the walls and the floor carry %.2f %% of the weight; momentum balance "
          "%.2e of it\n",
          100 * Fw / Mg, bal);

@@ -9,11 +9,23 @@
 #include <cmocka.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include "core/sb_error.h"
 #include "dem/sb_dem.h"
 
-static void run(int rebuild_every_step, double *xout, long long *builds) {
+typedef struct {
+  double pair_shear;   /* m, largest |shear| of a touching pair */
+  double wall_shear;   /* m, largest |shear| of a wall contact */
+  double pair_sum[15]; /* per particle id: sum of the |shear| of its touching pairs */
+  long n_pairs;
+} History;
+
+static double norm3(const double *a) {
+  return sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+}
+
+static void run(int rebuild_every_step, double *xout, long long *builds, History *h) {
   SbDemOptions o;
   memset(&o, 0, sizeof o);
   o.timestep = 2e-5;
@@ -45,20 +57,49 @@ static void run(int rebuild_every_step, double *xout, long long *builds) {
     for (int k = 0; k < 3; k++)
       xout[3 * p->id[i] + k] = p->x[3 * i + k];
   *builds = sb_dem_list_builds(dem);
+  /* the springs the test is about: the pairs' and the floor's shear displacements */
+  memset(h, 0, sizeof *h);
+  SbPairRecord *rec = NULL;
+  assert_int_equal(sb_dem_history_export(dem, &rec, &h->n_pairs), 0);
+  for (long k = 0; k < h->n_pairs; k++) {
+    double s = norm3(rec[k].h.shear);
+    h->pair_shear = fmax(h->pair_shear, s);
+    h->pair_sum[rec[k].id[0]] += s;
+    h->pair_sum[rec[k].id[1]] += s;
+  }
+  free(rec);
+  for (int i = 0; i < p->n_owned * SB_WALL_SLOTS; i++)
+    if (p->wall_hist[i].wall >= 0)
+      h->wall_shear = fmax(h->wall_shear, norm3(p->wall_hist[i].shear));
   assert_int_equal(sb_dem_destroy(&dem), 0);
 }
 
 static void test_history(void **state) {
   double a[15], b[15];
   long long na, nb;
-  run(0, a, &na);
-  run(1, b, &nb);
+  History ha, hb;
+  run(0, a, &na, &ha);
+  run(1, b, &nb, &hb);
   double err = 0;
   for (int k = 0; k < 15; k++)
     err = fmax(err, fabs(a[k] - b[k]));
   printf("list builds %lld vs %lld; largest position difference %.3e m\n", na, nb, err);
   assert_true(nb > 1000 && na < nb);
   assert_true(err < 1e-12);
+  /* The springs are loaded (without them the test would pass trivially): at the end a
+   * pair still touches and parcels slide on the floor, with shear displacements of
+   * 1e-7 m (mu F_n / k_t), far above round-off; and they are the same springs in both
+   * runs, pair by pair. */
+  double dsum = 0;
+  for (int k = 0; k < 5; k++)
+    dsum = fmax(dsum, fabs(ha.pair_sum[k] - hb.pair_sum[k]));
+  printf("touching pairs %ld vs %ld; largest pair shear %.3e m, wall shear %.3e m; "
+         "largest per-particle difference %.3e m\n",
+         ha.n_pairs, hb.n_pairs, ha.pair_shear, ha.wall_shear, dsum);
+  assert_int_equal(ha.n_pairs, hb.n_pairs);
+  assert_true(ha.n_pairs >= 1);
+  assert_true(ha.pair_shear > 1e-9 && ha.wall_shear > 1e-9);
+  assert_true(dsum < 1e-12);
 }
 
 int main(void) {

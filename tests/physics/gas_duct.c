@@ -2,11 +2,16 @@
  * series solution at second order under refinement.
  *
  * mu lap(v) = -G on [-a/2, a/2]^2, v = 0 on the walls:
- *   v = sum_{n odd} 4 G a^2 (-1)^((n-1)/2) / (mu n^3 pi^3) [1 - cosh(n pi z/a)/cosh(n pi/2)] cos(n
- * pi x/a) mean = G a^2/(12 mu) [1 - 192/pi^5 sum_{n odd} tanh(n pi/2)/n^5] The mean is fixed by the
- * inlet mass flow; the profile is compared on the faces at y = 2a of a duct 4a long (Re = 0.5:
- * developed there to about 1e-4), after 12 viscous time constants a^2/(2 pi^2 nu) from rest.
+ *
+ *   v(x, z) = sum_{n odd} 4 G a^2 (-1)^((n-1)/2) / (mu n^3 pi^3)
+ *             [1 - cosh(n pi z/a) / cosh(n pi/2)] cos(n pi x/a),
+ *   mean    = G a^2/(12 mu) [1 - 192/pi^5 sum_{n odd} tanh(n pi/2)/n^5].
+ *
+ * The mean is fixed by the inlet mass flow; the profile is compared at y = 1.5 a, half-way
+ * up a duct 3 a long (Re = 0.5: developed there to about 1e-4), after 8 viscous time
+ * constants a^2/(2 pi^2 nu) from rest.
  */
+
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>

@@ -8,6 +8,11 @@
  * gas gains exactly the water the film lost, and the parcel's energy change equals the
  * latent heat plus the vapour enthalpy given to the gas.  No gas-particle heat transfer
  * here (that is the coupling's, tested in couple_heat). */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
 #include "closure/sb_closure.h"
 #include "gas_common.h"
 #include "spray/sb_spray.h"
@@ -18,19 +23,34 @@ typedef struct {
   double u[3], T, y, rho, mu, D, alpha;
 } Gas;
 
+/* The reference rate, written out from the paper's formulas (with DESIGN.md's
+ * corrections) instead of calling the closures it checks: Gunn's (5) with Sc for Pr (the
+ * Sherwood analogy (7)), beta = Sh D/d, Kariuki's (9)-(10) with N = M/M_d, and y* of (21)
+ * from Antoine (NIST/Stull) at the film temperature, the gas density taken there by the
+ * ideal-gas law at the gas' pressure (rho_s = rho_g T_g / T_s).  Constants: CODATA R,
+ * M_H2O = 18.01528 g/mol. */
 static double film_rate(double M, double Tp, const Gas *g, double dp, double cg3, double d50,
                         const double v[3]) {
   double slip = sqrt((g->u[0] - v[0]) * (g->u[0] - v[0]) + (g->u[1] - v[1]) * (g->u[1] - v[1]) +
                      (g->u[2] - v[2]) * (g->u[2] - v[2]));
-  double re = g->alpha * g->rho * slip * dp / g->mu;
-  double sh = sb_closure_gunn_nu(g->alpha, re, g->mu / (g->rho * g->D));
-  double phi = sb_closure_wet_fraction(M / cg3, d50, dp, 1000.0);
-  return cg3 * sh * g->D / dp * M_PI * dp * dp * phi * g->rho *
-         (sb_thermo_ysat_surface(Tp, g->T, g->rho) - g->y);
+  double e = g->alpha, re = e * g->rho * slip * dp / g->mu, sc = g->mu / (g->rho * g->D);
+  double sh = (7 - 10 * e + 5 * e * e) * (1 + 0.7 * pow(re, 0.2) * pow(sc, 0.33)) +
+              (1.33 - 2.4 * e + 1.2 * e * e) * pow(re, 0.7) * pow(sc, 0.33);
+  double m_drop = 1000.0 * M_PI * d50 * d50 * d50 / 6, n_imp = (M / cg3) / m_drop;
+  double f = (d50 / (2 * dp)) * (d50 / (2 * dp)), phi = 1 - pow(1 - f, n_imp);
+  double p_sat = 1e5 * pow(10.0, 4.6543 - 1435.264 / (Tp - 64.848));
+  double rho_s = g->rho * g->T / Tp, y_sat = p_sat * 0.01801528 / (rho_s * 8.314462618 * Tp);
+  return cg3 * sh * g->D / dp * M_PI * dp * dp * phi * g->rho * (y_sat - g->y);
 }
 
-int main(int argc, char **argv) {
-  PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
+typedef struct {
+  double worst_M, worst_T; /* largest |M_s - M_ref| / M_0, |T_p - T_ref| (K) */
+  double vapour_rel;       /* |vapour gained / water lost - 1| */
+  double t_dry, M_end_cg3, M_ref_cg3, threshold;
+} FilmResult;
+
+static PetscErrorCode film_run(FilmResult *res) {
+  PetscFunctionBeginUser;
   const double h = 7.8e-3, dt = 5e-4, dp = 650e-6, cg = 4, cg3 = cg * cg * cg, cp = 1250;
   const double cl = 4186, L = 2.25e6, d50 = 32e-6;
   SbApparatus app = gas_test_box(3 * h, 3 * h, 6 * h);
@@ -101,7 +121,8 @@ int main(int argc, char **argv) {
     double xc[3];
     sb_grid_locate(grid, x, c);
     sb_grid_cell_center(grid, c[0], c[1], c[2], xc);
-    if (!sb_gas_sample(gas, xc, PETSC_TRUE, &s)) return 1;
+    PetscCheck(sb_gas_sample(gas, xc, PETSC_TRUE, &s), PETSC_COMM_SELF, PETSC_ERR_PLIB,
+               "the parcel's cell cannot be sampled");
     Gas g = {.u = {s.u[0], s.u[1], s.u[2]},
              .T = s.T,
              .y = s.y,
@@ -141,18 +162,38 @@ int main(int argc, char **argv) {
          t_dry, M / cg3);
   printf("  water the film lost %.10e kg, vapour the gas gained %.10e kg (rel. %.1e)\n", gain, vap,
          fabs(vap / gain - 1));
-  int fail = 0;
-  fail |= !(worst < 5e-3);  /* explicit Euler in M at dt = 5e-4 s */
-  fail |= !(worstT < 5e-2); /* K */
-  fail |= !(fabs(vap / gain - 1) < 1e-10);
-  fail |= !(t_dry > 0);                                    /* it dried, */
-  fail |= !(p->m_surface[0] / cg3 < thr);                  /* below the threshold, */
-  fail |= !(M / cg3 < 1.05 * thr && M / cg3 > 0.95 * thr); /* as the reference did */
-  printf("%s\n", fail ? "FAILED" : "passed");
+  *res = (FilmResult){.worst_M = worst,
+                      .worst_T = worstT,
+                      .vapour_rel = fabs(vap / gain - 1),
+                      .t_dry = t_dry,
+                      .M_end_cg3 = p->m_surface[0] / cg3,
+                      .M_ref_cg3 = M / cg3,
+                      .threshold = thr};
   PetscCall(sb_spray_destroy(&spray));
   PetscCall(sb_dem_destroy(&dem));
   PetscCall(sb_gas_destroy(&gas));
   PetscCall(sb_grid_destroy(&grid));
-  PetscCall(PetscFinalize());
-  return fail;
+  PetscFunctionReturn(0);
+}
+
+static void test_film_drying(void **state) {
+  FilmResult r;
+  assert_int_equal(film_run(&r), 0);
+  /* docs/model.md's figures (1.2e-4 of M_0, 2e-5 K over 4 s), with 10 % of margin: the
+   * run's film step on each CFD step's gas against the sub-stepped RK4 on the same gas */
+  assert_true(r.worst_M < 1.35e-4);
+  assert_true(r.worst_T < 2.5e-5);        /* K */
+  assert_true(r.vapour_rel < 1e-10);      /* the gas gains the water the film lost */
+  assert_true(r.t_dry > 0);               /* it dried, */
+  assert_true(r.M_end_cg3 < r.threshold); /* below the threshold, */
+  assert_true(r.M_ref_cg3 < 1.05 * r.threshold &&
+              r.M_ref_cg3 > 0.95 * r.threshold); /* as the reference did */
+}
+
+int main(int argc, char **argv) {
+  PetscInitialize(&argc, &argv, NULL, NULL);
+  const struct CMUnitTest tests[] = {cmocka_unit_test(test_film_drying)};
+  int r = cmocka_run_group_tests(tests, NULL, NULL);
+  PetscFinalize();
+  return r;
 }

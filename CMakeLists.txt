@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.18)
 project(spraybed VERSION 0.1.0 LANGUAGES C)
 
-set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD 17)
 set(CMAKE_C_STANDARD_REQUIRED ON)
 set(CMAKE_C_EXTENSIONS ON)
 if(NOT CMAKE_BUILD_TYPE)
@@ -115,18 +115,16 @@ foreach(src ${phys_tests})
     ENVIRONMENT "${SB_TEST_ENV};OMPI_MCA_orte_tmpdir_base=${CMAKE_BINARY_DIR}/mpi-tmp/phys_${name}")
 endforeach()
 
-# The gas decomposition test again on two ranks (gas issue: -np 1 and -np 2 agree).
-if(TARGET phys_gas_parallel)
-  add_test(NAME physics/gas_parallel_np2 COMMAND mpirun --oversubscribe -np 2 $<TARGET_FILE:phys_gas_parallel>
-           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests)
-  set_tests_properties(physics/gas_parallel_np2 PROPERTIES LABELS physics ENVIRONMENT "${SB_TEST_ENV}" TIMEOUT 600)
-endif()
-
-# The DEM decomposition and the coupled step on two and four ranks (issue 10: 1, 2, 4
-# ranks agree to round-off).
-foreach(name dem_parallel couple_parallel)
-  if(TARGET phys_${name})
-    foreach(np 2 4)
+# Multi-rank variants are declared in the test's own source, by a line
+#   /* ctest: ranks 2 4 */
+# which adds physics/NAME_np2 and physics/NAME_np4 (mpirun -np N of the same program).
+foreach(src ${phys_tests})
+  get_filename_component(name ${src} NAME_WE)
+  file(STRINGS ${src} rank_decl REGEX "^/\\* ctest: ranks [0-9 ]+\\*/")
+  if(rank_decl)
+    string(REGEX REPLACE "^/\\* ctest: ranks ([0-9 ]+) \\*/.*" "\\1" ranks "${rank_decl}")
+    string(REPLACE " " ";" ranks "${ranks}")
+    foreach(np ${ranks})
       add_test(NAME physics/${name}_np${np} COMMAND mpirun --oversubscribe -np ${np} $<TARGET_FILE:phys_${name}>
                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests)
       set_tests_properties(physics/${name}_np${np} PROPERTIES LABELS physics ENVIRONMENT "${SB_TEST_ENV}" TIMEOUT 600)

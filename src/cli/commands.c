@@ -4,7 +4,7 @@
 
 const SbCommand sb_commands[] = {
     {"check", "validate a case file and print derived figures", SB_CHECK_USAGE, sb_cmd_check},
-    {"run", "simulate a case into a run directory (CFD-DEM, or DEM only; no spray yet)",
+    {"run", "simulate a case into a run directory (CFD-DEM with the spray, or DEM only)",
      SB_RUN_USAGE, sb_cmd_run},
     {"estimate", "engineering estimates: u_mf, u_t, Rayleigh step, evaporative dT",
      SB_ESTIMATE_USAGE, sb_cmd_estimate},

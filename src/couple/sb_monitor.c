@@ -38,9 +38,10 @@ static PetscErrorCode sb_distributor_pressure(SbGas gas, double *p0, double *pro
   PetscFunctionReturn(0);
 }
 
-/* Sum over the parcels of m g (1 - rho_g/rho_p) / (gas area of the row holding the centre). */
+/* Sum over the parcels of m g (1 - rho_g/rho_p) / (gas area of the row holding the centre),
+ * grav = |g| (along -y). */
 static PetscErrorCode sb_weight_over_area(SbGrid g, const SbParticles *p, double gas_mass,
-                                          double *out) {
+                                          double grav, double *out) {
   PetscInt ny = g->n[1];
   double *area, vol = 0, loc, all;
   PetscFunctionBegin;
@@ -61,7 +62,7 @@ static PetscErrorCode sb_weight_over_area(SbGrid g, const SbParticles *p, double
     while (j > 0 && area[j] == 0)
       j--;
     double rho_p = p->mass[i] / sb_sphere_volume(p->radius[i]);
-    if (area[j] > 0) loc += p->mass[i] * 9.81 * (1 - rho_g / rho_p) / area[j];
+    if (area[j] > 0) loc += p->mass[i] * grav * (1 - rho_g / rho_p) / area[j];
   }
   PetscCall(MPIU_Allreduce(&loc, &all, 1, MPI_DOUBLE, MPI_SUM, g->comm));
   *out = all;
@@ -75,6 +76,10 @@ PetscErrorCode sb_couple_monitor(SbCouple c, SbCoupleMonitor *m) {
   SbGasMonitor gm;
   SbCoupleTotals tot;
   PetscFunctionBegin;
+  /* |g| of the case (dem.gravity, along -y): the DEM's and the gas' gravity are both set
+   * from it */
+  const double *gv = sb_dem_params(sb_couple_dem(c))->gravity;
+  const double grav = sqrt(gv[0] * gv[0] + gv[1] * gv[1] + gv[2] * gv[2]);
   PetscCall(sb_gas_monitor(gas, &gm));
   sb_couple_totals(c, &tot);
   double alpha0 = 1, pex = 0;
@@ -82,8 +87,8 @@ PetscErrorCode sb_couple_monitor(SbCouple c, SbCoupleMonitor *m) {
   double A = sb_grid_inlet_area(sb_gas_grid(gas));
   m->dp_bed = m->p_row0 + (A > 0 ? tot.drag_low / (A * alpha0) : 0);
   m->dp_extrapolated = pex;
-  m->dp_gas = A > 0 ? gm.mass * 9.81 / A : 0;
-  PetscCall(sb_weight_over_area(sb_gas_grid(gas), p, gm.mass, &m->dp_weight));
+  m->dp_gas = A > 0 ? gm.mass * grav / A : 0;
+  PetscCall(sb_weight_over_area(sb_gas_grid(gas), p, gm.mass, grav, &m->dp_weight));
   double loc[3] = {0, 0, 0}, all[3], tmin = INFINITY, tmax = -INFINITY;
   for (int i = 0; i < p->n_owned; i++) {
     loc[0] += p->mass[i];

@@ -1,3 +1,4 @@
+/* ctest: ranks 2 4 */
 /* The coupled CFD-DEM step on several ranks (couple/sb_exchange.h, dem/sb_dem_mpi.h)
  * changes the trajectories by round-off only.  A bubbling bed of 2000 parcels (650 um
  * particles, delta_CG = 4, Beetstra drag) at 60 degC in a 5.46 cm square duct under N2 at

@@ -1,3 +1,4 @@
+/* ctest: ranks 2 4 */
 /* The DEM decomposition (dem/sb_dem_mpi.h) changes the trajectories by round-off only: an
  * agitated bed of 2000 parcels (2.6 mm, Table 4 materials, random velocities of 0.5 m/s,
  * gravity) falling in a closed 5 cm box, 600 steps of 1e-4 s (120 coupling intervals of

@@ -1,3 +1,4 @@
+/* ctest: ranks 2 */
 /* The decomposition does not change the answer: a small case with everything switched
  * on (cylinder with a nozzle shaft, hot humid inlet, point source, porous region with
  * exchange coefficient, heat and vapour sources, Smagorinsky, gravity) run on all ranks

@@ -49,6 +49,8 @@ PetscErrorCode sb_cmd_check(int argc, char **argv) {
            s.gas.inlet_temperature, e.rho_in);
     printf("  u superficial     %.4g m/s = %.2f u_mf (u_mf %.4g m/s, Wen-Yu; u_t %.3g m/s)\n",
            e.u_superficial, e.u_superficial / e.u_mf, e.u_mf, e.u_terminal);
+    printf("  gas section       %.5g m2 in the grid (%+.2f %% of the distributor), u %.4g m/s\n",
+           e.grid_area, 100 * (e.grid_area / e.base_area - 1), e.u_grid);
     printf("  grid              %lld x %lld x %lld cells of %g mm (%.2f parcel diameters)\n", e.nx,
            e.ny, e.nz, s.gas.cell_size * 1e3, e.cells_per_parcel);
     printf("  time steps        CFD %g s, DEM %g s (%g sub-steps)\n", s.gas.timestep,

@@ -40,6 +40,9 @@ PetscErrorCode sb_cmd_estimate(int argc, char **argv) {
     sb_json_number(j, "gas_mass_flow", s.gas.mass_flow);
     sb_json_number(j, "rho_inlet", e.rho_in);
     sb_json_number(j, "u_superficial", e.u_superficial);
+    sb_json_number(j, "distributor_area", e.base_area);
+    sb_json_number(j, "grid_gas_section", e.grid_area);
+    sb_json_number(j, "u_superficial_grid", e.u_grid);
     sb_json_number(j, "u_mf", e.u_mf);
     sb_json_number(j, "u_terminal", e.u_terminal);
     sb_json_number(j, "dt_rayleigh", e.dt_rayleigh);
@@ -52,6 +55,8 @@ PetscErrorCode sb_cmd_estimate(int argc, char **argv) {
   } else {
     printf("n_parcels            %lld\n", e.n_parcels);
     printf("u_superficial        %.6g m/s\n", e.u_superficial);
+    printf("u_superficial_grid   %.6g m/s (gas section of the grid %.6g m2)\n", e.u_grid,
+           e.grid_area);
     printf("u_mf (Wen-Yu)        %.6g m/s\n", e.u_mf);
     printf("u_terminal           %.6g m/s\n", e.u_terminal);
     printf("dt_rayleigh          %.6g s\n", e.dt_rayleigh);

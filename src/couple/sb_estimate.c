@@ -2,6 +2,7 @@
 #include "closure/sb_closure.h"
 #include "closure/sb_contact.h"
 #include "core/sb_log.h"
+#include "grid/sb_grid.h"
 #include "thermo/sb_thermo.h"
 #include <math.h>
 
@@ -17,6 +18,8 @@ void sb_estimate_compute(const SbSetup *s, SbEstimate *e) {
   e->mu_in = sb_thermo_viscosity(g->inlet_temperature, g->inlet_humidity);
   e->cp_in = sb_thermo_cp(g->inlet_temperature, g->inlet_humidity);
   e->u_superficial = g->mass_flow / (e->rho_in * e->base_area);
+  e->grid_area = sb_grid_layout_base_area(&s->apparatus, g->cell_size);
+  e->u_grid = e->grid_area > 0 ? g->mass_flow / (e->rho_in * e->grid_area) : 0;
   e->u_mf = sb_closure_umf_wenyu(b->particle_diameter, b->particle_density, e->rho_in, e->mu_in);
   e->u_terminal =
       sb_closure_terminal_velocity(b->particle_diameter, b->particle_density, e->rho_in, e->mu_in);
@@ -60,6 +63,13 @@ int sb_estimate_warn(const SbSetup *s, const SbEstimate *e) {
     sb_warn("superficial velocity %.3g m/s exceeds the terminal velocity %.3g m/s: particles will "
             "be blown out",
             e->u_superficial, e->u_terminal);
+    n++;
+  }
+  if (s->gas.enabled && e->grid_area > 0 && fabs(e->grid_area / e->base_area - 1) > 0.05) {
+    sb_warn("the grid's gas section %.4g m2 is %+.1f %% of the distributor area %.4g m2 (staircase "
+            "walls of %g mm cells): the gas flows at %.3g m/s instead of %.3g m/s",
+            e->grid_area, 100 * (e->grid_area / e->base_area - 1), e->base_area,
+            s->gas.cell_size * 1e3, e->u_grid, e->u_superficial);
     n++;
   }
   if (s->gas.enabled && e->cells_per_parcel < 3 - 1e-9) {

@@ -2,6 +2,8 @@
  *
  *   n_parcels    = M_bed / (rho_p pi (delta_CG d_p)^3 / 6)
  *   u_superficial = m_gas / (rho_g(T_in, p, y_in) A_distributor)
+ *   u_grid        = m_gas / (rho_g A_grid): the gas section A_grid that the grid's bottom
+ *                   row really has (its fluid cells; staircase walls of round shapes)
  *   u_mf (Wen-Yu), u_t (single sphere) for the ORIGINAL particle in the inlet gas
  *   dt_rayleigh for a parcel (radius delta_CG d_p / 2) of the softer material
  *   delta_T_evaporation by the shortcut (29) with the case's inlet mass flow and c_p(T_in)
@@ -17,6 +19,7 @@ typedef struct {
   double parcel_diameter, particles_per_parcel, parcel_mass;
   double base_area, rho_in, mu_in, cp_in;
   double u_superficial, u_mf, u_terminal;
+  double grid_area, u_grid;     /* the grid's gas section of the bottom row, m2, and its velocity */
   double dt_rayleigh, dt_ratio; /* dt_DEM / dt_rayleigh */
   double cells_per_parcel;      /* cell size / parcel diameter */
   long long nx, ny, nz;         /* grid of the bounding box */

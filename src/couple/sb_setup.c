@@ -1,4 +1,6 @@
 #include "couple/sb_setup.h"
+#include "grid/sb_grid.h"
+#include <stdio.h>
 #include <string.h>
 
 static PetscErrorCode sb_setup_read_time(SbCase c, SbTimeOptions *t) {
@@ -86,6 +88,25 @@ static PetscErrorCode sb_setup_read_all(SbCase c, SbSetup *s) {
   PetscFunctionReturn(0);
 }
 
+/* The gas grid must fit the apparatus: a box base that is no whole number of cells
+ * would leave gas cells beyond the particle walls (docs/coupling.md, "Grid"). */
+static PetscErrorCode sb_setup_check_grid(SbCase c, const SbSetup *s) {
+  const SbApparatus *a = &s->apparatus;
+  double h = s->gas.cell_size;
+  PetscFunctionBegin;
+  if (!s->gas.enabled || !(h > 0) || sb_apparatus_cells_fit(a, h)) PetscFunctionReturn(0);
+  double fit = sb_apparatus_fitting_cell(a, h), A = sb_apparatus_base_area(a);
+  double Ag = sb_grid_layout_base_area(a, h);
+  char hint[96] = "a size that divides both sides";
+  if (fit > 0) snprintf(hint, sizeof hint, "%.6g mm (the nearest that divides both)", fit * 1e3);
+  PetscCall(sb_case_error(c, "gas.cell_size",
+                          "%.6g mm cells do not fit the box's base of %.6g x %.6g mm: the gas "
+                          "section would be %.4g m2 against the apparatus' %.4g m2, gas "
+                          "bypassing the bed beside the walls; use %s",
+                          h * 1e3, a->base_length * 1e3, a->base_width * 1e3, Ag, A, hint));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode sb_setup_read(SbCase c, SbSetup *s) {
   PetscFunctionBegin;
   if (!sb_case_explaining(c)) {
@@ -98,5 +119,6 @@ PetscErrorCode sb_setup_read(SbCase c, SbSetup *s) {
     PetscCall(sb_case_check_unknown(c));
   }
   PetscCall(sb_setup_read_all(c, s));
+  if (!sb_case_explaining(c)) PetscCall(sb_setup_check_grid(c, s));
   PetscFunctionReturn(0);
 }

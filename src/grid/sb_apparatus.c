@@ -144,3 +144,29 @@ int sb_apparatus_inside(const SbApparatus *a, const double x[3]) {
   if (a->shape == SB_SHAPE_BOX) return fabs(x[0]) <= 0.5 * lx && fabs(x[2]) <= 0.5 * lz;
   return x[0] * x[0] + x[2] * x[2] <= 0.25 * d * d;
 }
+
+/* |L/h - round(L/h)| small: L is a whole number of cells. */
+static int sb_whole_cells(double L, double h) {
+  double q = L / h;
+  return fabs(q - round(q)) < 1e-6 * fmax(1, q);
+}
+
+int sb_apparatus_cells_fit(const SbApparatus *a, double h) {
+  if (a->shape != SB_SHAPE_BOX) return 1;
+  return sb_whole_cells(a->base_length, h) && sb_whole_cells(a->base_width, h);
+}
+
+double sb_apparatus_fitting_cell(const SbApparatus *a, double h) {
+  if (sb_apparatus_cells_fit(a, h)) return h;
+  if (a->shape != SB_SHAPE_BOX || !(h > 0)) return 0;
+  /* search outwards from the cell count nearest to h along the longer side */
+  double L = fmax(a->base_length, a->base_width);
+  long n0 = lround(L / h);
+  if (n0 < 1) n0 = 1;
+  for (long dn = 0; dn <= 3 * n0; dn++)
+    for (int sgn = -1; sgn <= 1; sgn += 2) {
+      long n = n0 + sgn * dn;
+      if (2 * n >= n0 && sb_apparatus_cells_fit(a, L / n)) return L / n;
+    }
+  return 0;
+}

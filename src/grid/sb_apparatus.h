@@ -35,3 +35,11 @@ double sb_apparatus_volume_below(const SbApparatus *a, double y);
 void sb_apparatus_bounds(const SbApparatus *a, double lo[3], double hi[3]);
 /* 1 when the point lies inside the apparatus (gas side). */
 int sb_apparatus_inside(const SbApparatus *a, const double x[3]);
+/* 1 when cells of edge h fit the apparatus' base: a box whose base length and width are
+ * whole multiples of h (within 1e-6), or any round shape (whose walls are staircases
+ * anyway).  A box base that is not leaves a strip of gas cells beyond the particle
+ * walls, where the gas bypasses the bed. */
+int sb_apparatus_cells_fit(const SbApparatus *a, double h);
+/* The cell size nearest to h that fits (h itself when it does; a box: L/n for the longer
+ * base side L that divides the other side too, between h/4 and 2 h), 0 if none. */
+double sb_apparatus_fitting_cell(const SbApparatus *a, double h);

@@ -2,24 +2,52 @@
 #include "core/sb_error.h"
 #include <math.h>
 
+void sb_grid_layout(const SbApparatus *app, double h, PetscInt n[3], double origin[3],
+                    PetscInt *ny_fluid) {
+  double lo[3], hi[3];
+  sb_apparatus_bounds(app, lo, hi);
+  for (int d = 0; d < 3; d += 2) {
+    n[d] = (PetscInt)ceil((hi[d] - lo[d]) / h - 1e-9) + 2;
+    origin[d] = 0.5 * (lo[d] + hi[d]) - 0.5 * n[d] * h;
+  }
+  *ny_fluid = (PetscInt)ceil(app->height / h - 1e-9);
+  n[1] = *ny_fluid + 1;
+  origin[1] = 0;
+}
+
+/* The rule of sb_grid_create for a cell of the apparatus (before solid bodies). */
+static int sb_grid_layout_fluid(const SbApparatus *app, const PetscInt n[3], PetscInt ny_fluid,
+                                PetscInt i, PetscInt j, PetscInt k, double x[3]) {
+  /* The top row may reach above apparatus.height (rows are ceil(height/h)): it has the
+   * cross-section at that height, so that it always carries gas to the outlet. */
+  if (x[1] > app->height) x[1] = app->height;
+  return j < ny_fluid && i > 0 && i < n[0] - 1 && k > 0 && k < n[2] - 1 &&
+         sb_apparatus_inside(app, x);
+}
+
+double sb_grid_layout_base_area(const SbApparatus *app, double h) {
+  PetscInt n[3], ny;
+  double o[3];
+  long cells = 0;
+  if (!(h > 0)) return 0;
+  sb_grid_layout(app, h, n, o, &ny);
+  for (PetscInt k = 0; k < n[2]; k++)
+    for (PetscInt i = 0; i < n[0]; i++) {
+      double x[3] = {o[0] + (i + 0.5) * h, 0.5 * h, o[2] + (k + 0.5) * h};
+      cells += sb_grid_layout_fluid(app, n, ny, i, 0, k, x);
+    }
+  return cells * h * h;
+}
+
 PetscErrorCode sb_grid_create(MPI_Comm comm, const SbApparatus *app, double h, SbGrid *out) {
   SbGrid g;
-  double lo[3], hi[3];
   PetscFunctionBegin;
   SB_USER_CHECK(h > 0, "gas.cell_size: must be positive; set e.g. \"7.8 mm\"");
   PetscCall(PetscNew(&g));
   g->comm = comm;
   g->app = *app;
   g->h = h;
-  sb_apparatus_bounds(app, lo, hi);
-  for (int d = 0; d < 3; d += 2) {
-    PetscInt n = (PetscInt)ceil((hi[d] - lo[d]) / h - 1e-9);
-    g->n[d] = n + 2;
-    g->origin[d] = 0.5 * (lo[d] + hi[d]) - 0.5 * g->n[d] * h;
-  }
-  g->ny_fluid = (PetscInt)ceil(app->height / h - 1e-9);
-  g->n[1] = g->ny_fluid + 1;
-  g->origin[1] = 0;
+  sb_grid_layout(app, h, g->n, g->origin, &g->ny_fluid);
   SB_USER_CHECK(g->n[0] >= 3 && g->n[2] >= 3 && g->ny_fluid >= 1,
                 "gas.cell_size: %g m is too coarse for the apparatus; use a smaller cell", h);
   /* Ranks split the cross-section, not the height: the bed lies at the bottom, and columns
@@ -43,11 +71,7 @@ PetscErrorCode sb_grid_create(MPI_Comm comm, const SbApparatus *app, double h, S
       for (PetscInt i = g->gxs[0]; i < g->gxs[0] + g->gxm[0]; i++) {
         double x[3];
         sb_grid_cell_center(g, i, j, k, x);
-        /* The top row may reach above apparatus.height (rows are ceil(height/h)): it has
-         * the cross-section at that height, so that it always carries gas to the outlet. */
-        if (x[1] > app->height) x[1] = app->height;
-        int in = j < g->ny_fluid && i > 0 && i < g->n[0] - 1 && k > 0 && k < g->n[2] - 1 &&
-                 sb_apparatus_inside(app, x);
+        int in = sb_grid_layout_fluid(app, g->n, g->ny_fluid, i, j, k, x);
         g->cell[sb_grid_gidx(g, i, j, k)] = in ? SB_CELL_FLUID : SB_CELL_SOLID;
       }
   *out = g;

@@ -8,7 +8,8 @@
  *                   the cross-section at that height) and in no
  *                   added solid body (nozzle shafts, inserts);
  *   SB_CELL_SOLID   otherwise (walls are the faces between fluid and solid cells:
- *                   staircase boundaries, exact for a box whose sides are multiples of h);
+ *                   staircase boundaries, exact for a box whose sides are multiples of h;
+ *                   a coupled case with a box base that is not is refused, couple/sb_setup.c);
  *   SB_CELL_OUTLET  the row j = ny above a fluid cell of the top row: its low face is
  *                   the pressure outlet at y = ny h.
  * The inlet is the low face (y = 0) of every fluid cell of row j = 0.
@@ -41,6 +42,15 @@ struct SbGrid_ {
   PetscBool finalized;
 };
 
+/* The layout sb_grid_create gives an apparatus with cells of edge h: cells per direction
+ * (with the solid ring and the outlet row), the low corner, the rows below the outlet. */
+void sb_grid_layout(const SbApparatus *app, double h, PetscInt n[3], double origin[3],
+                    PetscInt *ny_fluid);
+/* The gas section of that layout's bottom row (its fluid cells times h^2, before solid
+ * bodies such as nozzle shafts), m2: what the inlet really has.  It equals the
+ * apparatus' base area for a box whose base sides are whole multiples of h
+ * (sb_apparatus_cells_fit); round and tapered walls are staircases. */
+double sb_grid_layout_base_area(const SbApparatus *app, double h);
 /* The grid for an apparatus with cells of edge h; masks are not final until
  * sb_grid_finalize (after adding solid bodies). */
 PetscErrorCode sb_grid_create(MPI_Comm comm, const SbApparatus *app, double h, SbGrid *g);

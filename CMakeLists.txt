@@ -99,8 +99,11 @@ foreach(src ${unit_tests})
   target_link_libraries(${name} PRIVATE sb_${mod} PkgConfig::CMOCKA)
   add_test(NAME unit/${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests)
   file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/mpi-tmp/${name})
+  # The unit tests run with LeakSanitizer on in the sanitizer build (ASAN_OPTIONS below
+  # overrides SB_TEST_ENV's): whole stacks, so that tests/lsan.supp can name the MPI and
+  # PETSc initialisation that keeps memory until exit; a leak of our code fails the test.
   set_tests_properties(unit/${name} PROPERTIES LABELS unit TIMEOUT 300
-    ENVIRONMENT "${SB_TEST_ENV};OMPI_MCA_orte_tmpdir_base=${CMAKE_BINARY_DIR}/mpi-tmp/${name}")
+    ENVIRONMENT "${SB_TEST_ENV};OMPI_MCA_orte_tmpdir_base=${CMAKE_BINARY_DIR}/mpi-tmp/${name};ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0:abort_on_error=0;LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/lsan.supp:print_suppressions=0")
 endforeach()
 
 # Physics validation tests: tests/physics/*.c, linked against the whole library.

@@ -157,12 +157,12 @@ static int sb_column_ci(const SbCsv *c, const char *name) {
   return -1;
 }
 
-static PetscErrorCode sb_read_profile(const char *path, double xy, double zs, double dx_given,
-                                      SbSurface *s) {
-  SbCsv *c;
-  PetscFunctionBegin;
-  PetscCall(sb_csv_read(path, 3, &c));
+/* The profile of the table c into s (s->z allocated here; the caller frees the surface
+ * on error). */
+static PetscErrorCode sb_profile_from_csv(const SbCsv *c, const char *path, double xy, double zs,
+                                          double dx_given, double *x, SbSurface *s) {
   int cx = sb_column_ci(c, "x"), cz = sb_column_ci(c, "z"), n = c->nrow;
+  PetscFunctionBegin;
   SB_USER_CHECK(cz >= 0,
                 "%s:%d: no column 'z'; a profile needs the columns x,z (or z and '# dx = ...')",
                 path, c->header_line);
@@ -178,49 +178,60 @@ static PetscErrorCode sb_read_profile(const char *path, double xy, double zs, do
     PetscCall(sb_csv_number(c, i, cz, &s->z[i]));
     s->z[i] *= zs;
   }
-  if (cx >= 0) {
-    double *x;
-    PetscCall(PetscMalloc1(n, &x));
-    for (int i = 0; i < n; i++) {
-      PetscCall(sb_csv_number(c, i, cx, &x[i]));
-      x[i] *= xy;
-    }
-    for (int i = 1; i < n; i++)
-      SB_USER_CHECK(x[i] > x[i - 1], "%s:%d: x = %s does not increase; sort the profile by x", path,
-                    c->line[i], sb_csv_cell(c, i, cx));
-    double dx = (x[n - 1] - x[0]) / (n - 1), *step;
-    char g[2][32]; /* PETSc's %g writes "2." for 2 */
-    /* Each step within 10 % of the median step (a gap or a repeat shows at its line), each
-     * point within half a spacing of the uniform grid (no slow drift). */
-    PetscCall(PetscMalloc1(n - 1, &step));
-    for (int i = 1; i < n; i++)
-      step[i - 1] = x[i] - x[i - 1];
-    double med = sb_roughness_median(step, n - 1);
-    PetscCall(PetscFree(step));
-    snprintf(g[0], sizeof g[0], "%.6g", med / xy);
-    for (int i = 1; i < n; i++)
-      SB_USER_CHECK(fabs(x[i] - x[i - 1] - med) <= 0.1 * med &&
-                        fabs(x[i] - x[0] - i * dx) <= 0.5 * dx,
-                    "%s:%d: x = %s is off the uniform grid of spacing %s (in the file's unit); "
-                    "resample the profile to uniform spacing",
-                    path, c->line[i], sb_csv_cell(c, i, cx), g[0]);
-    snprintf(g[0], sizeof g[0], "%.6g", dx);
-    snprintf(g[1], sizeof g[1], "%.6g", dx_given);
-    SB_USER_CHECK(!(dx_given > 0) || fabs(dx_given - dx) <= 0.01 * dx,
-                  "%s: the spacing of the x column (%s m) differs from dx (%s m); drop dx", path,
-                  g[0], g[1]);
-    s->dx = dx;
-    PetscCall(PetscFree(x));
-  } else
+  if (cx < 0) {
     s->dx = dx_given;
-  PetscCall(sb_csv_destroy(&c));
+    PetscFunctionReturn(0);
+  }
+  for (int i = 0; i < n; i++) {
+    PetscCall(sb_csv_number(c, i, cx, &x[i]));
+    x[i] *= xy;
+  }
+  for (int i = 1; i < n; i++)
+    SB_USER_CHECK(x[i] > x[i - 1], "%s:%d: x = %s does not increase; sort the profile by x", path,
+                  c->line[i], sb_csv_cell(c, i, cx));
+  double dx = (x[n - 1] - x[0]) / (n - 1), *step;
+  char g[2][32]; /* PETSc's %g writes "2." for 2 */
+  /* Each step within 10 % of the median step (a gap or a repeat shows at its line), each
+   * point within half a spacing of the uniform grid (no slow drift). */
+  PetscCall(PetscMalloc1(n - 1, &step));
+  for (int i = 1; i < n; i++)
+    step[i - 1] = x[i] - x[i - 1];
+  double med = sb_roughness_median(step, n - 1);
+  PetscCall(PetscFree(step));
+  snprintf(g[0], sizeof g[0], "%.6g", med / xy);
+  for (int i = 1; i < n; i++)
+    SB_USER_CHECK(fabs(x[i] - x[i - 1] - med) <= 0.1 * med &&
+                      fabs(x[i] - x[0] - i * dx) <= 0.5 * dx,
+                  "%s:%d: x = %s is off the uniform grid of spacing %s (in the file's unit); "
+                  "resample the profile to uniform spacing",
+                  path, c->line[i], sb_csv_cell(c, i, cx), g[0]);
+  snprintf(g[0], sizeof g[0], "%.6g", dx);
+  snprintf(g[1], sizeof g[1], "%.6g", dx_given);
+  SB_USER_CHECK(!(dx_given > 0) || fabs(dx_given - dx) <= 0.01 * dx,
+                "%s: the spacing of the x column (%s m) differs from dx (%s m); drop dx", path,
+                g[0], g[1]);
+  s->dx = dx;
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode sb_read_map(const char *path, double zs, double dx, double dy, SbSurface *s) {
+/* One cleanup path: the table and the x column are freed whatever the profile's fault. */
+static PetscErrorCode sb_read_profile(const char *path, double xy, double zs, double dx_given,
+                                      SbSurface *s) {
   SbCsv *c;
+  double *x;
   PetscFunctionBegin;
-  PetscCall(sb_csv_read_noheader(path, &c));
+  PetscCall(sb_csv_read(path, 3, &c));
+  PetscCall(PetscMalloc1(c->nrow, &x));
+  PetscErrorCode ierr = sb_profile_from_csv(c, path, xy, zs, dx_given, x, s);
+  PetscCall(PetscFree(x));
+  PetscCall(sb_csv_destroy(&c));
+  PetscCall(ierr);
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode sb_map_from_csv(const SbCsv *c, const char *path, double zs, double dx,
+                                      double dy, SbSurface *s) {
+  PetscFunctionBegin;
   SB_USER_CHECK(dx > 0, "%s: a height map needs its spacing; add '# dx = 0.5 um' or give --dx",
                 path);
   s->nx = c->ncol;
@@ -238,7 +249,16 @@ static PetscErrorCode sb_read_map(const char *path, double zs, double dx, double
                     path, c->line[j], i + 1, t);
       s->z[(size_t)j * s->nx + i] = v * zs;
     }
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode sb_read_map(const char *path, double zs, double dx, double dy, SbSurface *s) {
+  SbCsv *c;
+  PetscFunctionBegin;
+  PetscCall(sb_csv_read_noheader(path, &c));
+  PetscErrorCode ierr = sb_map_from_csv(c, path, zs, dx, dy, s);
   PetscCall(sb_csv_destroy(&c));
+  PetscCall(ierr);
   PetscFunctionReturn(0);
 }
 

@@ -33,6 +33,27 @@ typedef struct {
   size_t cd, ncd; /* central directory offset and entry count */
 } SbZip;
 
+/* The end of the central directory of the archive read into z->buf. */
+static PetscErrorCode sb_zip_find_directory(SbZip *z) {
+  PetscFunctionBegin;
+  /* End of central directory: the last signature within 64 KiB + 22 of the end. */
+  size_t lo = z->size > 22 + 65535 ? z->size - 22 - 65535 : 0;
+  for (size_t p = z->size - 22 + 1; p-- > lo;)
+    if (sb_le32(z->buf + p) == 0x06054b50) {
+      z->ncd = sb_le16(z->buf + p + 10);
+      z->cd = sb_le32(z->buf + p + 16);
+      SB_USER_CHECK(z->cd < z->size && z->ncd > 0,
+                    "%s: the zip directory is damaged or empty (ZIP64 is not supported); "
+                    "export the X3P file again",
+                    z->path);
+      PetscFunctionReturn(0);
+    }
+  SB_USER_ERROR("%s: no zip directory found: not an X3P file or truncated; export it again",
+                z->path);
+  PetscFunctionReturn(0);
+}
+
+/* The archive read whole; on any error nothing stays allocated. */
 static PetscErrorCode sb_zip_open(const char *path, SbZip *z) {
   PetscFunctionBegin;
   memset(z, 0, sizeof *z);
@@ -50,20 +71,43 @@ static PetscErrorCode sb_zip_open(const char *path, SbZip *z) {
   PetscCall(PetscMalloc1(z->size, &z->buf));
   size_t got = fread(z->buf, 1, z->size, f);
   fclose(f);
+  PetscErrorCode ierr = got == z->size ? sb_zip_find_directory(z) : 0;
+  if (got != z->size || ierr) PetscCall(PetscFree(z->buf));
   SB_USER_CHECK(got == z->size, "%s: read error; check the file", path);
-  /* End of central directory: the last signature within 64 KiB + 22 of the end. */
-  size_t lo = z->size > 22 + 65535 ? z->size - 22 - 65535 : 0;
-  for (size_t p = z->size - 22 + 1; p-- > lo;)
-    if (sb_le32(z->buf + p) == 0x06054b50) {
-      z->ncd = sb_le16(z->buf + p + 10);
-      z->cd = sb_le32(z->buf + p + 16);
-      SB_USER_CHECK(z->cd < z->size && z->ncd > 0,
-                    "%s: the zip directory is damaged or empty (ZIP64 is not supported); "
-                    "export the X3P file again",
-                    path);
-      PetscFunctionReturn(0);
-    }
-  SB_USER_ERROR("%s: no zip directory found: not an X3P file or truncated; export it again", path);
+  PetscCall(ierr);
+  PetscFunctionReturn(0);
+}
+
+/* Inflate (or copy) member `name`'s data into out (usize bytes), checking its CRC. */
+static PetscErrorCode sb_zip_extract(const SbZip *z, const char *name, uint32_t method,
+                                     uint32_t crc, size_t data, uint32_t csize, uint32_t usize,
+                                     unsigned char *out) {
+  PetscFunctionBegin;
+  if (method == 0) {
+    SB_USER_CHECK(csize == usize, "%s: member %s: stored sizes differ; export it again", z->path,
+                  name);
+    memcpy(out, z->buf + data, usize);
+  } else if (method == 8) {
+    z_stream s;
+    memset(&s, 0, sizeof s);
+    SB_USER_CHECK(inflateInit2(&s, -MAX_WBITS) == Z_OK, "%s: zlib failed to start", z->path);
+    s.next_in = z->buf + data;
+    s.avail_in = csize;
+    s.next_out = out;
+    s.avail_out = usize;
+    int rc = inflate(&s, Z_FINISH);
+    size_t total = s.total_out;
+    inflateEnd(&s);
+    SB_USER_CHECK(rc == Z_STREAM_END && total == usize,
+                  "%s: member %s does not inflate (damaged archive); export it again", z->path,
+                  name);
+  } else
+    SB_USER_ERROR("%s: member %s uses zip compression method %u; only stored and "
+                  "deflated members are supported",
+                  z->path, name, (unsigned)method);
+  SB_USER_CHECK(crc32(0L, out, usize) == crc,
+                "%s: member %s fails its CRC check (damaged archive); export it again", z->path,
+                name);
   PetscFunctionReturn(0);
 }
 
@@ -98,31 +142,9 @@ static PetscErrorCode sb_zip_member(const SbZip *z, const char *name, unsigned c
       SB_USER_CHECK(data + csize <= z->size, "%s: member %s is truncated; export it again", z->path,
                     name);
       PetscCall(PetscMalloc1(usize + 1, out));
-      if (method == 0) {
-        SB_USER_CHECK(csize == usize, "%s: member %s: stored sizes differ; export it again",
-                      z->path, name);
-        memcpy(*out, z->buf + data, usize);
-      } else if (method == 8) {
-        z_stream s;
-        memset(&s, 0, sizeof s);
-        SB_USER_CHECK(inflateInit2(&s, -MAX_WBITS) == Z_OK, "%s: zlib failed to start", z->path);
-        s.next_in = z->buf + data;
-        s.avail_in = csize;
-        s.next_out = *out;
-        s.avail_out = usize;
-        int rc = inflate(&s, Z_FINISH);
-        size_t total = s.total_out;
-        inflateEnd(&s);
-        SB_USER_CHECK(rc == Z_STREAM_END && total == usize,
-                      "%s: member %s does not inflate (damaged archive); export it again", z->path,
-                      name);
-      } else
-        SB_USER_ERROR("%s: member %s uses zip compression method %u; only stored and "
-                      "deflated members are supported",
-                      z->path, name, (unsigned)method);
-      SB_USER_CHECK(crc32(0L, *out, usize) == crc,
-                    "%s: member %s fails its CRC check (damaged archive); export it again", z->path,
-                    name);
+      PetscErrorCode ierr = sb_zip_extract(z, name, method, crc, data, csize, usize, *out);
+      if (ierr) PetscCall(PetscFree(*out));
+      PetscCall(ierr);
       (*out)[usize] = 0;
       *n = usize;
       *found = 1;
@@ -231,15 +253,21 @@ static double sb_decode(const unsigned char *p, char type) {
   }
 }
 
-PetscErrorCode sb_x3p_read(const char *path, SbSurface *s) {
+/* The buffers of one read, freed by sb_x3p_read whatever the file's fault. */
+typedef struct {
   SbZip z;
+  unsigned char *xmlb, *bin, *valid;
+} SbX3pRead;
+
+static PetscErrorCode sb_x3p_parse(const char *path, SbX3pRead *r, SbSurface *s) {
+  SbZip z = r->z;
   unsigned char *xmlb = NULL, *bin = NULL, *valid = NULL;
   size_t nx_ml, nbin = 0, nvalid = 0;
   int found;
   char t[256];
   PetscFunctionBegin;
-  PetscCall(sb_zip_open(path, &z));
-  PetscCall(sb_zip_member(&z, "main.xml", &xmlb, &nx_ml, &found));
+  PetscCall(sb_zip_member(&z, "main.xml", &r->xmlb, &nx_ml, &found));
+  xmlb = r->xmlb;
   SB_USER_CHECK(found, "%s: a zip archive without main.xml: not an X3P file", path);
   const char *xml = (const char *)xmlb;
   const char *r1b, *r1e;
@@ -293,7 +321,8 @@ PetscErrorCode sb_x3p_read(const char *path, SbSurface *s) {
   s->dy = sy > 1 ? inc[1] : 0;
   char link[256];
   if (sb_xml_text(xml, nx_ml, "Record3/DataLink/PointDataLink", link, sizeof link)) {
-    PetscCall(sb_zip_member(&z, link, &bin, &nbin, &found));
+    PetscCall(sb_zip_member(&z, link, &r->bin, &nbin, &found));
+    bin = r->bin;
     SB_USER_CHECK(found, "%s: X3P point data %s is missing from the archive", path, link);
     SB_USER_CHECK(nbin == N * nbytes,
                   "%s: X3P point data %s has %lld bytes, %lld expected for %lld points of type %c",
@@ -301,7 +330,8 @@ PetscErrorCode sb_x3p_read(const char *path, SbSurface *s) {
     for (size_t k = 0; k < N; k++)
       s->z[k] = zoff + zinc * sb_decode(bin + k * nbytes, type);
     if (sb_xml_text(xml, nx_ml, "Record3/DataLink/ValidPointsLink", link, sizeof link)) {
-      PetscCall(sb_zip_member(&z, link, &valid, &nvalid, &found));
+      PetscCall(sb_zip_member(&z, link, &r->valid, &nvalid, &found));
+      valid = r->valid;
       SB_USER_CHECK(found, "%s: X3P valid-points mask %s is missing from the archive", path, link);
       /* Point k is bit k % 8 (least significant first) of byte k / 8; 1 = valid. */
       SB_USER_CHECK(nvalid * 8 >= N, "%s: X3P valid-points mask %s is too short", path, link);
@@ -336,9 +366,18 @@ PetscErrorCode sb_x3p_read(const char *path, SbSurface *s) {
                   "%s: X3P point %lld (x index %lld, y index %lld) is not a finite number; crop "
                   "or fill missing points first",
                   path, (long long)k + 1, (long long)(k % (size_t)sx), (long long)(k / (size_t)sx));
-  PetscCall(PetscFree(valid));
-  PetscCall(PetscFree(bin));
-  PetscCall(PetscFree(xmlb));
-  PetscCall(PetscFree(z.buf));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_x3p_read(const char *path, SbSurface *s) {
+  SbX3pRead r = {.xmlb = NULL, .bin = NULL, .valid = NULL};
+  PetscFunctionBegin;
+  PetscCall(sb_zip_open(path, &r.z));
+  PetscErrorCode ierr = sb_x3p_parse(path, &r, s);
+  PetscCall(PetscFree(r.valid));
+  PetscCall(PetscFree(r.bin));
+  PetscCall(PetscFree(r.xmlb));
+  PetscCall(PetscFree(r.z.buf));
+  PetscCall(ierr);
   PetscFunctionReturn(0);
 }

@@ -98,7 +98,9 @@ int sb_estimate_warn(const SbSetup *s, const SbEstimate *e) {
       n++;
     }
   }
-  if (s->time.end < s->track.t_evap_window || s->time.end < s->track.impact_window) {
+  /* the windows matter only where events are recorded: tracking on and a spray */
+  if (s->track.enabled && s->spray.rate > 0 &&
+      (s->time.end < s->track.t_evap_window || s->time.end < s->track.impact_window)) {
     sb_warn("time.end = %g s is shorter than a sampling window (track.*_window): every event is "
             "sampled",
             s->time.end);

@@ -5,7 +5,8 @@
 # and run refuse it in one line naming the nearest size that fits; check and estimate
 # print the gas section the grid really has (the demo's 8 cm cylinder in 7.8 mm cells:
 # 89 cells whose centres lie in the circle, counted here by hand, +7.7 %); scaleup moves
-# the lab's 7.8 mm to 7.8125 mm on the GF25's 1 m x 0.25 m base and says so.
+# the lab's 7.8 mm to 7.8125 mm on the GF25's 1 m x 0.25 m base and says so.  check warns
+# about the sampling windows only where events are recorded.
 source "$(dirname "$0")/lib/prelude.bash"
 demo="$SRC/cases/demo/demo.cfg"
 box=(--set 'apparatus.shape="box"' --set 'apparatus.base_length=44 mm'
@@ -40,4 +41,10 @@ for c in "$SRC"/cases/gf25/gf25-*.cfg "$SRC"/cases/gf25/reduced/*.cfg; do
   "$SPRAYBED" check "$c" >"$tmp/o" 2>&1
   check "$(basename "$c"): valid, gas section = distributor" "grep -q '(+0.00 % of the distributor)' '$tmp/o'"
 done
+# check's warnings concern what the case does: the sampling windows only with tracking on
+# and a spray (an isothermal bed without spray warned about them)
+"$SPRAYBED" check "$demo" --set 'spray.rate=0 g/min' --set 'time.end=1 s' >/dev/null 2>"$tmp/w0"
+"$SPRAYBED" check "$demo" --set 'time.end=1 s' >/dev/null 2>"$tmp/w1"
+check "no window warning without a spray; one with it" \
+  "! grep -q 'sampling window' '$tmp/w0' && grep -q 'sampling window' '$tmp/w1'"
 exit $fail

@@ -1,0 +1,122 @@
+#!/usr/bin/python3
+"""Compare a run of cases/validation/mueller.cfg with the void fraction Mueller et al. (2008)
+measured by MRI (../shared/validation/mueller2008): the gas volume fraction of the gas
+snapshots, averaged over the depth (z) and over the snapshots in a time window, at the
+measured heights (linear between cell rows) and the measured x (linear between cell
+centres).  Prints per height the RMS and mean difference, the values next to either wall,
+the peak and its position, the mean over the width, and the standard error of the
+simulated time mean from block averages (10 consecutive blocks of snapshots); writes
+profiles.csv and summary.json.  Exit 1 when a criterion of issue 25 fails (RMS at most
+0.04 at 16.4 mm and 0.05 at 31.2 mm).
+
+usage: mueller_compare.py RUNDIR DATADIR --window T0:T1 [-o OUTDIR]
+"""
+import argparse, glob, json, math, os, re, sys
+import h5py
+import numpy as np
+
+CRIT = {16.4: 0.04, 31.2: 0.05}
+NAMES = ("gas_volume_fraction", "alpha_g")  # the snapshot's name for alpha_g
+
+
+def grid_of(run, h5):
+    """origin (x, y, z) and cell size from the snapshot's attributes or its XDMF."""
+    a = h5.attrs
+    if "origin" in a and "cell_size" in a:
+        return np.array(a["origin"], float), float(np.ravel(a["cell_size"])[0])
+    xmf = open(os.path.join(run, "gas.xmf")).read()
+    items = re.findall(r'<DataItem Dimensions="3"[^>]*Format="XML">([^<]*)</DataItem>', xmf)
+    return np.array(items[0].split(), float), float(items[1].split()[0])
+
+
+def load(run, t0, t1):
+    files = sorted(glob.glob(os.path.join(run, "gas_[0-9]*.h5")))
+    snaps = []
+    for f in files:
+        with h5py.File(f, "r") as h:
+            t = float(np.ravel(h.attrs["time"])[0])
+            if t < t0 - 1e-9 or t > t1 + 1e-9:
+                continue
+            name = next(n for n in NAMES if n in h)
+            a = np.array(h[name], float)  # (z, y, x)
+            fluid = np.isfinite(a)  # the snapshots blank every cell that is not gas (NaN)
+            origin, hcell = grid_of(run, h)
+            snaps.append((t, a, fluid))
+    if not snaps:
+        sys.exit(f"mueller_compare: no gas snapshot of {run} lies in {t0}:{t1} s")
+    return snaps, origin, hcell
+
+
+def profile(a, fluid, origin, h, y):
+    """depth-averaged alpha along x at height y (linear between the rows' centres)."""
+    j = (y - origin[1]) / h - 0.5
+    j0 = int(math.floor(j)); w = j - j0
+    rows = []
+    for jj in (j0, j0 + 1):
+        f = fluid[:, jj, :]
+        s = np.where(f, a[:, jj, :], 0).sum(axis=0)
+        n = f.sum(axis=0)
+        rows.append(np.where(n > 0, s / np.maximum(n, 1), np.nan))
+    return (1 - w) * rows[0] + w * rows[1]
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("run"); ap.add_argument("data")
+    ap.add_argument("--window", required=True); ap.add_argument("-o", default=None)
+    o = ap.parse_args()
+    t0, t1 = (float(v) for v in o.window.split(":"))
+    out = o.o or o.run
+    snaps, origin, h = load(o.run, t0, t1)
+    nx = snaps[0][1].shape[2]
+    xc = origin[0] + (np.arange(nx) + 0.5) * h
+    wall = -0.022  # the bed's left wall (44 mm box centred on x = 0)
+    summary = {"run": o.run, "window_s": [t0, t1], "snapshots": len(snaps), "heights": {}}
+    rows = []
+    ok = True
+    for ymm, fname in ((16.4, "U0.6_y16.4mm.csv"), (31.2, "U0.6_y31.2mm.csv")):
+        d = np.loadtxt(os.path.join(o.data, fname), delimiter=",", skiprows=1)
+        xd, ed = d[:, 0], d[:, 1]
+        per = np.array([profile(a, f, origin, h, ymm * 1e-3) for _, a, f in snaps])
+        good = np.all(np.isfinite(per), axis=0)
+        xs, ps = xc[good] - wall, per[:, good]
+        mean = ps.mean(axis=0)
+        nb = min(10, len(snaps))
+        blocks = np.array([b.mean(axis=0) for b in np.array_split(ps, nb)])
+        se = blocks.std(axis=0, ddof=1) / math.sqrt(nb) if nb > 1 else np.full_like(mean, np.nan)
+        sim = np.interp(xd, xs, mean)
+        sim_se = np.interp(xd, xs, se)
+        diff = sim - ed
+        rms = float(np.sqrt(np.mean(diff ** 2)))
+        k = int(np.argmax(sim)); kd = int(np.argmax(ed))
+        r = {
+            "rms": rms, "mean_difference": float(diff.mean()),
+            "wall_left": [float(sim[:2].mean()), float(ed[:2].mean())],
+            "wall_right": [float(sim[-2:].mean()), float(ed[-2:].mean())],
+            "peak": [float(sim[k]), float(ed[kd])], "peak_x_m": [float(xd[k]), float(xd[kd])],
+            "width_mean": [float(sim.mean()), float(ed.mean())],
+            "se_of_time_mean": float(np.mean(sim_se)), "criterion_rms": CRIT[ymm],
+            "pass": rms <= CRIT[ymm],
+        }
+        ok &= r["pass"]
+        summary["heights"][f"{ymm} mm"] = r
+        for xi, s, e, m in zip(xd, sim, sim_se, ed):
+            rows.append((ymm, xi, s, e, m))
+        print(f"y = {ymm} mm ({len(snaps)} snapshots, {t0}-{t1} s): RMS {rms:.4f} "
+              f"(criterion {CRIT[ymm]}), mean difference {diff.mean():+.4f}; "
+              f"walls {r['wall_left'][0]:.3f}/{r['wall_right'][0]:.3f} against "
+              f"{r['wall_left'][1]:.3f}/{r['wall_right'][1]:.3f}; peak {sim[k]:.3f} at "
+              f"{xd[k]*1e3:.1f} mm against {ed[kd]:.3f} at {xd[kd]*1e3:.1f} mm; width mean "
+              f"{sim.mean():.3f} against {ed.mean():.3f}; SE of the time mean {np.mean(sim_se):.4f}"
+              f" -> {'PASS' if r['pass'] else 'FAIL'}")
+    os.makedirs(out, exist_ok=True)
+    with open(os.path.join(out, "profiles.csv"), "w") as f:
+        f.write("y [mm],x [m from the left wall],void_fraction_sim [-],se_sim [-],void_fraction_mri [-]\n")
+        for r in rows:
+            f.write("%.1f,%.6g,%.6f,%.6f,%.6f\n" % r)
+    json.dump(summary, open(os.path.join(out, "summary.json"), "w"), indent=1)
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

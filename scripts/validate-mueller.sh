@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The bubbling bed against measurement behind `make validate` (issue 25; docs/validation.md
+# "Bubbling bed: Mueller et al. 2008"): cases/validation/mueller.cfg, the pseudo-2D bed of
+# Mueller et al. (2008) at U = 0.6 m/s for 6.5 s (about 40 minutes of one core, 22 minutes
+# on 2 ranks), its gas volume fraction averaged over the depth and over the gas
+# snapshots of 1.5-6.5 s (every 0.05 s: 101 of them) at 16.4 and 31.2 mm, against the
+# MRI profiles of ../shared/validation/mueller2008 (scripts/mueller_compare.py: RMS, mean
+# difference, wall values, peak, width mean, the standard error of the simulated mean
+# from 10 blocks).  Criteria (issue 25): RMS at most 0.04 at 16.4 mm, 0.05 at 31.2 mm.
+# Output: $OUT (default BUILD/validate-mueller): the run, profiles.csv, summary.json,
+# summary.txt.  SB_VALIDATE_NP=N runs on N ranks; SB_VALIDATE_REUSE=1 analyses a finished
+# run again.
+#   scripts/validate-mueller.sh [BUILD_DIR]
+set -euo pipefail
+src=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$src/build}
+[ "${build#/}" = "$build" ] && build=$src/$build
+out=${OUT:-$build/validate-mueller}
+data=${SB_MUELLER_DATA:-$src/../shared/validation/mueller2008}
+np=${SB_VALIDATE_NP:-1}
+mkdir -p "$out"
+[ -x "$build/spraybed" ] || { echo "validate-mueller: build spraybed first" >&2; exit 2; }
+[ -s "$data/U0.6_y16.4mm.csv" ] || { echo "validate-mueller: no measured profiles in $data" >&2; exit 2; }
+case=$src/cases/validation/mueller.cfg
+if [ "${SB_VALIDATE_REUSE:-0}" != 1 ] || ! grep -q '"finished"' "$out/run/run.json" 2>/dev/null; then
+  if [ "$np" -gt 1 ]; then
+    mpirun --oversubscribe -np "$np" "$build/spraybed" run "$case" -o "$out/run" --force </dev/null
+  else
+    "$build/spraybed" run "$case" -o "$out/run" --force
+  fi
+fi
+/usr/bin/python3 "$src/scripts/mueller_compare.py" "$out/run" "$data" --window 1.5:6.5 -o "$out" |
+  tee "$out/summary.txt"
+exit "${PIPESTATUS[0]}"

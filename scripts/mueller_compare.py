@@ -16,14 +16,14 @@ import h5py
 import numpy as np
 
 CRIT = {16.4: 0.04, 31.2: 0.05}
-NAMES = ("gas_volume_fraction", "alpha_g")  # the snapshot's name for alpha_g
+NAMES = ("void_fraction", "alpha_g")  # the snapshot's name for alpha_g (older runs: alpha_g)
 
 
 def grid_of(run, h5):
     """origin (x, y, z) and cell size from the snapshot's attributes or its XDMF."""
     a = h5.attrs
-    if "origin" in a and "cell_size" in a:
-        return np.array(a["origin"], float), float(np.ravel(a["cell_size"])[0])
+    if "grid_origin" in a and "grid_cell_size" in a:
+        return np.array(a["grid_origin"], float), float(np.ravel(a["grid_cell_size"])[0])
     xmf = open(os.path.join(run, "gas.xmf")).read()
     items = re.findall(r'<DataItem Dimensions="3"[^>]*Format="XML">([^<]*)</DataItem>', xmf)
     return np.array(items[0].split(), float), float(items[1].split()[0])

@@ -142,6 +142,7 @@ static PetscErrorCode compute(SbTrackRun run, const SbStatsOptions *o, SbRunStat
     if (o->window_set) {
       qs->window[0] = o->window[0];
       qs->window[1] = o->window[1];
+      PetscCall(sb_track_run_check_window(run, q, qs->window)); /* the files hold its events */
     } else {
       PetscCall(sb_track_run_window(run, q, qs->window, &found));
       if (!found) {

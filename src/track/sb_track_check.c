@@ -10,6 +10,7 @@ typedef struct {
 
 typedef struct {
   SbTrackBalance *b;
+  double imp0; /* wettings from this time on are all held (stride 1) */
   double water[2], solids[2]; /* Neumaier sums: value, compensation */
   SbSpan *wet, *dry;
   size_t nwet, capwet, ndry, capdry;
@@ -46,12 +47,12 @@ static PetscErrorCode on_impacts(void *vctx, const SbImpact *e, size_t n) {
     neumaier(c->water, m * (1 - e[i].x_s));
     neumaier(c->solids, m * e[i].x_s);
     if (e[i].wetting) {
-      c->b->wettings++;
+      c->b->wettings_recorded++;
       if (push(&c->wet, &c->nwet, &c->capwet, (SbSpan){e[i].particle, e[i].t, e[i].t})) c->oom = 1;
     } else if (push(&c->wet, &c->nwet, &c->capwet, (SbSpan){e[i].particle, NAN, NAN}))
       c->oom = 1;
   }
-  c->b->impacts += (long long)n;
+  c->b->impacts_recorded += (long long)n;
   PetscCheck(!c->oom, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory checking the track files");
   PetscFunctionReturn(0);
 }
@@ -64,7 +65,7 @@ static PetscErrorCode on_dryouts(void *vctx, const SbDryout *e, size_t n) {
     if (push(&c->dry, &c->ndry, &c->capdry, (SbSpan){e[i].particle, e[i].t_wet, e[i].t_dry}))
       c->oom = 1;
   }
-  c->b->dryouts += (long long)n;
+  c->b->dryouts_recorded += (long long)n;
   PetscCheck(!c->oom, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory checking the track files");
   PetscFunctionReturn(0);
 }
@@ -94,8 +95,10 @@ static void match(SbBalanceCtx *c) {
       j++;
     if (j < c->nwet && c->wet[j].particle == d->particle && c->wet[j].t0 == d->t0)
       j++; /* used once */
-    else
+    else if (d->t0 >= c->imp0)
       b->unmatched++;
+    else
+      b->unchecked++; /* its wetting was not written */
   }
 }
 
@@ -106,20 +109,36 @@ PetscErrorCode sb_track_balance(const char *rundir, SbTrackBalance *b) {
   PetscCall(sb_track_run_open(rundir, &run));
   SbBalanceCtx c = {.b = b};
   PetscErrorCode ierr = sb_track_run_n_droplet(run, &b->n_droplet);
+  if (!ierr) ierr = sb_track_run_recording(run, &b->recording);
+  c.imp0 = b->recording.stride == 1 ? b->recording.impacts[0] : INFINITY;
   if (!ierr) ierr = sb_track_run_impacts(run, on_impacts, &c);
   if (!ierr) ierr = sb_track_run_dryouts(run, on_dryouts, &c);
   long long wettings_attr = 0;
   if (!ierr) ierr = sb_track_run_films(run, &wettings_attr, &b->open_films, &b->complete);
+  if (!ierr) ierr = sb_track_run_totals(run, &b->attr, &b->totals);
   if (!ierr) match(&c);
   free(c.wet);
   free(c.dry);
   PetscCall(sb_track_run_close(&run));
   PetscCall(ierr);
-  b->water = c.water[0] + c.water[1];
-  b->solids = c.solids[0] + c.solids[1];
-  PetscCheck(!b->complete || wettings_attr == b->wettings, PETSC_COMM_SELF, PETSC_ERR_PLIB,
-             "%s: %lld wettings recorded but %lld impacts flagged wetting", rundir, wettings_attr,
-             b->wettings);
+  b->water_recorded = c.water[0] + c.water[1];
+  b->solids_recorded = c.solids[0] + c.solids[1];
+  if (b->totals) {
+    b->impacts = b->attr.impacts;
+    b->dryouts = b->attr.dryouts;
+    b->wettings = b->attr.wettings;
+    b->water = b->attr.water;
+    b->solids = b->attr.solids;
+  } else { /* version-1 or incomplete files: the records are all there is */
+    b->impacts = b->impacts_recorded;
+    b->dryouts = b->dryouts_recorded;
+    b->wettings = b->wettings_recorded;
+    b->water = b->water_recorded;
+    b->solids = b->solids_recorded;
+    PetscCheck(!b->complete || wettings_attr == b->wettings, PETSC_COMM_SELF, PETSC_ERR_PLIB,
+               "%s: %lld wettings recorded but %lld impacts flagged wetting", rundir,
+               wettings_attr, b->wettings);
+  }
   PetscFunctionReturn(0);
 }
 
@@ -130,11 +149,25 @@ PetscErrorCode sb_track_check_run(const char *rundir, double water, double solid
   PetscCall(sb_track_balance(rundir, &b));
   if (bout) *bout = b;
   double scale = fabs(water) + fabs(solids);
+  double rscale = fabs(b.water_recorded) + fabs(b.solids_recorded);
   *ok = PETSC_FALSE;
   if (!(fabs(b.water - water) <= rtol * scale))
     snprintf(why, n, "water: impacts carry %.17g kg, %.17g kg deposited", b.water, water);
   else if (!(fabs(b.solids - solids) <= rtol * scale))
     snprintf(why, n, "solids: impacts carry %.17g kg, %.17g kg deposited", b.solids, solids);
+  else if (b.totals && !(fabs(b.water_recorded - b.attr.water_recorded) <= rtol * rscale &&
+                         fabs(b.solids_recorded - b.attr.solids_recorded) <= rtol * rscale))
+    snprintf(why, n,
+             "the impact records carry %.17g kg water and %.17g kg solids, the tracker wrote "
+             "%.17g and %.17g",
+             b.water_recorded, b.solids_recorded, b.attr.water_recorded, b.attr.solids_recorded);
+  else if (b.totals && b.wettings_recorded != b.attr.wettings_recorded)
+    snprintf(why, n, "%lld impact records flag a wetting, the tracker wrote %lld",
+             b.wettings_recorded, b.attr.wettings_recorded);
+  else if (b.totals && b.recording.all &&
+           (b.impacts_recorded != b.impacts || b.dryouts_recorded != b.dryouts))
+    snprintf(why, n, "the files hold %lld impacts and %lld dry-outs of the %lld and %lld tracked",
+             b.impacts_recorded, b.dryouts_recorded, b.impacts, b.dryouts);
   else if (b.dryouts > b.wettings)
     snprintf(why, n, "%lld dry-outs exceed %lld wettings", b.dryouts, b.wettings);
   else if (b.unmatched)

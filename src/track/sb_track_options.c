@@ -65,5 +65,33 @@ PetscErrorCode sb_track_read_options(SbCase c, SbTrackOptions *o) {
                                   .range = SB_POSITIVE,
                                   .help = "upper end of the summary histogram of v_imp"},
                          &o->hist_v_imp_max));
+  char rec[16];
+  PetscCall(sb_case_string(
+      c,
+      &(SbKey){.key = "track.record",
+               .def = "windows",
+               .choices = "windows|all",
+               .help = "raw events written to track_*.h5: windows (those inside the sampling "
+                       "windows, which the statistics use) or all (the whole run, e.g. for "
+                       "particle histories); the summaries always see every event"},
+      rec, sizeof rec));
+  o->record_windows = strcmp(rec, "windows") == 0 ? PETSC_TRUE : PETSC_FALSE;
+  PetscCall(sb_case_int(c,
+                        &(SbKey){.key = "track.impact_stride",
+                                 .def = "1",
+                                 .range = SB_GE_MIN,
+                                 .min = 1,
+                                 .help = "write every this-th impact (the stride is stored in "
+                                         "the file; the summaries see every impact)"},
+                        &o->impact_stride));
+  PetscCall(sb_case_int(c,
+                        &(SbKey){.key = "track.deflate",
+                                 .def = "1",
+                                 .range = SB_GE_MIN | SB_LE_MAX,
+                                 .min = 0,
+                                 .max = 9,
+                                 .help = "deflate level of the event tables, with HDF5's shuffle "
+                                         "filter (0: uncompressed)"},
+                        &o->deflate));
   PetscFunctionReturn(0);
 }

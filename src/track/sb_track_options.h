@@ -6,6 +6,11 @@
  * dry_threshold x (water of the median droplet).  A window of 0 samples the whole run.
  * The summary histograms have hist_bins fixed bins over [0, 1] (x_s_imp),
  * [0, hist_t_evap_max] and [0, hist_v_imp_max]; values beyond are counted as overflow.
+ * What goes to the files (docs/tracking.md "Disk"): the raw events inside the sampling
+ * windows (record = windows) or of the whole run (all), every impact_stride-th impact,
+ * in chunks compressed by HDF5's shuffle + deflate at level `deflate` (0: none).  The
+ * summaries (moments, histograms) always see every event.  A zeroed struct (options
+ * built by hand) records everything, unthinned and uncompressed.
  */
 #pragma once
 #include "core/sb_case.h"
@@ -19,6 +24,9 @@ typedef struct {
   PetscInt hist_bins;
   double hist_t_evap_max; /* s */
   double hist_v_imp_max;  /* m/s */
+  PetscBool record_windows; /* write only the events inside the sampling windows */
+  PetscInt impact_stride;   /* write every this-th impact (0 or 1: every impact) */
+  PetscInt deflate;         /* deflate level 0-9 of the tables (with shuffle), 0: none */
 } SbTrackOptions;
 
 PetscErrorCode sb_track_read_options(SbCase c, SbTrackOptions *o);

@@ -11,7 +11,8 @@
 typedef struct {
   char path[PETSC_MAX_PATH_LEN];
   hid_t file;
-  long long complete;
+  long long complete, version;
+  double time[2];
 } SbTrackFile;
 
 struct SbTrackRun_ {
@@ -89,10 +90,11 @@ static PetscErrorCode open_file(SbTrackFile *f) {
                 "directory",
                 f->path, SB_TRACK_FORMAT);
   SB_H5R(f->path, sb_track_h5_get_int64(f->file, "version", &version));
-  SB_USER_CHECK(version == SB_TRACK_VERSION,
-                "%s: track file version %lld, this spraybed reads version %d; "
+  SB_USER_CHECK(version >= 1 && version <= SB_TRACK_VERSION,
+                "%s: track file version %lld, this spraybed reads versions 1 to %d; "
                 "use the spraybed that wrote it",
                 f->path, version, SB_TRACK_VERSION);
+  f->version = version;
   SB_H5R(f->path, sb_track_h5_get_int64(f->file, "complete", &f->complete));
   if (f->complete && H5Lexists(f->file, SB_TRACK_SUMMARY, H5P_DEFAULT) <= 0) f->complete = 0;
   PetscFunctionReturn(0);
@@ -144,6 +146,8 @@ static PetscErrorCode run_fill(SbTrackRun run, const char *rundir) {
     SB_H5R(run->f[i].path, sb_track_h5_get_int64(run->f[i].file, "nranks", &nr));
     SB_H5R(run->f[i].path, sb_track_h5_get_int64(run->f[i].file, "rank", &rank));
     SB_H5R(run->f[i].path, sb_track_h5_get_doubles(run->f[i].file, "time", 2, time));
+    run->f[i].time[0] = time[0];
+    run->f[i].time[1] = time[1];
     SB_USER_CHECK(
         nr == run->n && rank == i && time[0] == time0[0] && time[1] == time0[1],
         "%s: rank %lld of %lld ranks, but the directory holds %d track files, or their run times "
@@ -351,34 +355,54 @@ PetscErrorCode sb_track_run_films(SbTrackRun run, long long *wettings, long long
   PetscFunctionReturn(0);
 }
 
-/* Reads table `name` of every file in chunks of records of `size` bytes (type `mtype`). */
-static PetscErrorCode read_table(SbTrackRun run, const char *name, hid_t mtype, size_t size,
+/* Reads table `name` of every file in chunks: version-2 files as packed records (no
+ * conversion), unpacked by `unpack` into records of `size` bytes; version-1 files through
+ * HDF5's conversion to the memory type `mtype1` of the same records. */
+static PetscErrorCode read_table(SbTrackRun run, const char *name, size_t size, hid_t mtype1,
+                                 hid_t rtype2, size_t rsize2,
+                                 void (*unpack)(const unsigned char *, void *),
                                  PetscErrorCode (*fn)(void *, const void *, size_t), void *ctx) {
   PetscFunctionBegin;
   char *buf = malloc(size * SB_TRACK_READ_CHUNK);
-  PetscCheck(buf, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory reading the track files");
+  unsigned char *raw = malloc(rsize2 * SB_TRACK_READ_CHUNK);
+  if (!buf || !raw) {
+    free(buf);
+    free(raw);
+    SETERRQ(PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory reading the track files");
+  }
   PetscErrorCode ierr = 0;
   for (int i = 0; i < run->n && !ierr; i++) {
     const SbTrackFile *f = &run->f[i];
+    int v2 = f->version >= 2;
     hsize_t n = 0;
     ierr = table_length(f, name, &n);
     if (ierr) break;
     hid_t d = H5Dopen2(f->file, name, H5P_DEFAULT);
     hid_t fspace = d >= 0 ? H5Dget_space(d) : -1;
     int bad = fspace < 0;
+    if (!bad && v2) { /* the packed layout this spraybed writes, and nothing else */
+      hid_t ft = H5Dget_type(d);
+      bad = ft < 0 || H5Tequal(ft, rtype2) <= 0;
+      if (ft >= 0) H5Tclose(ft);
+    }
     for (hsize_t start = 0; start < n && !bad && !ierr; start += SB_TRACK_READ_CHUNK) {
       hsize_t count = PetscMin((hsize_t)SB_TRACK_READ_CHUNK, n - start);
       hid_t mspace = H5Screate_simple(1, &count, NULL);
       bad = mspace < 0 ||
             H5Sselect_hyperslab(fspace, H5S_SELECT_SET, &start, NULL, &count, NULL) < 0 ||
-            H5Dread(d, mtype, mspace, fspace, H5P_DEFAULT, buf) < 0;
+            H5Dread(d, v2 ? rtype2 : mtype1, mspace, fspace, H5P_DEFAULT, v2 ? (void *)raw : buf) <
+                0;
       if (mspace >= 0) H5Sclose(mspace);
+      if (!bad && v2)
+        for (hsize_t k = 0; k < count; k++)
+          unpack(raw + k * rsize2, buf + k * size);
       if (!bad) ierr = fn(ctx, buf, (size_t)count);
     }
     if (fspace >= 0) H5Sclose(fspace);
     if (d >= 0) H5Dclose(d);
     if (bad && !ierr) {
       free(buf);
+      free(raw);
       SB_USER_ERROR(
           "%s: damaged or truncated track file (reading table '%s' failed); rerun the case or "
           "remove the file",
@@ -386,28 +410,138 @@ static PetscErrorCode read_table(SbTrackRun run, const char *name, hid_t mtype, 
     }
   }
   free(buf);
+  free(raw);
   PetscCall(ierr);
   PetscFunctionReturn(0);
 }
 
+static void unpack_impact(const unsigned char *r, void *e) {
+  sb_track_h5_unpack_impact(r, e);
+}
+
+static void unpack_dryout(const unsigned char *r, void *e) {
+  sb_track_h5_unpack_dryout(r, e);
+}
+
 PetscErrorCode sb_track_run_impacts(SbTrackRun run, SbImpactFn fn, void *ctx) {
   PetscFunctionBegin;
-  hid_t t = sb_track_h5_impact_type();
-  PetscCheck(t >= 0, PETSC_COMM_SELF, PETSC_ERR_LIB, "cannot build the HDF5 impact type");
-  PetscErrorCode ierr = read_table(run, SB_TRACK_IMPACTS, t, sizeof(SbImpact),
-                                   (PetscErrorCode(*)(void *, const void *, size_t))fn, ctx);
-  H5Tclose(t);
+  hid_t t1 = sb_track_h5_impact_type_v1(), t2 = sb_track_h5_impact_record_type();
+  PetscErrorCode ierr = t1 < 0 || t2 < 0 ? PETSC_ERR_LIB : 0;
+  if (!ierr)
+    ierr = read_table(run, SB_TRACK_IMPACTS, sizeof(SbImpact), t1, t2, SB_TRACK_IMPACT_BYTES,
+                      unpack_impact, (PetscErrorCode(*)(void *, const void *, size_t))fn, ctx);
+  if (t1 >= 0) H5Tclose(t1);
+  if (t2 >= 0) H5Tclose(t2);
+  PetscCheck(ierr != PETSC_ERR_LIB, PETSC_COMM_SELF, PETSC_ERR_LIB,
+             "cannot build the HDF5 impact types");
   PetscCall(ierr);
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode sb_track_run_dryouts(SbTrackRun run, SbDryoutFn fn, void *ctx) {
   PetscFunctionBegin;
-  hid_t t = sb_track_h5_dryout_type();
-  PetscCheck(t >= 0, PETSC_COMM_SELF, PETSC_ERR_LIB, "cannot build the HDF5 dry-out type");
-  PetscErrorCode ierr = read_table(run, SB_TRACK_DRYOUTS, t, sizeof(SbDryout),
-                                   (PetscErrorCode(*)(void *, const void *, size_t))fn, ctx);
-  H5Tclose(t);
+  hid_t t1 = sb_track_h5_dryout_type_v1(), t2 = sb_track_h5_dryout_record_type();
+  PetscErrorCode ierr = t1 < 0 || t2 < 0 ? PETSC_ERR_LIB : 0;
+  if (!ierr)
+    ierr = read_table(run, SB_TRACK_DRYOUTS, sizeof(SbDryout), t1, t2, SB_TRACK_DRYOUT_BYTES,
+                      unpack_dryout, (PetscErrorCode(*)(void *, const void *, size_t))fn, ctx);
+  if (t1 >= 0) H5Tclose(t1);
+  if (t2 >= 0) H5Tclose(t2);
+  PetscCheck(ierr != PETSC_ERR_LIB, PETSC_COMM_SELF, PETSC_ERR_LIB,
+             "cannot build the HDF5 dry-out types");
   PetscCall(ierr);
+  PetscFunctionReturn(0);
+}
+
+/* ---- what the files hold ---------------------------------------------------------- */
+
+/* The attributes `recorded` and `stride` of a table (version 1: everything, stride 1). */
+static PetscErrorCode table_recorded(const SbTrackFile *f, const char *name, double rec[2],
+                                     long long *stride) {
+  PetscFunctionBegin;
+  rec[0] = f->time[0];
+  rec[1] = f->time[1];
+  if (stride) *stride = 1;
+  if (f->version < 2) PetscFunctionReturn(0);
+  hid_t d = H5Dopen2(f->file, name, H5P_DEFAULT);
+  SB_H5R(f->path, d);
+  herr_t e = sb_track_h5_get_doubles(d, "recorded", 2, rec);
+  if (e >= 0 && stride) e = sb_track_h5_get_int64(d, "stride", stride);
+  H5Dclose(d);
+  SB_H5R(f->path, e);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_track_run_recording(SbTrackRun run, SbTrackRecording *r) {
+  PetscFunctionBegin;
+  memset(r, 0, sizeof *r);
+  for (int i = 0; i < run->n; i++) {
+    double a[2], b[2];
+    long long k;
+    PetscCall(table_recorded(&run->f[i], SB_TRACK_IMPACTS, a, &k));
+    PetscCall(table_recorded(&run->f[i], SB_TRACK_DRYOUTS, b, NULL));
+    SB_USER_CHECK(i == 0 || (a[0] == r->impacts[0] && a[1] == r->impacts[1] &&
+                             b[0] == r->dryouts[0] && b[1] == r->dryouts[1] && k == r->stride),
+                  "%s: records other times or another stride than %s; the files come from "
+                  "different runs",
+                  run->f[i].path, run->f[0].path);
+    r->impacts[0] = a[0], r->impacts[1] = a[1], r->dryouts[0] = b[0], r->dryouts[1] = b[1];
+    r->stride = k;
+  }
+  const SbTrackFile *f = &run->f[0];
+  r->all = r->stride == 1 && r->impacts[0] <= f->time[0] && r->dryouts[0] <= f->time[0];
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_track_run_totals(SbTrackRun run, SbTrackTotals *t, PetscBool *found) {
+  PetscFunctionBegin;
+  memset(t, 0, sizeof *t);
+  *found = PETSC_FALSE;
+  if (!sb_track_run_complete(run)) PetscFunctionReturn(0);
+  for (int i = 0; i < run->n; i++)
+    if (run->f[i].version < 2) PetscFunctionReturn(0);
+  for (int i = 0; i < run->n; i++) {
+    const SbTrackFile *f = &run->f[i];
+    long long ni, nd, w, wr;
+    double v[4];
+    hid_t di = H5Dopen2(f->file, SB_TRACK_IMPACTS, H5P_DEFAULT);
+    hid_t dd = H5Dopen2(f->file, SB_TRACK_DRYOUTS, H5P_DEFAULT);
+    herr_t e = di < 0 || dd < 0 ? -1 : 0;
+    if (e >= 0) e = sb_track_h5_get_int64(di, "events", &ni);
+    if (e >= 0) e = sb_track_h5_get_int64(dd, "events", &nd);
+    if (e >= 0) e = sb_track_h5_get_int64(di, "wettings_recorded", &wr);
+    if (e >= 0) e = sb_track_h5_get_doubles(di, "water", 1, &v[0]);
+    if (e >= 0) e = sb_track_h5_get_doubles(di, "solids", 1, &v[1]);
+    if (e >= 0) e = sb_track_h5_get_doubles(di, "water_recorded", 1, &v[2]);
+    if (e >= 0) e = sb_track_h5_get_doubles(di, "solids_recorded", 1, &v[3]);
+    if (e >= 0) e = sb_track_h5_get_int64(f->file, "wettings", &w);
+    if (di >= 0) H5Dclose(di);
+    if (dd >= 0) H5Dclose(dd);
+    SB_H5R(f->path, e);
+    t->impacts += ni;
+    t->dryouts += nd;
+    t->wettings += w;
+    t->wettings_recorded += wr;
+    t->water += v[0];
+    t->solids += v[1];
+    t->water_recorded += v[2];
+    t->solids_recorded += v[3];
+  }
+  *found = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_track_run_check_window(SbTrackRun run, SbTrackQuantity q, const double w[2]) {
+  PetscFunctionBegin;
+  SbTrackRecording r;
+  PetscCall(sb_track_run_recording(run, &r));
+  const double *rec = q == SB_TRACK_T_EVAP ? r.dryouts : r.impacts;
+  double t0 = PetscMax(w[0], run->f[0].time[0]); /* no event before the run's start */
+  SB_USER_CHECK(t0 >= rec[0] || t0 > run->f[0].time[1] || w[1] < run->f[0].time[0],
+                "%s: the window [%g, %g] s of %s reaches before %g s, the first %s the files "
+                "hold (track.record = windows writes the sampling windows only); ask for a "
+                "window inside [%g, %g] s, or rerun with track.record = all",
+                sb_track_run_file(run, 0), w[0], w[1], sb_track_quantity_name(q), rec[0],
+                q == SB_TRACK_T_EVAP ? "dry-out" : "impact", rec[0], rec[1]);
   PetscFunctionReturn(0);
 }

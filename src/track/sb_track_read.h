@@ -36,5 +36,29 @@ PetscErrorCode sb_track_run_summary(SbTrackRun run, SbTrackQuantity q, SbMoments
 /* Sums of the file attributes "wettings" and "open_films" (complete runs). */
 PetscErrorCode sb_track_run_films(SbTrackRun run, long long *wettings, long long *open_films,
                                   PetscBool *found);
+/* Records are handed over as SbImpact / SbDryout of the values the files hold (the
+ * single-precision fields of version 2 converted exactly to double; docs/tracking.md). */
 PetscErrorCode sb_track_run_impacts(SbTrackRun run, SbImpactFn fn, void *ctx);
 PetscErrorCode sb_track_run_dryouts(SbTrackRun run, SbDryoutFn fn, void *ctx);
+
+/* What the files hold (attributes `recorded`, `stride` of the tables; version-1 files hold
+ * every event): impacts with t in impacts[], every stride-th of them, and dry-outs with
+ * t_dry in dryouts[].  all: every event of the run (stride 1, both from the start). */
+typedef struct {
+  double impacts[2], dryouts[2]; /* s */
+  long long stride;
+  PetscBool all;
+} SbTrackRecording;
+PetscErrorCode sb_track_run_recording(SbTrackRun run, SbTrackRecording *r);
+/* Totals over every event of the run, written or not, summed over the files (complete
+ * version-2 files; *found 0 otherwise): impacts, dry-outs, wettings; the water and solids
+ * every impact deposited (kg, from the simulation's double values); and those of the
+ * written impacts (from their stored values), with their wettings. */
+typedef struct {
+  long long impacts, dryouts, wettings, wettings_recorded;
+  double water, solids, water_recorded, solids_recorded;
+} SbTrackTotals;
+PetscErrorCode sb_track_run_totals(SbTrackRun run, SbTrackTotals *t, PetscBool *found);
+/* A user error when window w of quantity q reaches into times whose events the files do
+ * not hold (track.record = windows and a window beginning before the recorded one). */
+PetscErrorCode sb_track_run_check_window(SbTrackRun run, SbTrackQuantity q, const double w[2]);

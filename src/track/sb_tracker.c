@@ -15,6 +15,18 @@ typedef struct {
   hsize_t nfile;
 } SbTable;
 
+/* What is written, and the totals of every event (kept into the checkpoint). */
+typedef struct {
+  double imp0, dry0;  /* s: impacts with t >= imp0, dry-outs with t_dry >= dry0 are written */
+  double stride;      /* every stride-th impact from imp0 on */
+  double t_end;       /* s */
+  double water[2], solids[2];         /* every impact's, kg (Neumaier: value, compensation) */
+  double water_rec[2], solids_rec[2]; /* the written impacts', from their stored values */
+  long long impacts, dryouts;         /* every event */
+  long long in_range;                 /* impacts with t >= imp0 (the stride's phase) */
+  long long wettings_rec;             /* written impacts flagged wetting */
+} SbTrackRecord;
+
 struct SbTracker_ {
   char path[PETSC_MAX_PATH_LEN];
   hid_t file;
@@ -23,7 +35,18 @@ struct SbTracker_ {
   SbMomentsStream win[SB_TRACK_NQ], all[SB_TRACK_NQ];
   SbHistogram hist[SB_TRACK_NQ];
   long long wettings, open_films;
+  double n_droplet;
+  SbTrackRecord rec;
 };
+
+static void neumaier(double s[2], double x) {
+  double t = s[0] + x;
+  if (fabs(s[0]) >= fabs(x))
+    s[1] += (s[0] - t) + x;
+  else
+    s[1] += (x - t) + s[0];
+  s[0] = t;
+}
 
 static const char *const quantity_name[SB_TRACK_NQ] = {"t_evap", "x_s_imp", "v_imp"};
 static const char *const quantity_unit[SB_TRACK_NQ] = {"s", "1", "m/s"};
@@ -61,14 +84,18 @@ static PetscErrorCode table_init(SbTable *tb, const char *name, hid_t mtype, siz
 }
 
 static PetscErrorCode table_create(SbTracker tr, SbTable *tb, const char *name, hid_t mtype,
-                                   size_t size, size_t cap) {
+                                   size_t size, size_t cap, int deflate) {
   PetscFunctionBegin;
   PetscCall(table_init(tb, name, mtype, size, cap));
   hsize_t zero = 0, unlimited = H5S_UNLIMITED, chunk = cap;
   hid_t space = H5Screate_simple(1, &zero, &unlimited);
   hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
-  hid_t ftype = H5Tcopy(mtype); /* the file keeps the native layout: no conversion either way */
+  hid_t ftype = H5Tcopy(mtype); /* the file keeps the packed layout: no conversion on write */
   herr_t e = (space < 0 || dcpl < 0 || ftype < 0) ? -1 : H5Pset_chunk(dcpl, 1, &chunk);
+  if (e >= 0 && deflate > 0) {
+    e = H5Pset_shuffle(dcpl);
+    if (e >= 0) e = H5Pset_deflate(dcpl, (unsigned)deflate);
+  }
   if (e >= 0) {
     tb->dset = H5Dcreate2(tr->file, name, ftype, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
     e = tb->dset < 0 ? -1 : 0;
@@ -78,6 +105,20 @@ static PetscErrorCode table_create(SbTracker tr, SbTable *tb, const char *name, 
   if (space >= 0) H5Sclose(space);
   SB_H5W(tr, e);
   PetscFunctionReturn(0);
+}
+
+/* The attributes a table carries from its creation on: its columns' units and what it
+ * holds (the range of times written, the stride). */
+static herr_t table_describe(SbTracker tr, SbTable *tb) {
+  const char *const *names, *const *units;
+  int imp = tb == &tr->imp;
+  int n = imp ? sb_track_h5_impact_columns(&names, &units)
+              : sb_track_h5_dryout_columns(&names, &units);
+  herr_t e = sb_track_h5_put_strings(tb->dset, "units", n, units);
+  double rec[2] = {imp ? tr->rec.imp0 : tr->rec.dry0, tr->rec.t_end};
+  if (e >= 0) e = sb_track_h5_put_doubles(tb->dset, "recorded", 2, rec);
+  if (e >= 0 && imp) e = sb_track_h5_put_int64(tb->dset, "stride", (long long)tr->rec.stride);
+  return e;
 }
 
 static PetscErrorCode table_flush(SbTracker tr, SbTable *tb) {
@@ -118,15 +159,28 @@ static void tracker_free(SbTracker tr) {
   free(tr);
 }
 
+/* The sampling windows of the setup, and what is written. */
+static void tracker_windows(SbTracker tr, const SbTrackerSetup *s) {
+  const SbTrackOptions *o = s->options;
+  double w[SB_TRACK_NQ] = {o->t_evap_window, o->impact_window, o->impact_window};
+  for (int q = 0; q < SB_TRACK_NQ; q++) {
+    tr->window[q][0] = w[q] > 0 ? PetscMax(s->t_start, s->t_end - w[q]) : s->t_start;
+    tr->window[q][1] = s->t_end;
+  }
+  tr->n_droplet = s->n_droplet;
+  tr->rec.imp0 = o->record_windows ? tr->window[SB_TRACK_X_S_IMP][0] : s->t_start;
+  tr->rec.dry0 = o->record_windows ? tr->window[SB_TRACK_T_EVAP][0] : s->t_start;
+  tr->rec.stride = o->impact_stride > 1 ? (double)o->impact_stride : 1;
+  tr->rec.t_end = s->t_end;
+}
+
 static PetscErrorCode tracker_open(SbTracker tr, const SbTrackerSetup *s) {
   PetscFunctionBegin;
   const SbTrackOptions *o = s->options;
   SB_USER_CHECK(s->t_end >= s->t_start, "track: the run ends before it starts; fix time.end");
-  double w[SB_TRACK_NQ] = {o->t_evap_window, o->impact_window, o->impact_window};
   double top[SB_TRACK_NQ] = {o->hist_t_evap_max, 1, o->hist_v_imp_max};
+  tracker_windows(tr, s);
   for (int q = 0; q < SB_TRACK_NQ; q++) {
-    tr->window[q][0] = w[q] > 0 ? PetscMax(s->t_start, s->t_end - w[q]) : s->t_start;
-    tr->window[q][1] = s->t_end;
     sb_moments_stream_init(&tr->win[q]);
     sb_moments_stream_init(&tr->all[q]);
     PetscCheck(!sb_histogram_init(&tr->hist[q], (int)o->hist_bins, 0, top[q]), PETSC_COMM_SELF,
@@ -147,14 +201,19 @@ static PetscErrorCode tracker_open(SbTracker tr, const SbTrackerSetup *s) {
   SB_H5W(tr, sb_track_h5_put_doubles(tr->file, "n_droplet", 1, &s->n_droplet));
   SB_H5W(tr, sb_track_h5_put_doubles(tr->file, "dry_threshold", 1, &s->threshold));
   SB_H5W(tr, sb_track_h5_put_doubles(tr->file, "dry_threshold_fraction", 1, &o->dry_threshold));
-  hid_t it = sb_track_h5_impact_type(), dt = sb_track_h5_dryout_type();
+  hid_t it = sb_track_h5_impact_record_type(), dt = sb_track_h5_dryout_record_type();
   SB_H5W(tr, it);
   if (dt < 0) H5Tclose(it);
   SB_H5W(tr, dt);
   tr->imp.mtype = it;
   tr->dry.mtype = dt;
-  PetscCall(table_create(tr, &tr->imp, SB_TRACK_IMPACTS, it, sizeof(SbImpact), (size_t)o->buffer));
-  PetscCall(table_create(tr, &tr->dry, SB_TRACK_DRYOUTS, dt, sizeof(SbDryout), (size_t)o->buffer));
+  int deflate = (int)PetscMax(0, PetscMin(9, o->deflate));
+  PetscCall(table_create(tr, &tr->imp, SB_TRACK_IMPACTS, it, SB_TRACK_IMPACT_BYTES,
+                         (size_t)o->buffer, deflate));
+  PetscCall(table_create(tr, &tr->dry, SB_TRACK_DRYOUTS, dt, SB_TRACK_DRYOUT_BYTES,
+                         (size_t)o->buffer, deflate));
+  SB_H5W(tr, table_describe(tr, &tr->imp));
+  SB_H5W(tr, table_describe(tr, &tr->dry));
   SB_H5W(tr, H5Fflush(tr->file, H5F_SCOPE_LOCAL));
   PetscFunctionReturn(0);
 }
@@ -188,17 +247,26 @@ PetscErrorCode sb_tracker_impact(SbTracker tr, const SbImpact *e) {
   PetscCheck(isfinite(e->t) && isfinite(e->x_s) && isfinite(e->v) && isfinite(e->mass),
              PETSC_COMM_SELF, PETSC_ERR_FP,
              "impact on particle %lld: a non-finite time, x_s, v or mass", (long long)e->particle);
-  /* field by field into a zeroed record: no stray padding bytes in the file or in a
-   * checkpoint of the buffer */
-  SbImpact c;
-  memset(&c, 0, sizeof c);
-  c.t = e->t, c.particle = e->particle, c.x_s = e->x_s, c.v = e->v, c.mass = e->mass;
-  c.x[0] = e->x[0], c.x[1] = e->x[1], c.x[2] = e->x[2], c.wetting = e->wetting;
-  memcpy(tr->imp.buf + tr->imp.nbuf * sizeof c, &c, sizeof c);
-  tr->imp.nbuf++;
+  PetscCheck(e->particle >= 0 && e->particle <= (int64_t)UINT32_MAX, PETSC_COMM_SELF,
+             PETSC_ERR_SUP, "impact on particle %lld: ids beyond 2^32 do not fit the track files",
+             (long long)e->particle);
+  SbTrackRecord *r = &tr->rec;
+  double m = tr->n_droplet * e->mass;
+  neumaier(r->water, m * (1 - e->x_s));
+  neumaier(r->solids, m * e->x_s);
+  r->impacts++;
   if (e->wetting) tr->wettings++;
   sample(tr, SB_TRACK_X_S_IMP, e->t, e->x_s);
   sample(tr, SB_TRACK_V_IMP, e->t, e->v);
+  if (!(e->t >= r->imp0)) PetscFunctionReturn(0);
+  long long phase = r->in_range++ % (long long)r->stride;
+  if (phase) PetscFunctionReturn(0);
+  double ms = tr->n_droplet * sb_track_h5_f32(e->mass);
+  neumaier(r->water_rec, ms * (1 - e->x_s)); /* as a reader sums the record */
+  neumaier(r->solids_rec, ms * e->x_s);
+  if (e->wetting) r->wettings_rec++;
+  sb_track_h5_pack_impact(e, (unsigned char *)tr->imp.buf + tr->imp.nbuf * tr->imp.size);
+  tr->imp.nbuf++;
   if (tr->imp.nbuf == tr->imp.cap) PetscCall(table_flush(tr, &tr->imp));
   PetscFunctionReturn(0);
 }
@@ -207,9 +275,15 @@ PetscErrorCode sb_tracker_dryout(SbTracker tr, const SbDryout *e) {
   PetscFunctionBegin;
   PetscCheck(isfinite(e->t_dry) && isfinite(e->t_evap), PETSC_COMM_SELF, PETSC_ERR_FP,
              "dry-out of particle %lld: a non-finite t_dry or t_evap", (long long)e->particle);
-  memcpy(tr->dry.buf + tr->dry.nbuf * sizeof *e, e, sizeof *e);
-  tr->dry.nbuf++;
+  PetscCheck(e->particle >= 0 && e->particle <= (int64_t)UINT32_MAX && e->impacts >= 0 &&
+                 e->impacts <= (int64_t)UINT32_MAX,
+             PETSC_COMM_SELF, PETSC_ERR_SUP,
+             "dry-out of particle %lld: an id or impact count beyond 2^32", (long long)e->particle);
+  tr->rec.dryouts++;
   sample(tr, SB_TRACK_T_EVAP, e->t_dry, e->t_evap);
+  if (!(e->t_dry >= tr->rec.dry0)) PetscFunctionReturn(0);
+  sb_track_h5_pack_dryout(e, (unsigned char *)tr->dry.buf + tr->dry.nbuf * tr->dry.size);
+  tr->dry.nbuf++;
   if (tr->dry.nbuf == tr->dry.cap) PetscCall(table_flush(tr, &tr->dry));
   PetscFunctionReturn(0);
 }
@@ -304,6 +378,17 @@ static PetscErrorCode write_summary(SbTracker tr) {
   SB_H5W(tr, e);
   SB_H5W(tr, sb_track_h5_put_int64(tr->file, "wettings", tr->wettings));
   SB_H5W(tr, sb_track_h5_put_int64(tr->file, "open_films", tr->open_films));
+  const SbTrackRecord *r = &tr->rec;
+  hid_t di = tr->imp.dset, dd = tr->dry.dset;
+  SB_H5W(tr, sb_track_h5_put_int64(di, "events", r->impacts));
+  SB_H5W(tr, sb_track_h5_put_doubles(di, "water", 1, (double[]){r->water[0] + r->water[1]}));
+  SB_H5W(tr, sb_track_h5_put_doubles(di, "solids", 1, (double[]){r->solids[0] + r->solids[1]}));
+  SB_H5W(tr, sb_track_h5_put_doubles(di, "water_recorded", 1,
+                                     (double[]){r->water_rec[0] + r->water_rec[1]}));
+  SB_H5W(tr, sb_track_h5_put_doubles(di, "solids_recorded", 1,
+                                     (double[]){r->solids_rec[0] + r->solids_rec[1]}));
+  SB_H5W(tr, sb_track_h5_put_int64(di, "wettings_recorded", r->wettings_rec));
+  SB_H5W(tr, sb_track_h5_put_int64(dd, "events", r->dryouts));
   SB_H5W(tr, sb_track_h5_put_int64(tr->file, "complete", 1));
   PetscFunctionReturn(0);
 }
@@ -361,6 +446,14 @@ PetscErrorCode sb_tracker_checkpoint_write(SbTracker tr, SbCheckpoint ck) {
   PetscCall(ierr);
   int64_t cnt[4] = {(int64_t)tr->imp.nfile, (int64_t)tr->dry.nfile, tr->wettings, tr->open_films};
   PetscCall(sb_checkpoint_write_int64(ck, "track/counters", 4, cnt));
+  const SbTrackRecord *r = &tr->rec;
+  double rec[11] = {r->imp0,      r->dry0,         r->stride,       r->water[0],
+                    r->water[1],  r->solids[0],    r->solids[1],    r->water_rec[0],
+                    r->water_rec[1], r->solids_rec[0], r->solids_rec[1]};
+  int64_t rc[4] = {r->impacts, r->dryouts, r->in_range, r->wettings_rec};
+  PetscCall(sb_checkpoint_write_long(ck, "track/format", SB_TRACK_VERSION));
+  PetscCall(sb_checkpoint_write_doubles(ck, "track/record", 11, rec));
+  PetscCall(sb_checkpoint_write_int64(ck, "track/record_counts", 4, rc));
   PetscCall(sb_checkpoint_write_bytes(ck, "track/impacts_buffer", tr->imp.nbuf * tr->imp.size,
                                       tr->imp.buf));
   PetscCall(sb_checkpoint_write_bytes(ck, "track/dryouts_buffer", tr->dry.nbuf * tr->dry.size,
@@ -393,12 +486,17 @@ static PetscErrorCode tracker_resume(SbTracker tr, const SbTrackerSetup *s, SbCh
   int64_t cnt[4];
   PetscFunctionBegin;
   const SbTrackOptions *o = s->options;
-  double w[SB_TRACK_NQ] = {o->t_evap_window, o->impact_window, o->impact_window};
   double top[SB_TRACK_NQ] = {o->hist_t_evap_max, 1, o->hist_v_imp_max};
+  long long format = 0;
+  if (sb_checkpoint_has(ck, "track/format"))
+    PetscCall(sb_checkpoint_read_long(ck, "track/format", &format));
+  SB_USER_CHECK(format == SB_TRACK_VERSION,
+                "checkpoint %s holds a tracker of track format %lld, this spraybed writes format "
+                "%d; finish the run with the spraybed that started it, or rerun the case",
+                sb_checkpoint_path(ck), format, SB_TRACK_VERSION);
   PetscCall(sb_checkpoint_read_doubles(ck, "track/windows", 2 * SB_TRACK_NQ, win));
+  tracker_windows(tr, s);
   for (int q = 0; q < SB_TRACK_NQ; q++) {
-    tr->window[q][0] = w[q] > 0 ? PetscMax(s->t_start, s->t_end - w[q]) : s->t_start;
-    tr->window[q][1] = s->t_end;
     /* a window that keeps its start may end later (time.end extended): the events so far
        were counted exactly as the longer run counts them */
     SB_USER_CHECK(tr->window[q][0] == win[2 * q] && tr->window[q][1] >= win[2 * q + 1],
@@ -432,6 +530,20 @@ static PetscErrorCode tracker_resume(SbTracker tr, const SbTrackerSetup *s, SbCh
   PetscCall(sb_checkpoint_read_int64(ck, "track/counters", 4, cnt));
   tr->wettings = cnt[2];
   tr->open_films = cnt[3];
+  double rec[11];
+  int64_t rc[4];
+  PetscCall(sb_checkpoint_read_doubles(ck, "track/record", 11, rec));
+  PetscCall(sb_checkpoint_read_int64(ck, "track/record_counts", 4, rc));
+  SbTrackRecord *r = &tr->rec;
+  SB_USER_CHECK(rec[0] == r->imp0 && rec[1] == r->dry0 && rec[2] == r->stride,
+                "checkpoint %s: the run wrote impacts from %g s and dry-outs from %g s, every "
+                "%g-th impact; the restarted case writes from %g s and %g s, every %g-th; restart "
+                "with the same track.record and track.impact_stride",
+                sb_checkpoint_path(ck), rec[0], rec[1], rec[2], r->imp0, r->dry0, r->stride);
+  r->water[0] = rec[3], r->water[1] = rec[4], r->solids[0] = rec[5], r->solids[1] = rec[6];
+  r->water_rec[0] = rec[7], r->water_rec[1] = rec[8];
+  r->solids_rec[0] = rec[9], r->solids_rec[1] = rec[10];
+  r->impacts = rc[0], r->dryouts = rc[1], r->in_range = rc[2], r->wettings_rec = rc[3];
   sb_track_h5_quiet();
   tr->file = H5Fopen(tr->path, H5F_ACC_RDWR, H5P_DEFAULT);
   SB_USER_CHECK(tr->file >= 0, "%s: cannot open the interrupted run's track file to resume it",
@@ -439,28 +551,36 @@ static PetscErrorCode tracker_resume(SbTracker tr, const SbTrackerSetup *s, SbCh
   if (H5Lexists(tr->file, SB_TRACK_SUMMARY, H5P_DEFAULT) > 0)
     SB_H5W(tr, H5Ldelete(tr->file, SB_TRACK_SUMMARY, H5P_DEFAULT));
   SB_H5W(tr, sb_track_h5_put_int64(tr->file, "complete", 0));
-  hid_t it = sb_track_h5_impact_type(), dt = sb_track_h5_dryout_type();
+  long long version = 0;
+  SB_USER_CHECK(sb_track_h5_get_int64(tr->file, "version", &version) >= 0 &&
+                    version == SB_TRACK_VERSION,
+                "%s: track file version %lld, this spraybed resumes version %d; finish the run "
+                "with the spraybed that started it",
+                tr->path, version, SB_TRACK_VERSION);
+  hid_t it = sb_track_h5_impact_record_type(), dt = sb_track_h5_dryout_record_type();
   SB_H5W(tr, it);
   if (dt < 0) H5Tclose(it);
   SB_H5W(tr, dt);
   tr->imp.mtype = it;
   tr->dry.mtype = dt;
-  PetscCall(table_reopen(tr, &tr->imp, SB_TRACK_IMPACTS, it, sizeof(SbImpact), (size_t)o->buffer,
+  const size_t si = SB_TRACK_IMPACT_BYTES, sd = SB_TRACK_DRYOUT_BYTES;
+  PetscCall(table_reopen(tr, &tr->imp, SB_TRACK_IMPACTS, it, si, (size_t)o->buffer,
                          (hsize_t)cnt[0]));
-  PetscCall(table_reopen(tr, &tr->dry, SB_TRACK_DRYOUTS, dt, sizeof(SbDryout), (size_t)o->buffer,
+  PetscCall(table_reopen(tr, &tr->dry, SB_TRACK_DRYOUTS, dt, sd, (size_t)o->buffer,
                          (hsize_t)cnt[1]));
+  SB_H5W(tr, table_describe(tr, &tr->imp)); /* time.end may have moved */
+  SB_H5W(tr, table_describe(tr, &tr->dry));
   size_t bi, bd;
   PetscCall(sb_checkpoint_size(ck, "track/impacts_buffer", &bi));
   PetscCall(sb_checkpoint_size(ck, "track/dryouts_buffer", &bd));
-  SB_USER_CHECK(bi % sizeof(SbImpact) == 0 && bi / sizeof(SbImpact) < tr->imp.cap &&
-                    bd % sizeof(SbDryout) == 0 && bd / sizeof(SbDryout) < tr->dry.cap,
+  SB_USER_CHECK(bi % si == 0 && bi / si < tr->imp.cap && bd % sd == 0 && bd / sd < tr->dry.cap,
                 "checkpoint %s: the track buffers do not fit track.buffer; restart with the run's "
                 "own case",
                 sb_checkpoint_path(ck));
   PetscCall(sb_checkpoint_read_bytes(ck, "track/impacts_buffer", bi, tr->imp.buf));
   PetscCall(sb_checkpoint_read_bytes(ck, "track/dryouts_buffer", bd, tr->dry.buf));
-  tr->imp.nbuf = bi / sizeof(SbImpact);
-  tr->dry.nbuf = bd / sizeof(SbDryout);
+  tr->imp.nbuf = bi / si;
+  tr->dry.nbuf = bd / sd;
   SB_H5W(tr, H5Fflush(tr->file, H5F_SCOPE_LOCAL));
   PetscFunctionReturn(0);
 }

@@ -43,6 +43,7 @@ static int write_run(const char *d) {
     return -1;
   opt.t_evap_window = 4;
   opt.impact_window = 2;
+  opt.record_windows = PETSC_FALSE; /* every event in the files: stats --window over them all */
   const SbImpact imp[2][3] = {
       {{.t = 1, .particle = 1, .x_s = 0.9, .v = 9, .mass = 1e-12, .wetting = 1},
        {.t = 8, .particle = 2, .x_s = 0.3, .v = 2, .mass = 1e-12},

@@ -2,7 +2,8 @@
  * file, some still buffered at the checkpoint) in one run; the same up to the checkpoint
  * in a second run that then records other events and ends (as a run that went on past
  * its last checkpoint before it died), is resumed from the checkpoint and given the
- * first run's later events.  Both files hold the same tables and summaries bit for bit;
+ * first run's later events (every 2nd impact written, compressed).  Both files hold the
+ * same tables and summaries bit for bit;
  * a restart with another time.end (other windows) is refused. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -135,19 +136,19 @@ static void test_resume(void **state) {
   assert_int_equal(sb_checkpoint_close(&ck), 0);
   events(tr, 37, 120, 0);
   assert_int_equal(sb_tracker_destroy(&tr), 0);
-  hid_t it = sb_track_h5_impact_type(), dt = sb_track_h5_dryout_type();
-  size_t na, nb;
-  char *ia = table_bytes(pa, SB_TRACK_IMPACTS, it, sizeof(SbImpact), &na);
-  char *ib = table_bytes(pb, SB_TRACK_IMPACTS, it, sizeof(SbImpact), &nb);
-  printf("impacts: %zu and %zu rows\n", na / sizeof(SbImpact), nb / sizeof(SbImpact));
-  assert_int_equal(na, 120 * sizeof(SbImpact));
+  hid_t it = sb_track_h5_impact_record_type(), dt = sb_track_h5_dryout_record_type();
+  size_t na, nb, si = SB_TRACK_IMPACT_BYTES, sd = SB_TRACK_DRYOUT_BYTES;
+  char *ia = table_bytes(pa, SB_TRACK_IMPACTS, it, si, &na);
+  char *ib = table_bytes(pb, SB_TRACK_IMPACTS, it, si, &nb);
+  printf("impacts: %zu and %zu rows\n", na / si, nb / si);
+  assert_int_equal(na, 60 * si); /* every 2nd of 120 */
   assert_int_equal(na, nb);
   assert_memory_equal(ia, ib, na);
   free(ia);
   free(ib);
-  ia = table_bytes(pa, SB_TRACK_DRYOUTS, dt, sizeof(SbDryout), &na);
-  ib = table_bytes(pb, SB_TRACK_DRYOUTS, dt, sizeof(SbDryout), &nb);
-  assert_int_equal(na, 60 * sizeof(SbDryout));
+  ia = table_bytes(pa, SB_TRACK_DRYOUTS, dt, sd, &na);
+  ib = table_bytes(pb, SB_TRACK_DRYOUTS, dt, sd, &nb);
+  assert_int_equal(na, 60 * sd);
   assert_int_equal(na, nb);
   assert_memory_equal(ia, ib, na);
   free(ia);
@@ -170,7 +171,9 @@ int main(void) {
   snprintf(base, sizeof base, "/tmp/sb-track-ck-XXXXXX");
   if (!mkdtemp(base)) return 1;
   memset(&opt, 0, sizeof opt);
-  opt.buffer = 16; /* 37 impacts: 32 in the file, 5 buffered at the checkpoint */
+  opt.buffer = 16; /* 37 impacts, every 2nd written: 16 in the file, 3 buffered at the checkpoint */
+  opt.impact_stride = 2; /* the stride's phase goes through the checkpoint */
+  opt.deflate = 4;       /* compressed chunks cut back and appended to on resume */
   opt.t_evap_window = 1.0;
   opt.impact_window = 0.5;
   opt.hist_bins = 10;

@@ -25,6 +25,9 @@
 #define DT    1e-3
 #define T_END 3.0
 
+/* the value a single-precision field of the file holds */
+#define F(x) ((double)(float)(x))
+
 static uint64_t rng = 12345;
 static double uniform(void) {
   rng ^= rng << 13;
@@ -105,7 +108,8 @@ static int setup(void **state) {
   SbCase c;
   if (sb_case_create_explain(&c) || sb_track_read_options(c, &opt) || sb_case_destroy(&c))
     return -1;
-  opt.buffer = 16; /* many appends */
+  opt.buffer = 16;                  /* many appends */
+  opt.record_windows = PETSC_FALSE; /* every event in the files: compared one by one */
   opt.t_evap_window = 1.0;
   opt.impact_window = 0.5;
   opt.hist_bins = 20;
@@ -138,10 +142,12 @@ static PetscErrorCode check_impacts(void *vctx, const SbImpact *e, size_t n) {
   for (size_t i = 0; i < n; i++) {
     int r = (int)(e[i].particle % 2);
     const SbImpact *w = &syn[r].imp[c->k[r]++];
-    if (e[i].t != w->t || e[i].particle != w->particle || e[i].x_s != w->x_s || e[i].v != w->v ||
-        e[i].mass != w->mass || e[i].x[0] != w->x[0] || e[i].x[1] != w->x[1] ||
-        e[i].x[2] != w->x[2] || e[i].wetting != w->wetting)
+    /* t exact, the single-precision fields as the nearest float */
+    if (e[i].t != w->t || e[i].particle != w->particle || e[i].x_s != w->x_s ||
+        e[i].v != w->v || e[i].mass != F(w->mass) || e[i].x[0] != F(w->x[0]) ||
+        e[i].x[1] != F(w->x[1]) || e[i].x[2] != F(w->x[2]) || e[i].wetting != w->wetting)
       c->bad++;
+    if (fabs(e[i].mass - w->mass) > 0x1p-24 * w->mass) c->bad++; /* half an ulp of float */
   }
   return 0;
 }
@@ -150,7 +156,10 @@ static PetscErrorCode check_dryouts(void *vctx, const SbDryout *e, size_t n) {
   ReadCtx *c = vctx;
   for (size_t i = 0; i < n; i++) {
     int r = (int)(e[i].particle % 2);
-    if (memcmp(&e[i], &syn[r].dry[c->k[r]++], sizeof *e)) c->bad++;
+    const SbDryout *w = &syn[r].dry[c->k[r]++];
+    if (e[i].particle != w->particle || e[i].t_wet != w->t_wet || e[i].t_dry != w->t_dry ||
+        e[i].t_evap != w->t_evap || e[i].water != F(w->water) || e[i].impacts != w->impacts)
+      c->bad++;
   }
   return 0;
 }

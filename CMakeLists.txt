@@ -143,6 +143,8 @@ foreach(src ${cli_tests})
   set_tests_properties(cli/${name} PROPERTIES LABELS cli TIMEOUT 600
     ENVIRONMENT "${SB_TEST_ENV};OMPI_MCA_orte_tmpdir_base=${CMAKE_BINARY_DIR}/mpi-tmp/cli_${name}")
 endforeach()
+# exit 77: skipped (a tool the test needs is missing; the test says which)
+set_tests_properties(cli/track_pandas PROPERTIES SKIP_RETURN_CODE 77)
 
 # Benchmark drivers (bench/<name>/bench_*.c; run on purpose through bench/<name>/run).
 file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*/bench_*.c)

@@ -7,9 +7,15 @@
  * and folded into a checksum) and with logging (the tracker buffers, writes the HDF5
  * tables and keeps the streaming moments).  Then the writer alone (pre-built impact
  * records pushed through sb_tracker_impact) and reading the result back, the summaries
- * and a scan of every event.  Timings are wall clock, best of REPEAT. */
+ * and a scan of every event.  Timings are wall clock, best of REPEAT.
+ *
+ * bench_track --filters RUNDIR TMPDIR: the impacts of a real run (RUNDIR's track files,
+ * any version) packed as version-2 records and appended in chunks of track.buffer rows,
+ * as the tracker appends them, to a file in TMPDIR with HDF5's deflate at several levels,
+ * with and without the shuffle filter: bytes per impact, write and read time (best of 3). */
 #include "core/sb_error.h"
 #include "core/sb_log.h"
+#include "track/sb_track_h5.h"
 #include "track/sb_track_read.h"
 #include "track/sb_tracker.h"
 #include <math.h>
@@ -187,9 +193,116 @@ static PetscErrorCode bench(int argc, char **argv) {
   PetscFunctionReturn(0);
 }
 
+typedef struct {
+  unsigned char *rec;
+  size_t n, cap;
+} Packed;
+
+static PetscErrorCode gather(void *ctx, const SbImpact *e, size_t n) {
+  Packed *p = ctx;
+  PetscFunctionBegin;
+  if (p->n + n > p->cap) {
+    size_t cap = 2 * (p->n + n);
+    unsigned char *t = realloc(p->rec, cap * SB_TRACK_IMPACT_BYTES);
+    PetscCheck(t, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+    p->rec = t;
+    p->cap = cap;
+  }
+  for (size_t i = 0; i < n; i++)
+    sb_track_h5_pack_impact(&e[i], p->rec + (p->n + i) * SB_TRACK_IMPACT_BYTES);
+  p->n += n;
+  PetscFunctionReturn(0);
+}
+
+/* Writes the packed impacts as the tracker does (appends of `chunk` rows, a flush after
+ * each) with the given filters; returns write and read seconds and the file's bytes. */
+static int filtered_write(const char *path, const Packed *p, hsize_t chunk, int shuffle, int level,
+                          double *tw, double *tr, double *bytes) {
+  hid_t type = sb_track_h5_impact_record_type();
+  double t0 = sb_wtime();
+  hid_t f = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  hsize_t zero = 0, unl = H5S_UNLIMITED;
+  hid_t sp = H5Screate_simple(1, &zero, &unl), dcpl = H5Pcreate(H5P_DATASET_CREATE);
+  H5Pset_chunk(dcpl, 1, &chunk);
+  if (shuffle) H5Pset_shuffle(dcpl);
+  if (level > 0) H5Pset_deflate(dcpl, (unsigned)level);
+  hid_t d = H5Dcreate2(f, "impacts", type, sp, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  int bad = d < 0;
+  for (hsize_t s = 0; s < p->n && !bad; s += chunk) {
+    hsize_t c = p->n - s < chunk ? p->n - s : chunk, n = s + c;
+    bad = H5Dset_extent(d, &n) < 0;
+    hid_t fs = H5Dget_space(d), ms = H5Screate_simple(1, &c, NULL);
+    bad = bad || H5Sselect_hyperslab(fs, H5S_SELECT_SET, &s, NULL, &c, NULL) < 0 ||
+          H5Dwrite(d, type, ms, fs, H5P_DEFAULT, p->rec + s * SB_TRACK_IMPACT_BYTES) < 0 ||
+          H5Fflush(f, H5F_SCOPE_LOCAL) < 0;
+    H5Sclose(ms);
+    H5Sclose(fs);
+  }
+  H5Dclose(d);
+  H5Pclose(dcpl);
+  H5Sclose(sp);
+  H5Fclose(f);
+  *tw = sb_wtime() - t0;
+  struct stat st;
+  *bytes = stat(path, &st) ? NAN : (double)st.st_size;
+  unsigned char *back = malloc(p->n * SB_TRACK_IMPACT_BYTES + 1);
+  t0 = sb_wtime();
+  f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+  d = H5Dopen2(f, "impacts", H5P_DEFAULT);
+  bad = bad || !back || H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, back) < 0;
+  H5Dclose(d);
+  H5Fclose(f);
+  *tr = sb_wtime() - t0;
+  bad = bad || memcmp(back, p->rec, p->n * SB_TRACK_IMPACT_BYTES);
+  free(back);
+  H5Tclose(type);
+  return bad ? -1 : 0;
+}
+
+static PetscErrorCode filters(const char *rundir, const char *tmp) {
+  PetscFunctionBegin;
+  Packed p = {0};
+  SbTrackRun run;
+  PetscCall(sb_track_run_open(rundir, &run));
+  PetscCall(sb_track_run_impacts(run, gather, &p));
+  PetscCall(sb_track_run_close(&run));
+  PetscCheck(p.n > 0, PETSC_COMM_SELF, PETSC_ERR_USER, "%s holds no impacts", rundir);
+  char path[4096];
+  snprintf(path, sizeof path, "%s/filters.h5", tmp);
+  printf("%zu impacts of %s, packed %d bytes each (%.2f MB), chunks of 4096 rows\n", p.n, rundir,
+         SB_TRACK_IMPACT_BYTES, p.n * (double)SB_TRACK_IMPACT_BYTES / 1e6);
+  printf("%-8s %-6s %12s %10s %12s %12s\n", "shuffle", "level", "bytes/impact", "ratio",
+         "write ns/imp", "read ns/imp");
+  const int levels[] = {0, 1, 2, 4, 6, 9};
+  for (int sh = 1; sh >= 0; sh--)
+    for (size_t k = 0; k < sizeof levels / sizeof *levels; k++) {
+      if (levels[k] == 0 && !sh) continue;
+      double bw = INFINITY, br = INFINITY, bytes = 0;
+      for (int r = 0; r < 3; r++) {
+        double tw, tr;
+        PetscCheck(
+            !filtered_write(path, &p, 4096, sh && levels[k] > 0, levels[k], &tw, &tr, &bytes),
+            PETSC_COMM_SELF, PETSC_ERR_LIB, "writing %s failed", path);
+        bw = PetscMin(bw, tw);
+        br = PetscMin(br, tr);
+      }
+      printf("%-8s %-6d %12.2f %10.3f %12.1f %12.1f\n", sh && levels[k] ? "yes" : "no", levels[k],
+             bytes / (double)p.n, bytes / (p.n * (double)SB_TRACK_IMPACT_BYTES),
+             1e9 * bw / (double)p.n, 1e9 * br / (double)p.n);
+    }
+  remove(path);
+  free(p.rec);
+  PetscFunctionReturn(0);
+}
+
 int main(int argc, char **argv) {
   if (PetscInitializeNoArguments()) return 1;
   sb_error_install();
+  if (argc == 4 && !strcmp(argv[1], "--filters")) {
+    int rc = sb_error_report(filters(argv[2], argv[3]));
+    PetscFinalize();
+    return rc;
+  }
   int rc = sb_error_report(bench(argc, argv));
   PetscFinalize();
   return rc;

@@ -10,7 +10,7 @@ typedef struct {
 
 typedef struct {
   SbTrackBalance *b;
-  double imp0; /* wettings from this time on are all held (stride 1) */
+  double imp0;                /* wettings from this time on are all held (stride 1) */
   double water[2], solids[2]; /* Neumaier sums: value, compensation */
   SbSpan *wet, *dry;
   size_t nwet, capwet, ndry, capdry;
@@ -136,8 +136,8 @@ PetscErrorCode sb_track_balance(const char *rundir, SbTrackBalance *b) {
     b->water = b->water_recorded;
     b->solids = b->solids_recorded;
     PetscCheck(!b->complete || wettings_attr == b->wettings, PETSC_COMM_SELF, PETSC_ERR_PLIB,
-               "%s: %lld wettings recorded but %lld impacts flagged wetting", rundir,
-               wettings_attr, b->wettings);
+               "%s: %lld wettings recorded but %lld impacts flagged wetting", rundir, wettings_attr,
+               b->wettings);
   }
   PetscFunctionReturn(0);
 }

@@ -11,7 +11,7 @@ enum { D_PARTICLE = 0, D_TWET = 4, D_TDRY = 12, D_WATER = 20, D_IMPACTS = 24 };
 _Static_assert(I_WET + 1 == SB_TRACK_IMPACT_BYTES, "impact record layout");
 _Static_assert(D_IMPACTS + 4 == SB_TRACK_DRYOUT_BYTES, "dry-out record layout");
 
-static const char *const impact_names[] = {"t", "particle", "x_s", "v", "mass",
+static const char *const impact_names[] = {"t", "particle", "x_s", "v",      "mass",
                                            "x", "y",        "z",   "wetting"};
 static const char *const impact_units[] = {"s", "", "1", "m/s", "kg", "m", "m", "m", ""};
 static const char *const dryout_names[] = {"particle", "t_wet", "t_dry", "water", "impacts"};

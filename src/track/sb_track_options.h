@@ -22,8 +22,8 @@ typedef struct {
   double dry_threshold; /* fraction of the median droplet's water */
   PetscInt buffer;      /* records buffered before a write */
   PetscInt hist_bins;
-  double hist_t_evap_max; /* s */
-  double hist_v_imp_max;  /* m/s */
+  double hist_t_evap_max;   /* s */
+  double hist_v_imp_max;    /* m/s */
   PetscBool record_windows; /* write only the events inside the sampling windows */
   PetscInt impact_stride;   /* write every this-th impact (0 or 1: every impact) */
   PetscInt deflate;         /* deflate level 0-9 of the tables (with shuffle), 0: none */

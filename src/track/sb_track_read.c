@@ -388,10 +388,10 @@ static PetscErrorCode read_table(SbTrackRun run, const char *name, size_t size, 
     for (hsize_t start = 0; start < n && !bad && !ierr; start += SB_TRACK_READ_CHUNK) {
       hsize_t count = PetscMin((hsize_t)SB_TRACK_READ_CHUNK, n - start);
       hid_t mspace = H5Screate_simple(1, &count, NULL);
-      bad = mspace < 0 ||
-            H5Sselect_hyperslab(fspace, H5S_SELECT_SET, &start, NULL, &count, NULL) < 0 ||
-            H5Dread(d, v2 ? rtype2 : mtype1, mspace, fspace, H5P_DEFAULT, v2 ? (void *)raw : buf) <
-                0;
+      bad =
+          mspace < 0 ||
+          H5Sselect_hyperslab(fspace, H5S_SELECT_SET, &start, NULL, &count, NULL) < 0 ||
+          H5Dread(d, v2 ? rtype2 : mtype1, mspace, fspace, H5P_DEFAULT, v2 ? (void *)raw : buf) < 0;
       if (mspace >= 0) H5Sclose(mspace);
       if (!bad && v2)
         for (hsize_t k = 0; k < count; k++)

@@ -17,9 +17,9 @@ typedef struct {
 
 /* What is written, and the totals of every event (kept into the checkpoint). */
 typedef struct {
-  double imp0, dry0;  /* s: impacts with t >= imp0, dry-outs with t_dry >= dry0 are written */
-  double stride;      /* every stride-th impact from imp0 on */
-  double t_end;       /* s */
+  double imp0, dry0; /* s: impacts with t >= imp0, dry-outs with t_dry >= dry0 are written */
+  double stride;     /* every stride-th impact from imp0 on */
+  double t_end;      /* s */
   double water[2], solids[2];         /* every impact's, kg (Neumaier: value, compensation) */
   double water_rec[2], solids_rec[2]; /* the written impacts', from their stored values */
   long long impacts, dryouts;         /* every event */
@@ -112,8 +112,8 @@ static PetscErrorCode table_create(SbTracker tr, SbTable *tb, const char *name, 
 static herr_t table_describe(SbTracker tr, SbTable *tb) {
   const char *const *names, *const *units;
   int imp = tb == &tr->imp;
-  int n = imp ? sb_track_h5_impact_columns(&names, &units)
-              : sb_track_h5_dryout_columns(&names, &units);
+  int n =
+      imp ? sb_track_h5_impact_columns(&names, &units) : sb_track_h5_dryout_columns(&names, &units);
   herr_t e = sb_track_h5_put_strings(tb->dset, "units", n, units);
   double rec[2] = {imp ? tr->rec.imp0 : tr->rec.dry0, tr->rec.t_end};
   if (e >= 0) e = sb_track_h5_put_doubles(tb->dset, "recorded", 2, rec);
@@ -247,8 +247,8 @@ PetscErrorCode sb_tracker_impact(SbTracker tr, const SbImpact *e) {
   PetscCheck(isfinite(e->t) && isfinite(e->x_s) && isfinite(e->v) && isfinite(e->mass),
              PETSC_COMM_SELF, PETSC_ERR_FP,
              "impact on particle %lld: a non-finite time, x_s, v or mass", (long long)e->particle);
-  PetscCheck(e->particle >= 0 && e->particle <= (int64_t)UINT32_MAX, PETSC_COMM_SELF,
-             PETSC_ERR_SUP, "impact on particle %lld: ids beyond 2^32 do not fit the track files",
+  PetscCheck(e->particle >= 0 && e->particle <= (int64_t)UINT32_MAX, PETSC_COMM_SELF, PETSC_ERR_SUP,
+             "impact on particle %lld: ids beyond 2^32 do not fit the track files",
              (long long)e->particle);
   SbTrackRecord *r = &tr->rec;
   double m = tr->n_droplet * e->mass;
@@ -447,8 +447,8 @@ PetscErrorCode sb_tracker_checkpoint_write(SbTracker tr, SbCheckpoint ck) {
   int64_t cnt[4] = {(int64_t)tr->imp.nfile, (int64_t)tr->dry.nfile, tr->wettings, tr->open_films};
   PetscCall(sb_checkpoint_write_int64(ck, "track/counters", 4, cnt));
   const SbTrackRecord *r = &tr->rec;
-  double rec[11] = {r->imp0,      r->dry0,         r->stride,       r->water[0],
-                    r->water[1],  r->solids[0],    r->solids[1],    r->water_rec[0],
+  double rec[11] = {r->imp0,         r->dry0,          r->stride,       r->water[0],
+                    r->water[1],     r->solids[0],     r->solids[1],    r->water_rec[0],
                     r->water_rec[1], r->solids_rec[0], r->solids_rec[1]};
   int64_t rc[4] = {r->impacts, r->dryouts, r->in_range, r->wettings_rec};
   PetscCall(sb_checkpoint_write_long(ck, "track/format", SB_TRACK_VERSION));
@@ -564,10 +564,10 @@ static PetscErrorCode tracker_resume(SbTracker tr, const SbTrackerSetup *s, SbCh
   tr->imp.mtype = it;
   tr->dry.mtype = dt;
   const size_t si = SB_TRACK_IMPACT_BYTES, sd = SB_TRACK_DRYOUT_BYTES;
-  PetscCall(table_reopen(tr, &tr->imp, SB_TRACK_IMPACTS, it, si, (size_t)o->buffer,
-                         (hsize_t)cnt[0]));
-  PetscCall(table_reopen(tr, &tr->dry, SB_TRACK_DRYOUTS, dt, sd, (size_t)o->buffer,
-                         (hsize_t)cnt[1]));
+  PetscCall(
+      table_reopen(tr, &tr->imp, SB_TRACK_IMPACTS, it, si, (size_t)o->buffer, (hsize_t)cnt[0]));
+  PetscCall(
+      table_reopen(tr, &tr->dry, SB_TRACK_DRYOUTS, dt, sd, (size_t)o->buffer, (hsize_t)cnt[1]));
   SB_H5W(tr, table_describe(tr, &tr->imp)); /* time.end may have moved */
   SB_H5W(tr, table_describe(tr, &tr->dry));
   size_t bi, bd;

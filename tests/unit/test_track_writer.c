@@ -143,9 +143,9 @@ static PetscErrorCode check_impacts(void *vctx, const SbImpact *e, size_t n) {
     int r = (int)(e[i].particle % 2);
     const SbImpact *w = &syn[r].imp[c->k[r]++];
     /* t exact, the single-precision fields as the nearest float */
-    if (e[i].t != w->t || e[i].particle != w->particle || e[i].x_s != w->x_s ||
-        e[i].v != w->v || e[i].mass != F(w->mass) || e[i].x[0] != F(w->x[0]) ||
-        e[i].x[1] != F(w->x[1]) || e[i].x[2] != F(w->x[2]) || e[i].wetting != w->wetting)
+    if (e[i].t != w->t || e[i].particle != w->particle || e[i].x_s != w->x_s || e[i].v != w->v ||
+        e[i].mass != F(w->mass) || e[i].x[0] != F(w->x[0]) || e[i].x[1] != F(w->x[1]) ||
+        e[i].x[2] != F(w->x[2]) || e[i].wetting != w->wetting)
       c->bad++;
     if (fabs(e[i].mass - w->mass) > 0x1p-24 * w->mass) c->bad++; /* half an ulp of float */
   }

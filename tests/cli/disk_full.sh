@@ -32,13 +32,13 @@ check "checkpoint: exit 2, one line naming the checkpoint" "[ $rc -eq 2 ] && [ \
 check "checkpoint: run.json failed, no .tmp, no checkpoint_50.h5" "grep -q '\"status\": \"failed\"' '$tmp/ck/run.json' && clean '$tmp/ck' && [ ! -e '$tmp/ck/checkpoint_50.h5' ]"
 check "checkpoint: the snapshots written before stay (2 in the series)" "[ -s '$tmp/ck/particles_00001.h5' ] && [ \$(grep -c '<Time ' '$tmp/ck/particles.xmf') -eq 2 ]"
 
-# no snapshots; the checkpoints (6.3 MB) fit, the growing track file does not (at 7 MB,
-# about 0.29 s): the last complete checkpoint stays.  The failed write may have left the
+# no snapshots; the checkpoints (6.3 MB) fit, the growing track file (uncompressed, 45
+# bytes an impact) does not (at 7 MB, about 0.47 s): the last complete checkpoint stays.  The failed write may have left the
 # track file's HDF5 metadata half written: then a restart cannot append to it and says so
 # in one line (a known limit, docs/checkpoint.md); otherwise it continues and the events
 # account for the deposits.  Never a crash, never a mix.
 run 7000 "$tmp/tr" --set 'time.snapshot_interval=0 s' --set 'time.checkpoint_interval=0.02 s' --set 'time.checkpoint_keep=1' \
-  --set 'time.end=0.4 s'; rc=$?
+  --set 'time.end=0.6 s' --set track.deflate=0; rc=$?
 check "track file: exit 2, one line naming it" "[ $rc -eq 2 ] && [ \$(errors '$tmp/tr.err' | wc -l) -eq 1 ] && errors '$tmp/tr.err' | grep -q 'cannot write the track file .*tr/track_0000.h5 (disk full?)'"
 check "track file: run.json failed, no .tmp, a complete checkpoint left" "grep -q '\"status\": \"failed\"' '$tmp/tr/run.json' && clean '$tmp/tr' && ls '$tmp/tr'/checkpoint_*.h5 >/dev/null 2>&1"
 "$SPRAYBED" run --restart "$tmp/tr" >/dev/null 2>"$tmp/trr.err"; rc=$?

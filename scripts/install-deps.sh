@@ -3,7 +3,8 @@
 # Idempotent and quiet when everything is present.  Run as root (or with sudo).
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config petsc-dev libhdf5-openmpi-dev libconfig-dev
-      libudunits2-dev libgsl-dev libplplot-dev libcmocka-dev openmpi-bin zlib1g-dev python3)
+      libudunits2-dev libgsl-dev libplplot-dev libcmocka-dev openmpi-bin zlib1g-dev python3
+      python3-pandas python3-h5py)  # python3-pandas, python3-h5py: tests/cli/track_pandas.sh
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

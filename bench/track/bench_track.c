@@ -273,7 +273,7 @@ static PetscErrorCode filters(const char *rundir, const char *tmp) {
          SB_TRACK_IMPACT_BYTES, p.n * (double)SB_TRACK_IMPACT_BYTES / 1e6);
   printf("%-8s %-6s %12s %10s %12s %12s\n", "shuffle", "level", "bytes/impact", "ratio",
          "write ns/imp", "read ns/imp");
-  const int levels[] = {0, 1, 2, 4, 6, 9};
+  const int levels[] = {0, 1, 4, 9};
   for (int sh = 1; sh >= 0; sh--)
     for (size_t k = 0; k < sizeof levels / sizeof *levels; k++) {
       if (levels[k] == 0 && !sh) continue;

@@ -12,7 +12,8 @@
  * bench_track --filters RUNDIR TMPDIR: the impacts of a real run (RUNDIR's track files,
  * any version) packed as version-2 records and appended in chunks of track.buffer rows,
  * as the tracker appends them, to a file in TMPDIR with HDF5's deflate at several levels,
- * with and without the shuffle filter: bytes per impact, write and read time (best of 3). */
+ * with and without the shuffle filter: bytes per impact, write and read CPU time (best of
+ * 3; CPU rather than wall time, which a loaded machine makes meaningless). */
 #include "core/sb_error.h"
 #include "core/sb_log.h"
 #include "track/sb_track_h5.h"
@@ -24,6 +25,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 
 #define NP     10000
 #define P_HIT  0.01
@@ -216,10 +218,16 @@ static PetscErrorCode gather(void *ctx, const SbImpact *e, size_t n) {
 
 /* Writes the packed impacts as the tracker does (appends of `chunk` rows, a flush after
  * each) with the given filters; returns write and read seconds and the file's bytes. */
+static double cpu_time(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 static int filtered_write(const char *path, const Packed *p, hsize_t chunk, int shuffle, int level,
                           double *tw, double *tr, double *bytes) {
   hid_t type = sb_track_h5_impact_record_type();
-  double t0 = sb_wtime();
+  double t0 = cpu_time();
   hid_t f = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   hsize_t zero = 0, unl = H5S_UNLIMITED;
   hid_t sp = H5Screate_simple(1, &zero, &unl), dcpl = H5Pcreate(H5P_DATASET_CREATE);
@@ -242,17 +250,17 @@ static int filtered_write(const char *path, const Packed *p, hsize_t chunk, int 
   H5Pclose(dcpl);
   H5Sclose(sp);
   H5Fclose(f);
-  *tw = sb_wtime() - t0;
+  *tw = cpu_time() - t0;
   struct stat st;
   *bytes = stat(path, &st) ? NAN : (double)st.st_size;
   unsigned char *back = malloc(p->n * SB_TRACK_IMPACT_BYTES + 1);
-  t0 = sb_wtime();
+  t0 = cpu_time();
   f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
   d = H5Dopen2(f, "impacts", H5P_DEFAULT);
   bad = bad || !back || H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, back) < 0;
   H5Dclose(d);
   H5Fclose(f);
-  *tr = sb_wtime() - t0;
+  *tr = cpu_time() - t0;
   bad = bad || memcmp(back, p->rec, p->n * SB_TRACK_IMPACT_BYTES);
   free(back);
   H5Tclose(type);
@@ -271,6 +279,7 @@ static PetscErrorCode filters(const char *rundir, const char *tmp) {
   snprintf(path, sizeof path, "%s/filters.h5", tmp);
   printf("%zu impacts of %s, packed %d bytes each (%.2f MB), chunks of 4096 rows\n", p.n, rundir,
          SB_TRACK_IMPACT_BYTES, p.n * (double)SB_TRACK_IMPACT_BYTES / 1e6);
+  printf("CPU time of the process (not wall clock: robust to a loaded machine), best of 3\n");
   printf("%-8s %-6s %12s %10s %12s %12s\n", "shuffle", "level", "bytes/impact", "ratio",
          "write ns/imp", "read ns/imp");
   const int levels[] = {0, 1, 4, 9};

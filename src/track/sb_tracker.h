@@ -2,9 +2,13 @@
  * (paper 2.2; DESIGN 2 "Data").
  *
  * Records go to a buffer of track.buffer entries per table; a full buffer is appended
- * to a chunked, extensible HDF5 table of the rank's file <rundir>/track_<rank>.h5
- * (one file per rank, rank with 4 digits; `stats` reads them all).  Nothing per event
- * stays in memory beyond the buffers.  Alongside, for each tracked quantity
+ * to a chunked, extensible, compressed HDF5 table of the rank's file
+ * <rundir>/track_<rank>.h5 (one file per rank, rank with 4 digits; `stats` reads them
+ * all), as packed version-2 records (sb_track_h5.h).  What is written: the events inside
+ * the sampling windows (track.record = windows) or of the whole run (all), every
+ * track.impact_stride-th impact; every event counts in the summaries and in the totals
+ * (events, water, solids) written as attributes.  Nothing per event stays in memory
+ * beyond the buffers.  Alongside, for each tracked quantity
  *   t_evap  (s)   film lifetime of a dry-out, sampled at its time dry t_dry,
  *   x_s_imp (-)   solids mass fraction of the droplet at impact, sampled at t,
  *   v_imp   (m/s) droplet-particle relative speed at impact, sampled at t,
@@ -34,7 +38,8 @@ typedef enum {
 const char *sb_track_quantity_name(SbTrackQuantity q);
 const char *sb_track_quantity_unit(SbTrackQuantity q);
 
-/* One droplet parcel deposited on a particle. */
+/* One droplet parcel deposited on a particle (the file keeps mass and x in single
+ * precision and the particle id in 32 bits; docs/tracking.md "Disk"). */
 typedef struct {
   double t;         /* s */
   int64_t particle; /* stable id of the particle hit */

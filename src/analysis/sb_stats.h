@@ -16,7 +16,24 @@
  * streaming summaries (no event is read); otherwise from the events, in chunks.
  * Reads files only (no simulation).  Runs of several ranks are merged.
  */
+/*
+ * Uncertainty (o->uncertainty; docs/tracking.md "Standard errors"): the run's time is cut
+ * into nbin = 2^d equal bins over the union of the windows; each bin holds, per quantity,
+ * the sums over its events of the moments' influence functions
+ *   psi0 = x - mu0,  psi1 = (x - mu0)^2 - mu1,  psi2 = (x - mu0)^3 - mu2 - 3 mu1 (x - mu0),
+ * so that mu_k(estimated) - mu_k = (1/N) sum_i psi_k,i to first order.  The standard error
+ * of mu_k is (nb / N) times the blocking standard error (sb_uncertainty.h) of the mean of
+ * the nb bin sums inside the quantity's window; the effective sample size is
+ * (sum psi_k^2 / N) / SE^2 (N when events are independent).  Any linear combination of
+ * the nine moments gets its standard error the same way (sb_stats_linear_se), so the
+ * moments' covariance, within and across quantities, is accounted for.
+ * Censoring (t_evap): the films wetted inside the t_evap window [t0, t1] (wetting
+ * impacts) form a cohort; a film that dried by t1 is an observed lifetime, the others
+ * (still wet at t1, or at the run's end) are right-censored at t1 - t_wet; Kaplan-Meier
+ * of the cohort with its restricted mean (to the largest observed time) and median.
+ */
 #pragma once
+#include "analysis/sb_uncertainty.h"
 #include "core/sb_json.h"
 #include "track/sb_tracker.h"
 #include <stdio.h>
@@ -31,6 +48,7 @@ typedef struct {
   int nbins;                    /* 0: no histogram */
   PetscBool hist_fixed;         /* the run's fixed-bin histograms instead (wins over nbins) */
   PetscBool from_events;        /* read the events even where the summaries would do */
+  PetscBool uncertainty;        /* standard errors, censoring (reads the events) */
 } SbStatsOptions;
 
 typedef struct {
@@ -42,6 +60,12 @@ typedef struct {
   uint64_t *count;
   uint64_t underflow, overflow; /* outside [lo, hi] (fixed bins) */
   PetscBool from_summary;
+  /* uncertainty */
+  PetscBool has_se;
+  double se[3], n_eff[3]; /* of mu0, mu1, mu2 */
+  int level[3];           /* blocks of 2^level bins */
+  PetscBool converged[3];
+  int b0, b1; /* the grid's bins [b0, b1) the window covers */
 } SbQuantityStats;
 
 typedef struct {
@@ -50,6 +74,16 @@ typedef struct {
   PetscBool complete;
   long long impacts, dryouts; /* records of every time */
   SbQuantityStats q[SB_TRACK_NQ];
+  /* uncertainty: the time grid and the influence sums, infl[q][k * nbin + b] */
+  int nbin;
+  double grid[2], bin_width; /* s */
+  double *infl[SB_TRACK_NQ];
+  /* censoring */
+  PetscBool has_km;
+  PetscBool open_known;         /* complete files: their open_films attribute */
+  long long open_films;         /* films still wet at the run's end (attribute) */
+  long long cohort, cohort_dry; /* films wetted in the t_evap window; dried by its end */
+  SbKaplanMeier km;
 } SbRunStats;
 
 void sb_stats_options_default(SbStatsOptions *o);
@@ -58,6 +92,13 @@ PetscErrorCode sb_stats_parse_percentiles(const char *text, const char *what, Sb
 /* The statistics of run directory `rundir` (what `predict` calls). */
 PetscErrorCode sb_stats_compute(const char *rundir, const SbStatsOptions *o, SbRunStats *s);
 void sb_stats_free(SbRunStats *s);
+/* The standard error of sum_q sum_k c[q][k] mu_k(q) (b: its blocking, may be NULL). */
+PetscErrorCode sb_stats_linear_se(const SbRunStats *s, const double c[SB_TRACK_NQ][3], double *se,
+                                  SbBlocking *b);
+/* Standard names and the unit of moment k (0..2) of quantity q ("s", "s2", "s3"; "1";
+ * "m/s", "m2/s2", "m3/s3"). */
+const char *sb_stats_moment_name(int k);
+const char *sb_stats_moment_unit(SbTrackQuantity q, int k);
 
 /* The feature table: "id" then n_<q>, mu0_<q>, mu1_<q>, mu2_<q> for q in t_evap,
  * x_s_imp, v_imp, then p<P>_<q> for the percentiles asked for.  NaN is written "nan". */

@@ -44,6 +44,8 @@ static PetscErrorCode parse_args(int argc, char **argv, SbStatsOptions *o, Petsc
       *csv = PETSC_TRUE;
     else if (sb_arg_flag(argv, i, "--events"))
       o->from_events = PETSC_TRUE;
+    else if (sb_arg_flag(argv, i, "--no-se"))
+      o->uncertainty = PETSC_FALSE;
     else if (sb_arg_value(argc, argv, &i, "--window", &v)) {
       SB_ARG_NEED("stats", "--window", v);
       PetscCall(parse_window(v, o->window));
@@ -116,6 +118,7 @@ PetscErrorCode sb_cmd_stats(int argc, char **argv) {
   PetscFunctionBegin;
   SbStatsOptions o;
   sb_stats_options_default(&o);
+  o.uncertainty = PETSC_TRUE;
   PetscBool json = PETSC_FALSE, csv = PETSC_FALSE;
   const char **dirs = malloc(sizeof *dirs * (size_t)argc);
   SbRunStats *s = calloc((size_t)argc, sizeof *s);

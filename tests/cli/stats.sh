@@ -54,7 +54,7 @@ for key in '"t_evap": {' '"x_s_imp": {' '"v_imp": {' '"mu0": 1.625' '"skewness":
            '"10": 2.6' '"50": 5' '"histogram": {' '"counts": ['; do
   grep -qF -- "$key" <<<"$out" || bad "JSON lacks $key"
 done
-out=$("$S" stats "$T/runA" --json --hist fixed) || bad "stats --hist fixed exit $?"
+out=$("$S" stats "$T/runA" --json --hist fixed --no-se) || bad "stats --hist fixed exit $?"
 grep -q '"overflow": 0' <<<"$out" && grep -q '"source": "summary"' <<<"$out" || bad "--hist fixed: no summary histogram"
 "$S" stats "$T/runA" "$T/runB" --json | grep -q '"runs": \[' || bad "several runs: no runs array"
 "$S" stats "$T/runA" | grep -q "^  v_imp " || bad "text output lacks v_imp"

@@ -271,6 +271,40 @@ static void test_incomplete(void **state) {
   H5Fclose(f);
 }
 
+/* Standard errors and censoring of the hand-made run.  The grid has 64 bins (the
+ * minimum) over [6, 10]; every event has a bin of its own, so at blocking level 0
+ * SE^2 = (64/63) sum psi^2 / N^2 and n_eff = N 63/64.  t_evap deviations -1.125 1.375
+ * -0.625 0.375: sum psi0^2 = 3.6875; psi1 = d^2 - mu1 = 0.34375 0.96875 -0.53125
+ * -0.78125, sum psi1^2 = 1.94921875.  The t_evap cohort: films wetted in [6, 10] are
+ * the three dry-outs with t_wet 6.5, 8, 8 (lifetimes 0.5, 1, 2), none open: KM
+ * restricted mean to 2 s = 0.5 + 0.5 (2/3) + 1 (1/3) = 7/6, median 1 s. */
+static void test_uncertainty(void **state) {
+  SbStatsOptions o;
+  SbRunStats s;
+  sb_stats_options_default(&o);
+  o.uncertainty = PETSC_TRUE;
+  assert_int_equal(sb_stats_compute(dir, &o, &s), 0);
+  check_moments(&s, 1e-14);
+  assert_true(s.nbin == 64 && s.grid[0] == 6 && s.grid[1] == 10);
+  const SbQuantityStats *t = &s.q[SB_TRACK_T_EVAP];
+  assert_true(t->has_se && t->level[0] == 0 && t->level[1] == 0);
+  near("SE mu0 t_evap", t->se[0], sqrt(64.0 / 63 * 3.6875 / 16), 1e-14);
+  near("SE mu1 t_evap", t->se[1], sqrt(64.0 / 63 * 1.94921875 / 16), 1e-14);
+  near("n_eff mu0 t_evap", t->n_eff[0], 4 * 63.0 / 64, 1e-13);
+  assert_true(s.has_km && s.open_known && s.open_films == 0);
+  assert_true(s.cohort == 3 && s.cohort_dry == 3 && s.km.censored == 0);
+  near("KM restricted mean", s.km.rmean, 7.0 / 6, 1e-15);
+  assert_true(s.km.median == 1 && s.km.tau == 2);
+  /* a linear combination: the SE of mu0 alone, and 2 mu0 twice it */
+  double c[SB_TRACK_NQ][3] = {{1, 0, 0}, {0, 0, 0}, {0, 0, 0}}, se;
+  assert_int_equal(sb_stats_linear_se(&s, c, &se, NULL), 0);
+  near("linear SE mu0", se, t->se[0], 1e-14);
+  c[0][0] = 2;
+  assert_int_equal(sb_stats_linear_se(&s, c, &se, NULL), 0);
+  near("linear SE 2 mu0", se, 2 * t->se[0], 1e-14);
+  sb_stats_free(&s);
+}
+
 static void test_bad_percentiles(void **state) {
   SbStatsOptions o;
   sb_stats_options_default(&o);
@@ -296,7 +330,7 @@ int main(int argc, char **argv) {
         cmocka_unit_test(test_default_windows), cmocka_unit_test(test_events_percentiles_histogram),
         cmocka_unit_test(test_window_option),   cmocka_unit_test(test_fixed_histograms),
         cmocka_unit_test(test_run_csv),         cmocka_unit_test(test_incomplete),
-        cmocka_unit_test(test_bad_percentiles),
+        cmocka_unit_test(test_bad_percentiles), cmocka_unit_test(test_uncertainty),
     };
     rc = cmocka_run_group_tests(tests, setup, teardown);
   }

@@ -788,7 +788,57 @@ static PetscErrorCode sb_model_fill(const SbJv *root, SbModel *M) {
     }
     M->has_interval = 1;
   }
+  const SbJv *cs = sb_jv_get(root, "sampling_var_calibration");
+  if (cs && cs->type != SB_JV_NULL) {
+    PetscCall(sb_jv_number(root, "sampling_var_calibration", 1, &M->cal_sampling_var, NULL));
+    SB_USER_CHECK(M->cal_sampling_var >= 0,
+                  "%s: sampling_var_calibration %g is negative; it is a variance", path,
+                  M->cal_sampling_var);
+    M->has_cal_sampling = 1;
+  }
   PetscFunctionReturn(0);
+}
+
+double sb_model_part_var(const SbModel *m, const SbPrediction *pred) {
+  double r = pred->var_resid;
+  if (m->has_cal_sampling) r = r > m->cal_sampling_var ? r - m->cal_sampling_var : 0;
+  return pred->var_fit + r;
+}
+
+static double tq(double p, double dof) {
+  return isfinite(dof) && dof > 0 ? gsl_cdf_tdist_Pinv(p, dof) : gsl_cdf_ugaussian_Pinv(p);
+}
+
+void sb_interval_combine(SbIntervalParts *ip) {
+  double p = 1 - 0.5 * (1 - ip->level);
+  ip->half_model = ip->has_model ? tq(p, ip->dof_model) * sqrt(ip->var_model) : NAN;
+  ip->half_run = ip->has_run ? tq(p, INFINITY) * sqrt(ip->var_run) : NAN;
+  double dof_seeds = ip->nseeds - 1;
+  ip->half_seeds = ip->has_seeds ? tq(p, dof_seeds) * sqrt(ip->var_seeds) : NAN;
+  double V = 0, den = 0;
+  int any = 0;
+  if (ip->has_model) {
+    V += ip->var_model;
+    den += ip->var_model * ip->var_model / ip->dof_model;
+    any = 1;
+  }
+  ip->seeds_used = ip->has_seeds && (!ip->has_run || ip->var_seeds > ip->var_run);
+  if (ip->seeds_used) {
+    V += ip->var_seeds;
+    den += ip->var_seeds * ip->var_seeds / dof_seeds;
+    any = 1;
+  } else if (ip->has_run) {
+    V += ip->var_run;
+    any = 1;
+  }
+  if (!any) {
+    ip->half = ip->dof = ip->lower = ip->upper = NAN;
+    return;
+  }
+  ip->dof = den > 0 ? V * V / den : INFINITY;
+  ip->half = tq(p, ip->dof) * sqrt(V);
+  ip->lower = ip->value - ip->half;
+  ip->upper = ip->value + ip->half;
 }
 
 PetscErrorCode sb_model_read(const char *path, SbModel **m) {
@@ -842,6 +892,9 @@ PetscErrorCode sb_model_predict(const SbModel *m, const double *x, double level,
         v += g[r] * m->cov[r * (p + 1) + s] * g[s];
     double t = gsl_cdf_tdist_Pinv(1 - 0.5 * (1 - level), m->dof);
     double h = t * sqrt(v > 0 ? v : 0);
+    pred->var_resid = m->sigma2;
+    pred->var_fit = v - m->sigma2;
+    pred->dof = m->dof;
     pred->has_interval = 1;
     pred->lower = y - h;
     pred->upper = y + h;

@@ -106,6 +106,11 @@ typedef struct {
   double sigma2;
   int dof;
   double *cov; /* (p+1)^2 over (intercept, features) in standardised units */
+  /* the mean over the calibration runs of their own sampling variance of the fitted
+   * linear predictor (written by fit --runs when the runs have track files): a part of
+   * sigma2 that a prediction replaces by the predicted run's own */
+  int has_cal_sampling;
+  double cal_sampling_var;
 } SbModel;
 
 PetscErrorCode sb_model_read(const char *path, SbModel **m);
@@ -117,7 +122,39 @@ typedef struct {
   double lower, upper;
   int nout;
   int *out; /* p flags: feature outside its calibrated range */
+  /* the interval's variance (has_interval): var_fit = g^T C g, var_resid = sigma2 */
+  double var_fit, var_resid;
+  int dof;
 } SbPrediction;
+
+/* A prediction interval from its parts (docs/mapping.md "Uncertainty of a prediction"),
+ * variances in target units^2, each part absent (has_* 0) when unknown:
+ *   model: var_fit + var_resid with dof_model degrees of freedom, where var_resid is
+ *          sigma2 less the calibration runs' mean sampling variance (when known) and the
+ *          predicted run's own sampling takes its place;
+ *   run:   the run's sampling (blocking through the linear model), normal;
+ *   seeds: the spread of k runs of one case, s^2 / k with k - 1 degrees of freedom.
+ * The seeds' spread holds the runs' sampling too: the sampling part of the combined
+ * interval is the larger of run and seeds (with its degrees of freedom), never both.
+ * Combined: half = t(1 - (1 - level)/2, nu) sqrt(V), V the sum of the parts used, nu by
+ * Welch-Satterthwaite.  Each part's half-width alone is its own quantile times its SD. */
+typedef struct {
+  double level, value;
+  int has_model, has_run, has_seeds;
+  double var_model, dof_model;
+  double var_run;
+  double var_seeds;
+  int nseeds;
+  /* results */
+  double half_model, half_run, half_seeds, half;
+  double dof, lower, upper;
+  int seeds_used; /* 1 when the seeds' part stood for the sampling */
+} SbIntervalParts;
+
+void sb_interval_combine(SbIntervalParts *ip);
+/* The model's part for prediction pred of model m: var_fit + var_resid less the
+ * calibration sampling (not below var_fit). */
+double sb_model_part_var(const SbModel *m, const SbPrediction *pred);
 
 /* x: the model's p features in raw units; pred->out must have room for p flags. */
 PetscErrorCode sb_model_predict(const SbModel *m, const double *x, double level,

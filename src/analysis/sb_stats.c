@@ -3,6 +3,7 @@
 #include "core/sb_csv.h"
 #include "track/sb_track_read.h"
 #include <math.h>
+#include <unistd.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -525,6 +526,54 @@ PetscErrorCode sb_stats_linear_se(const SbRunStats *s, const double c[SB_TRACK_N
   }
   *se = (double)nb * bl.se;
   if (b) *b = bl;
+  PetscFunctionReturn(0);
+}
+
+int sb_stats_feature_moment(const char *name, int *q, int *k) {
+  if (strncmp(name, "mu", 2) || name[2] < '0' || name[2] > '2' || name[3] != '_') return 0;
+  for (int i = 0; i < SB_TRACK_NQ; i++)
+    if (!strcmp(name + 4, sb_track_quantity_name(i))) {
+      *q = i;
+      *k = name[2] - '0';
+      return 1;
+    }
+  return 0;
+}
+
+PetscErrorCode sb_stats_run_sampling_se(const char *rundir, int p, const char *const *names,
+                                        const double *coef, double *se, SbBlocking *b,
+                                        PetscBool *found, char *why, size_t n) {
+  PetscFunctionBegin;
+  *se = NAN;
+  *found = PETSC_FALSE;
+  if (b) memset(b, 0, sizeof *b);
+  double c[SB_TRACK_NQ][3] = {{0}};
+  for (int j = 0; j < p; j++) {
+    int q, k;
+    if (!sb_stats_feature_moment(names[j], &q, &k)) {
+      snprintf(why, n, "feature %s is not a moment of a tracked quantity", names[j]);
+      PetscFunctionReturn(0);
+    }
+    c[q][k] += coef[j];
+  }
+  char path[PETSC_MAX_PATH_LEN];
+  snprintf(path, sizeof path, "%s/track_0000.h5", rundir);
+  if (access(path, R_OK)) {
+    snprintf(why, n, "no track files in %s", rundir);
+    PetscFunctionReturn(0);
+  }
+  SbStatsOptions o;
+  SbRunStats s;
+  sb_stats_options_default(&o);
+  o.uncertainty = PETSC_TRUE;
+  PetscCall(sb_stats_compute(rundir, &o, &s));
+  PetscErrorCode ierr = sb_stats_linear_se(&s, c, se, b);
+  sb_stats_free(&s);
+  PetscCall(ierr);
+  if (isnan(*se))
+    snprintf(why, n, "too few events in %s for a standard error", rundir);
+  else
+    *found = PETSC_TRUE;
   PetscFunctionReturn(0);
 }
 

@@ -95,6 +95,15 @@ void sb_stats_free(SbRunStats *s);
 /* The standard error of sum_q sum_k c[q][k] mu_k(q) (b: its blocking, may be NULL). */
 PetscErrorCode sb_stats_linear_se(const SbRunStats *s, const double c[SB_TRACK_NQ][3], double *se,
                                   SbBlocking *b);
+/* Feature "mu<k>_<q>" -> (q, k); 0 when the name is not a moment of a tracked quantity. */
+int sb_stats_feature_moment(const char *name, int *q, int *k);
+/* The run's sampling standard error of sum_j coef[j] feature_j (raw units) for the
+ * features names[p], from the run's track files; *found 0 (se NaN) when the directory
+ * has no track_0000.h5, a feature is not a moment, or a moment has too few events.
+ * why (n chars) says which. */
+PetscErrorCode sb_stats_run_sampling_se(const char *rundir, int p, const char *const *names,
+                                        const double *coef, double *se, SbBlocking *b,
+                                        PetscBool *found, char *why, size_t n);
 /* Standard names and the unit of moment k (0..2) of quantity q ("s", "s2", "s3"; "1";
  * "m/s", "m2/s2", "m3/s3"). */
 const char *sb_stats_moment_name(int k);

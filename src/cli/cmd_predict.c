@@ -1,6 +1,7 @@
 /* spraybed predict: a product property from a model file and the statistics of runs, with
  * a warning for every feature outside the calibrated range (paper section 2.5). */
 #include "analysis/sb_model.h"
+#include "analysis/sb_stats.h"
 #include "cli/sb_cli.h"
 #include "cli/sb_commands.h"
 #include "core/sb_csv.h"
@@ -12,6 +13,93 @@
 #include <string.h>
 
 #define SB_PREDICT_MAXRUNS 1024
+
+/* The resolved case of a run without its seed line: runs with equal keys are runs of one
+ * case with different seeds.  NULL when the run has no resolved.cfg. */
+static PetscErrorCode case_key(const char *dir, char **key) {
+  PetscFunctionBegin;
+  *key = NULL;
+  char path[PETSC_MAX_PATH_LEN];
+  snprintf(path, sizeof path, "%s/resolved.cfg", dir);
+  FILE *f = fopen(path, "r");
+  if (!f) PetscFunctionReturn(0);
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *o = open_memstream(&buf, &len);
+  PetscCheck(o, PETSC_COMM_SELF, PETSC_ERR_MEM, "open_memstream failed");
+  char line[4096];
+  while (fgets(line, sizeof line, f)) {
+    const char *c = line + strspn(line, " \t");
+    if (!strncmp(c, "seed", 4) && strchr(" \t=:", c[4])) continue;
+    fputs(line, o);
+  }
+  fclose(f);
+  fclose(o);
+  *key = buf;
+  PetscFunctionReturn(0);
+}
+
+static void part_json(SbJson j, const char *name, int has, double var, double half, double dof) {
+  if (!has) {
+    sb_json_null(j, name);
+    return;
+  }
+  sb_json_begin_object(j, name);
+  sb_json_number(j, "sd", sqrt(var));
+  sb_json_number(j, "half_width", half);
+  sb_json_number(j, "dof", dof);
+  sb_json_end_object(j);
+}
+
+static PetscErrorCode emit(SbJson j, int w, const char *id, const char *where, const double *x,
+                           const SbModel *m, const int *out, const SbPrediction *pr,
+                           const SbIntervalParts *ip, int features) {
+  PetscFunctionBegin;
+  int p = m->p, has = !isnan(ip->half);
+  if (j) {
+    sb_json_begin_object(j, NULL);
+    sb_json_string(j, "id", id);
+    sb_json_string(j, "source", where);
+    sb_json_number(j, "value", pr->value);
+    if (has) {
+      sb_json_begin_object(j, "interval");
+      sb_json_number(j, "lower", ip->lower);
+      sb_json_number(j, "upper", ip->upper);
+      sb_json_number(j, "dof", ip->dof);
+      sb_json_end_object(j);
+    } else
+      sb_json_null(j, "interval");
+    sb_json_begin_object(j, "parts");
+    part_json(j, "model", ip->has_model, ip->var_model, ip->half_model, ip->dof_model);
+    part_json(j, "run", ip->has_run, ip->var_run, ip->half_run, INFINITY);
+    part_json(j, "seeds", ip->has_seeds, ip->var_seeds, ip->half_seeds, ip->nseeds - 1);
+    if (ip->has_seeds) sb_json_bool(j, "seeds_stand_for_sampling", ip->seeds_used);
+    sb_json_end_object(j);
+    if (features) {
+      sb_json_begin_object(j, "features");
+      for (int c = 0; c < p; c++)
+        sb_json_number(j, m->names[c], x[c]);
+      sb_json_end_object(j);
+      sb_json_begin_array(j, "out_of_range");
+      for (int c = 0; c < p; c++)
+        if (out[c]) sb_json_string(j, NULL, m->names[c]);
+      sb_json_end_array(j);
+    }
+    sb_json_end_object(j);
+  } else {
+    char iv[64] = "-", a[32] = "-", b[32] = "-", c[32] = "-";
+    if (has) snprintf(iv, sizeof iv, "[%.6g, %.6g]", ip->lower, ip->upper);
+    if (ip->has_model) snprintf(a, sizeof a, "%.3g", ip->half_model);
+    if (ip->has_run) snprintf(b, sizeof b, "%.3g", ip->half_run);
+    if (ip->has_seeds) snprintf(c, sizeof c, "%.3g", ip->half_seeds);
+    printf("%-*s %14.6g   %-27s %11s %11s %11s", w, id, pr->value, iv, a, b, c);
+    if (features && pr->nout)
+      printf("   (extrapolated: %d feature%s outside the range)", pr->nout,
+             pr->nout == 1 ? "" : "s");
+    printf("\n");
+  }
+  PetscFunctionReturn(0);
+}
 
 PetscErrorCode sb_cmd_predict(int argc, char **argv) {
   const char *model = NULL, *table = NULL, *id = "id", *runs[SB_PREDICT_MAXRUNS];
@@ -63,6 +151,24 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
             m->range_note ? m->range_note : "the model file has no 'range'");
   int out[p > 0 ? p : 1];
   SbPrediction pr = {.out = out};
+  /* the run's sampling (run directories with track files) and the cases' groups */
+  double *se = NULL, *yhat = NULL;
+  char **key = NULL;
+  PetscCall(PetscCalloc3(n, &se, n, &yhat, n, &key));
+  int nrun_se = 0;
+  for (int r = 0; r < n; r++) {
+    se[r] = NAN;
+    if (!nruns) continue;
+    PetscBool found;
+    char why[512];
+    PetscCall(sb_stats_run_sampling_se(runs[r], p, (const char *const *)m->names, m->coef, &se[r],
+                                       NULL, &found, why, sizeof why));
+    if (found)
+      nrun_se++;
+    else
+      sb_info("%s: the run's sampling is not known (%s)", runs[r], why);
+    PetscCall(case_key(runs[r], &key[r]));
+  }
   SbJson j = NULL;
   if (json) {
     PetscCall(sb_json_create(stdout, &j));
@@ -77,23 +183,31 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
     sb_json_bool(j, "range_known", m->has_range);
     if (m->range_note) sb_json_string(j, "range_note", m->range_note);
     sb_json_number(j, "level", level);
+    sb_json_bool(j, "model_interval", m->has_interval);
     sb_json_begin_array(j, "predictions");
   } else {
     printf("model: %s (%s; %s%s%s%s)\n", model, m->method, m->target, unit ? " in " : "",
-           unit ? unit : "", m->has_interval ? "" : "; no prediction interval");
-    int w = 4;
-    for (int r = 0; r < n; r++)
-      if ((int)strlen(rows->id[r]) > w) w = (int)strlen(rows->id[r]);
+           unit ? unit : "",
+           m->has_interval ? ""
+           : nrun_se       ? "; no model covariance: the interval is the run's sampling alone"
+                           : "; no prediction interval");
+  }
+  int w = 4;
+  for (int r = 0; r < n; r++)
+    if ((int)strlen(rows->id[r]) > w) w = (int)strlen(rows->id[r]);
+  if (!json) {
     char head[64];
     snprintf(head, sizeof head, "%s%s%s%s", m->target, unit ? " [" : "", unit ? unit : "",
              unit ? "]" : "");
-    printf("%-*s %14s", w, "id", head);
-    if (m->has_interval) printf("   %g%% prediction interval", 100 * level);
-    printf("\n");
+    char ivh[64];
+    snprintf(ivh, sizeof ivh, "%g%% prediction interval", 100 * level);
+    printf("%-*s %14s   %-27s %11s %11s %11s\n", w, "id", head, ivh, "model +-", "run +-",
+           "seeds +-");
   }
   for (int r = 0; r < n; r++) {
     const double *x = rows->X + (size_t)r * p;
     PetscCall(sb_model_predict(m, x, level, &pr));
+    yhat[r] = pr.value;
     if (pr.nout) {
       char msg[2048];
       size_t k = 0;
@@ -105,44 +219,89 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
       sb_warn("%s (%s): outside the calibrated range: %s; the prediction extrapolates", rows->id[r],
               rows->where[r], msg);
     }
-    if (json) {
-      sb_json_begin_object(j, NULL);
-      sb_json_string(j, "id", rows->id[r]);
-      sb_json_string(j, "source", rows->where[r]);
-      sb_json_number(j, "value", pr.value);
-      if (pr.has_interval) {
-        sb_json_begin_object(j, "interval");
-        sb_json_number(j, "lower", pr.lower);
-        sb_json_number(j, "upper", pr.upper);
-        sb_json_end_object(j);
-      } else
-        sb_json_null(j, "interval");
-      sb_json_begin_object(j, "features");
-      for (int c = 0; c < p; c++)
-        sb_json_number(j, m->names[c], x[c]);
-      sb_json_end_object(j);
-      sb_json_begin_array(j, "out_of_range");
-      for (int c = 0; c < p; c++)
-        if (out[c]) sb_json_string(j, NULL, m->names[c]);
-      sb_json_end_array(j);
-      sb_json_end_object(j);
-    } else {
-      int w = 4;
-      for (int q = 0; q < n; q++)
-        if ((int)strlen(rows->id[q]) > w) w = (int)strlen(rows->id[q]);
-      printf("%-*s %14.6g", w, rows->id[r], pr.value);
-      if (pr.has_interval) printf("   [%.6g, %.6g]", pr.lower, pr.upper);
-      if (pr.nout)
-        printf("   (extrapolated: %d feature%s outside the range)", pr.nout,
-               pr.nout == 1 ? "" : "s");
-      printf("\n");
+    SbIntervalParts ip = {.level = level, .value = pr.value};
+    ip.has_run = !isnan(se[r]);
+    ip.var_run = ip.has_run ? se[r] * se[r] : 0;
+    ip.has_model = pr.has_interval;
+    if (ip.has_model) {
+      ip.var_model =
+          ip.has_run ? sb_model_part_var(m, &pr) : pr.var_fit + pr.var_resid; /* sigma2 whole */
+      ip.dof_model = pr.dof;
     }
+    sb_interval_combine(&ip);
+    PetscCall(emit(j, w, rows->id[r], rows->where[r], x, m, out, &pr, &ip, 1));
+  }
+  /* several runs of one case: pooled over the seeds */
+  if (nruns) {
+    int *done = NULL;
+    PetscCall(PetscCalloc1(n, &done));
+    for (int r = 0; r < n; r++) {
+      if (done[r] || !key[r]) continue;
+      int k = 0, allse = 1;
+      double sum = 0, vrun = 0;
+      double xm[p > 0 ? p : 1];
+      for (int c = 0; c < p; c++)
+        xm[c] = 0;
+      for (int q = r; q < n; q++)
+        if (key[q] && !strcmp(key[q], key[r])) {
+          k++;
+          sum += yhat[q];
+          allse &= !isnan(se[q]);
+          vrun += se[q] * se[q];
+          for (int c = 0; c < p; c++)
+            xm[c] += rows->X[(size_t)q * p + c];
+        }
+      if (k < 2) continue;
+      double mean = sum / k, s2 = 0;
+      char id[300];
+      size_t len = (size_t)snprintf(id, sizeof id, "pooled(%s", rows->id[r]);
+      for (int q = r; q < n; q++)
+        if (key[q] && !strcmp(key[q], key[r])) {
+          done[q] = 1;
+          s2 += (yhat[q] - mean) * (yhat[q] - mean);
+          if (q != r && len + 2 < sizeof id)
+            len += (size_t)snprintf(id + len, sizeof id - len, ",%s", rows->id[q]);
+        }
+      if (len + 2 < sizeof id) snprintf(id + len, sizeof id - len, ")");
+      s2 /= k - 1;
+      for (int c = 0; c < p; c++)
+        xm[c] /= k;
+      PetscCall(sb_model_predict(m, xm, level, &pr));
+      SbIntervalParts ip = {.level = level, .value = pr.value};
+      ip.has_run = allse;
+      ip.var_run = allse ? vrun / ((double)k * k) : 0;
+      ip.has_seeds = 1;
+      ip.nseeds = k;
+      ip.var_seeds = s2 / k;
+      ip.has_model = pr.has_interval;
+      if (ip.has_model) {
+        /* the residual of one measurement, its sampling part replaced by the pooled one */
+        ip.var_model = sb_model_part_var(m, &pr);
+        if (!m->has_cal_sampling) ip.var_model = pr.var_fit + pr.var_resid;
+        ip.dof_model = pr.dof;
+      }
+      sb_interval_combine(&ip);
+      if (!json)
+        printf("%-*s   between-seed SD of %s: %.3g over %d runs of one case\n", w, "", m->target,
+               sqrt(s2), k);
+      PetscCall(emit(j, w, id, "pooled over seeds", xm, m, out, &pr, &ip, 0));
+    }
+    PetscCall(PetscFree(done));
   }
   if (json) {
     sb_json_end_array(j);
     sb_json_end_object(j);
     PetscCall(sb_json_destroy(&j));
+  } else {
+    printf("interval: %g %% of the parts shown (model: fit and residual; run: the run's own "
+           "sampling, blocking through the model; seeds: spread of runs of one case)%s\n",
+           100 * level,
+           m->has_cal_sampling ? "; the model's residual net of the calibration runs' sampling"
+                               : "");
   }
+  for (int r = 0; r < n; r++)
+    free(key[r]);
+  PetscCall(PetscFree3(se, yhat, key));
   PetscCall(sb_featrows_destroy(&rows));
   PetscCall(sb_model_destroy(&m));
   PetscFunctionReturn(0);

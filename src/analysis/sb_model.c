@@ -563,6 +563,12 @@ PetscErrorCode sb_model_write(SbJson j, const SbFitTable *t, const SbRegProblem 
     sb_json_number(j, "rss", f->rss);
     sb_json_number(j, "sigma2", f->sigma2);
     sb_json_int(j, "dof", f->dof);
+    if (info->has_cal_sampling) {
+      sb_json_number(j, "sampling_var_calibration", info->cal_sampling_var);
+      sb_json_string(j, "sampling_var_calibration_note",
+                     "mean over the calibration runs of their own sampling variance of the fitted "
+                     "predictor (blocking of the track files; docs/mapping.md), a part of sigma2");
+    }
     /* covariance of (w0, w_sel) in standardised units, for prediction intervals */
     sb_json_begin_array(j, "covariance_std");
     for (int r = -1; r < k; r++) {
@@ -812,7 +818,7 @@ static double tq(double p, double dof) {
 void sb_interval_combine(SbIntervalParts *ip) {
   double p = 1 - 0.5 * (1 - ip->level);
   ip->half_model = ip->has_model ? tq(p, ip->dof_model) * sqrt(ip->var_model) : NAN;
-  ip->half_run = ip->has_run ? tq(p, INFINITY) * sqrt(ip->var_run) : NAN;
+  ip->half_run = ip->has_run ? tq(p, ip->dof_run) * sqrt(ip->var_run) : NAN;
   double dof_seeds = ip->nseeds - 1;
   ip->half_seeds = ip->has_seeds ? tq(p, dof_seeds) * sqrt(ip->var_seeds) : NAN;
   double V = 0, den = 0;
@@ -829,6 +835,7 @@ void sb_interval_combine(SbIntervalParts *ip) {
     any = 1;
   } else if (ip->has_run) {
     V += ip->var_run;
+    if (ip->dof_run > 0) den += ip->var_run * ip->var_run / ip->dof_run;
     any = 1;
   }
   if (!any) {

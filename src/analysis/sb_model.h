@@ -86,6 +86,9 @@ typedef struct {
   int shuffle;         /* folds after a shuffle with seed */
   unsigned long long seed;
   const int *lasso_selected; /* lasso+ols: the features the Lasso kept (p flags) */
+  int has_cal_sampling;      /* fit --runs with track files: sampling_var_calibration */
+  double cal_sampling_var;
+  int cal_runs;
 } SbFitInfo;
 
 /* The model object (fit --json and the model file are the same document). */
@@ -132,7 +135,8 @@ typedef struct {
  *   model: var_fit + var_resid with dof_model degrees of freedom, where var_resid is
  *          sigma2 less the calibration runs' mean sampling variance (when known) and the
  *          predicted run's own sampling takes its place;
- *   run:   the run's sampling (blocking through the linear model), normal;
+ *   run:   the run's sampling (blocking through the linear model), with the blocking's
+ *          degrees of freedom (its blocks less one; 0: normal);
  *   seeds: the spread of k runs of one case, s^2 / k with k - 1 degrees of freedom.
  * The seeds' spread holds the runs' sampling too: the sampling part of the combined
  * interval is the larger of run and seeds (with its degrees of freedom), never both.
@@ -142,7 +146,7 @@ typedef struct {
   double level, value;
   int has_model, has_run, has_seeds;
   double var_model, dof_model;
-  double var_run;
+  double var_run, dof_run; /* dof_run 0: normal */
   double var_seeds;
   int nseeds;
   /* results */

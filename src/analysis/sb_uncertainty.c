@@ -10,6 +10,7 @@ double sb_t_quantile(double p, double dof) {
 }
 
 #define SB_BLOCK_MAXLEVELS 64
+#define SB_BLOCK_RHO_MAX   0.5
 
 PetscErrorCode sb_blocking(const double *x, size_t n, SbBlocking *b) {
   PetscFunctionBegin;
@@ -20,7 +21,8 @@ PetscErrorCode sb_blocking(const double *x, size_t n, SbBlocking *b) {
   double *w = malloc(sizeof *w * n);
   PetscCheck(w, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory blocking %zu values", n);
   memcpy(w, x, sizeof *w * n);
-  double s2[SB_BLOCK_MAXLEVELS], var[SB_BLOCK_MAXLEVELS], term[SB_BLOCK_MAXLEVELS];
+  double s2[SB_BLOCK_MAXLEVELS], g1[SB_BLOCK_MAXLEVELS], var[SB_BLOCK_MAXLEVELS],
+      term[SB_BLOCK_MAXLEVELS];
   size_t nk = n;
   int K = 0;
   double sum = 0;
@@ -37,6 +39,7 @@ PetscErrorCode sb_blocking(const double *x, size_t n, SbBlocking *b) {
     for (size_t i = 0; i + 1 < nk; i++)
       g += (w[i] - m) * (w[i + 1] - m);
     s2[K] = ss / (double)nk;
+    g1[K] = g / (double)nk;
     var[K] = ss / ((double)nk * (double)(nk - 1));
     term[K] = s2[K] > 0 ? (double)nk * (g / ss) * (g / ss) : 0; /* n_k (g_k / s2_k)^2 */
     K++;
@@ -64,9 +67,16 @@ PetscErrorCode sb_blocking(const double *x, size_t n, SbBlocking *b) {
   b->converged = level >= 0 && (n >> level) >= 16; /* a passed level of 16 blocks or more */
   if (level < 0) level = K - 1;
   b->level = level;
-  b->var_mean = var[level];
-  b->se = sqrt(var[level]);
-  b->n_eff = var[level] > 0 ? s2[0] / var[level] : NAN;
+  b->blocks = n >> level;
+  b->dof = (double)b->blocks - 1;
+  /* the residual lag-1 correlation of the level's block means, corrected as an AR(1)'s */
+  double rho = s2[level] > 0 ? g1[level] / s2[level] : 0;
+  if (rho < 0) rho = 0;
+  if (rho > SB_BLOCK_RHO_MAX) rho = SB_BLOCK_RHO_MAX;
+  b->rho = rho;
+  b->var_mean = var[level] * (1 + rho) / (1 - rho);
+  b->se = sqrt(b->var_mean);
+  b->n_eff = b->var_mean > 0 ? s2[0] / b->var_mean : NAN;
   PetscFunctionReturn(0);
 }
 

@@ -9,8 +9,14 @@
  *   var_k   = s2_k / (n_k - 1)      the variance of the mean if blocks are independent.
  * The level is chosen by Jonsson's test (2018, Phys. Rev. E 98, 043304): the first k
  * whose M_k = sum_{j >= k} n_j (g_j / s2_j)^2 is below the 99 % quantile of chi-square
- * with (levels - k) degrees of freedom.  The effective sample size is n s2_0 / (n var_k)
- * = s2_0 / var_k.  `converged` is 1 when a level passed with at least 16 blocks;
+ * with (levels - k) degrees of freedom.  The test accepts blocks still a little
+ * correlated (for AR(1), phi = 0.9, it gives 0.67 of the true variance at n = 2000 and
+ * 0.87 at n = 65536), so the level's residual lag-1 correlation rho = g_k / s2_k
+ * (clipped to [0, 0.5]) is corrected for as an AR(1)'s:
+ *   var_mean = var_k (1 + rho) / (1 - rho)
+ * (then 1.07, 1.03 and 1.02 of the truth at n = 2000, 4000, 65536; 1.02 for independent
+ * values).  Degrees of freedom: the level's blocks less one.  The effective sample size
+ * is s2_0 / var_mean.  `converged` is 1 when a level passed with at least 16 blocks;
  * when no level passes (the series is too short for its correlation) the largest
  * level's variance is used, and is likely too small.
  *
@@ -34,6 +40,9 @@ typedef struct {
   double se;       /* sqrt(var_mean) */
   double n_eff;    /* s2_0 / var_mean */
   int level;       /* chosen level: blocks of 2^level values */
+  size_t blocks;   /* blocks at that level */
+  double dof;      /* blocks - 1 */
+  double rho;      /* the residual lag-1 correlation corrected for */
   int nlevels;     /* levels examined (n_k >= 2) */
   int converged;
 } SbBlocking;

@@ -1,5 +1,6 @@
 /* spraybed fit: the product-property mapping from a calibration table (paper 2.3, 3.3). */
 #include "analysis/sb_model.h"
+#include "analysis/sb_stats.h"
 #include "analysis/sb_regression.h"
 #include "cli/sb_cli.h"
 #include "cli/sb_commands.h"
@@ -293,6 +294,26 @@ PetscErrorCode sb_cmd_fit(int argc, char **argv) {
               f->b0);
   }
   info.nremoved = nremoved;
+  if (a.nruns && f->has_stats) { /* the calibration runs' own sampling, from their tracks */
+    double v = 0;
+    int ok = 1;
+    for (int r = 0; r < a.nruns && ok; r++) {
+      double se;
+      PetscBool found;
+      char why[512];
+      PetscCall(sb_stats_run_sampling_se(a.runs[r], t->p, (const char *const *)P->names, f->b, &se,
+                                         NULL, &found, why, sizeof why));
+      if (!found) {
+        sb_info("%s: its sampling is not known (%s); the model's residual keeps it", a.runs[r],
+                why);
+        ok = 0;
+      }
+      v += se * se / a.nruns;
+    }
+    info.has_cal_sampling = ok;
+    info.cal_sampling_var = v;
+    info.cal_runs = a.nruns;
+  }
 
   if (a.output) {
     FILE *fp = fopen(a.output, "w");

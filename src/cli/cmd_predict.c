@@ -154,15 +154,19 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
   /* the run's sampling (run directories with track files) and the cases' groups */
   double *se = NULL, *yhat = NULL;
   char **key = NULL;
+  double *dof = NULL;
   PetscCall(PetscCalloc3(n, &se, n, &yhat, n, &key));
+  PetscCall(PetscCalloc1(n, &dof));
   int nrun_se = 0;
   for (int r = 0; r < n; r++) {
     se[r] = NAN;
     if (!nruns) continue;
     PetscBool found;
     char why[512];
+    SbBlocking bl;
     PetscCall(sb_stats_run_sampling_se(runs[r], p, (const char *const *)m->names, m->coef, &se[r],
-                                       NULL, &found, why, sizeof why));
+                                       &bl, &found, why, sizeof why));
+    dof[r] = bl.dof;
     if (found)
       nrun_se++;
     else
@@ -222,6 +226,7 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
     SbIntervalParts ip = {.level = level, .value = pr.value};
     ip.has_run = !isnan(se[r]);
     ip.var_run = ip.has_run ? se[r] * se[r] : 0;
+    ip.dof_run = dof[r];
     ip.has_model = pr.has_interval;
     if (ip.has_model) {
       ip.var_model =
@@ -238,7 +243,7 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
     for (int r = 0; r < n; r++) {
       if (done[r] || !key[r]) continue;
       int k = 0, allse = 1;
-      double sum = 0, vrun = 0;
+      double sum = 0, vrun = 0, vden = 0;
       double xm[p > 0 ? p : 1];
       for (int c = 0; c < p; c++)
         xm[c] = 0;
@@ -248,6 +253,7 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
           sum += yhat[q];
           allse &= !isnan(se[q]);
           vrun += se[q] * se[q];
+          if (dof[q] > 0) vden += pow(se[q], 4) / dof[q];
           for (int c = 0; c < p; c++)
             xm[c] += rows->X[(size_t)q * p + c];
         }
@@ -270,6 +276,7 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
       SbIntervalParts ip = {.level = level, .value = pr.value};
       ip.has_run = allse;
       ip.var_run = allse ? vrun / ((double)k * k) : 0;
+      ip.dof_run = vden > 0 ? vrun * vrun / vden : 0;
       ip.has_seeds = 1;
       ip.nseeds = k;
       ip.var_seeds = s2 / k;
@@ -302,6 +309,7 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
   for (int r = 0; r < n; r++)
     free(key[r]);
   PetscCall(PetscFree3(se, yhat, key));
+  PetscCall(PetscFree(dof));
   PetscCall(sb_featrows_destroy(&rows));
   PetscCall(sb_model_destroy(&m));
   PetscFunctionReturn(0);

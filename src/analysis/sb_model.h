@@ -152,7 +152,8 @@ typedef struct {
   /* results */
   double half_model, half_run, half_seeds, half;
   double dof, lower, upper;
-  int seeds_used; /* 1 when the seeds' part stood for the sampling */
+  int seeds_used;   /* 1 when the seeds' part stood for the sampling */
+  double want_half; /* predict --half-width (0: none) */
 } SbIntervalParts;
 
 void sb_interval_combine(SbIntervalParts *ip);

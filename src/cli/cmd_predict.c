@@ -71,10 +71,16 @@ static PetscErrorCode emit(SbJson j, int w, const char *id, const char *where, c
       sb_json_null(j, "interval");
     sb_json_begin_object(j, "parts");
     part_json(j, "model", ip->has_model, ip->var_model, ip->half_model, ip->dof_model);
-    part_json(j, "run", ip->has_run, ip->var_run, ip->half_run, INFINITY);
+    part_json(j, "run", ip->has_run, ip->var_run, ip->half_run, ip->dof_run);
     part_json(j, "seeds", ip->has_seeds, ip->var_seeds, ip->half_seeds, ip->nseeds - 1);
     if (ip->has_seeds) sb_json_bool(j, "seeds_stand_for_sampling", ip->seeds_used);
     sb_json_end_object(j);
+    if (ip->want_half > 0 && ip->has_run) {
+      sb_json_begin_object(j, "run_length_for_half_width");
+      sb_json_number(j, "half_width", ip->want_half);
+      sb_json_number(j, "window_factor", pow(ip->half_run / ip->want_half, 2));
+      sb_json_end_object(j);
+    }
     if (features) {
       sb_json_begin_object(j, "features");
       for (int c = 0; c < p; c++)
@@ -97,6 +103,12 @@ static PetscErrorCode emit(SbJson j, int w, const char *id, const char *where, c
       printf("   (extrapolated: %d feature%s outside the range)", pr->nout,
              pr->nout == 1 ? "" : "s");
     printf("\n");
+    if (ip->want_half > 0 && ip->has_run) {
+      double f = pow(ip->half_run / ip->want_half, 2);
+      printf("%-*s   run's sampling +-%.3g; +-%.3g needs the sampling windows %.3g times as long "
+             "(SE ~ 1/sqrt(T))%s\n",
+             w, "", ip->half_run, ip->want_half, f, f <= 1 ? ": the run is long enough" : "");
+    }
   }
   PetscFunctionReturn(0);
 }
@@ -104,6 +116,7 @@ static PetscErrorCode emit(SbJson j, int w, const char *id, const char *where, c
 PetscErrorCode sb_cmd_predict(int argc, char **argv) {
   const char *model = NULL, *table = NULL, *id = "id", *runs[SB_PREDICT_MAXRUNS];
   int nruns = 0, json = 0;
+  double want_half = 0; /* --half-width: how long a run would need */
   double level = 0.95;
   SbModel *m = NULL;
   SbFeatureRows *rows = NULL;
@@ -121,6 +134,12 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
       SB_USER_CHECK(sb_parse_double(v, &level) && level > 0 && level < 1,
                     "--level %s: give a "
                     "probability in (0, 1), e.g. 0.95",
+                    v);
+    } else if (sb_arg_value(argc, argv, &i, "--half-width", &v)) {
+      SB_ARG_NEED("predict", "--half-width", v);
+      SB_USER_CHECK(sb_parse_double(v, &want_half) && want_half > 0 && isfinite(want_half),
+                    "--half-width %s: give the half-width of the run's sampling interval you "
+                    "want, in the target's unit, e.g. 0.5",
                     v);
     } else if (sb_arg_flag(argv, i, "--json")) {
       json = 1;
@@ -234,6 +253,7 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
       ip.dof_model = pr.dof;
     }
     sb_interval_combine(&ip);
+    ip.want_half = want_half;
     PetscCall(emit(j, w, rows->id[r], rows->where[r], x, m, out, &pr, &ip, 1));
   }
   /* several runs of one case: pooled over the seeds */

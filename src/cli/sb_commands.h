@@ -96,22 +96,30 @@ PetscErrorCode sb_cmd_fit(int argc, char **argv);
 
 PetscErrorCode sb_cmd_predict(int argc, char **argv);
 #define SB_PREDICT_USAGE                                                                           \
-  "usage: spraybed predict MODEL (RUNDIR... | --table CSV [--id id]) [--level 0.95] [--json]\n\n"  \
+  "usage: spraybed predict MODEL (RUNDIR... | --table CSV [--id id]) [--level 0.95]\n"             \
+  "                        [--half-width H] [--json]\n\n"                                          \
   "Predict the product property of MODEL (from 'spraybed fit', or models/paper-eq32.json)\n"       \
   "for runs (<RUNDIR>/stats.csv, one row; written first from the run's tracks when\n"              \
   "absent) or for the rows of a CSV table holding the model's feature columns.  Every\n"           \
   "feature outside the model's calibrated range is named in a warning (paper 2.5; exit\n"          \
-  "status still 0); OLS models give a prediction interval.\n"                                      \
+  "status still 0).  The interval's parts, shown separately and combined: the model's (OLS\n"      \
+  "fit and residual), the run's sampling (from its track files, through the model), the\n"         \
+  "seeds' spread (runs of one case, pooled); published models: the run's part alone.\n"            \
+  "--half-width H: how much longer each run's windows must be for a sampling half-width H.\n"      \
   "JSON keys: model, target, target_unit, range_known, level, predictions[] {id, source,\n"        \
-  "value, interval {lower, upper} | null, features, out_of_range[]}.\n"
+  "value, interval {lower, upper, dof} | null, parts {model, run, seeds}, features,\n"             \
+  "out_of_range[]}.  See docs/mapping.md.\n"
 
 PetscErrorCode sb_cmd_stats(int argc, char **argv);
 #define SB_STATS_USAGE                                                                             \
   "usage: spraybed stats DIR... [--window t0:t1] [--percentiles 10,50,90] [--hist N]\n"            \
-  "                      [--events] [--json|--csv]\n\n"                                            \
+  "                      [--events] [--no-se] [--json|--csv]\n\n"                                  \
   "Statistics of the tracked quantities t_evap (s), x_s_imp (-) and v_imp (m/s) of runs:\n"        \
-  "N, mu0 (mean), mu1 (variance), mu2 (third central moment), all 1/N as the paper's\n"            \
-  "(22)-(24), and the standardised skewness mu2/mu1^1.5.  Events are those in each\n"              \
+  "N, mu0 (mean), mu1 (population variance), mu2 (third central moment), all 1/N as the\n"         \
+  "paper's (22)-(24), and the standardised skewness mu2/mu1^1.5; per moment its standard\n"        \
+  "error and effective sample size (blocking of the event series in time); the films\n"            \
+  "still wet at the end, the censored fraction and Kaplan-Meier's restricted mean and\n"           \
+  "median of t_evap with them right-censored (docs/tracking.md).  Events are those in each\n"      \
   "quantity's window recorded by the run (track.t_evap_window, track.impact_window: the\n"         \
   "last seconds of the run), else all of them.\n"                                                  \
   "  --window t0:t1       simulated time for every quantity, units allowed (\"50 s:1 min\");\n"    \
@@ -120,6 +128,7 @@ PetscErrorCode sb_cmd_stats(int argc, char **argv);
   "  --hist N             histogram of N equal bins from the minimum to the maximum\n"             \
   "  --hist fixed         the run's own fixed-bin histograms of its windows (no event read)\n"     \
   "  --events             compute from the events even where the run's summaries would do\n"       \
+  "  --no-se              no standard errors or censoring (the summaries do then)\n"               \
   "  --csv                id,n_<q>,mu0_<q>,mu1_<q>,mu2_<q>[,p<P>_<q>] per run: a fit table\n"      \
   "  --json               {id, files, complete, impacts, dryouts, t_evap: {unit, window, n,\n"     \
   "                       mu0, mu1, mu2, skewness, min, max, source, percentiles, histogram\n"     \

@@ -3,7 +3,9 @@
 # (12 operating points x 3 replicate measurements, noise SD 0.15 um) is fitted with OLS and
 # backward elimination, which must keep exactly eq (32)'s five features and drop the
 # intercept; Lasso with CV; predictions from the fitted model and from
-# models/paper-eq32.json with range warnings; bad tables give one line and exit 2.
+# models/paper-eq32.json with range warnings; bad tables give one line and exit 2; runs
+# with track files: the run's sampling part, the seeds' part of runs of one case, the
+# calibration runs' sampling recorded by fit --runs, --half-width.
 source "$(dirname "$0")/lib/prelude.bash"
 # this test's check takes the condition's exit status and a message instead
 check() { # NAME CONDITION-STATUS MESSAGE
@@ -138,6 +140,71 @@ printf 'id,Sa\nA,3.1\nA,3.3\nB,2.0\nB,2.2\nC,5.5\nC,5.1\n' >"$tmp/meas.csv"
 check fit-runs-rc $? "$(cat "$tmp/err")"
 grep -q '"n": 3' "$tmp/rj" && grep -q '"n_measurements": 6' "$tmp/rj"
 check fit-runs-join $? "$(head -c 400 "$tmp/rj")"
+
+# --- run directories with track files: the run's sampling, seeds, calibration ------
+# synthetic runs (tests/unit/test_analysis_coverage.c --write DIR N T M S SEED): 8000
+# impacts over 4 s, AR(1)-correlated x_s (mean M) and v (variance S), films that dry
+GEN="$(dirname "$SPRAYBED")/test_analysis_coverage"
+i=0
+for spec in "T1 0.40 2 1 1" "T2 0.40 2 2 2" "T3 0.50 3 3 1" "T4 0.55 1.5 4 1"; do
+  set -- $spec
+  mkdir -p "$tmp/$1"
+  "$GEN" --write "$tmp/$1" 8000 4 "$2" "$3" "$4" >/dev/null
+  # T1 and T2: one case, seeds 1 and 2
+  printf 'case = %s;\nseed = %s;\n' "$([ "$1" = T2 ] && echo T1 || echo "$1")" "$5" >"$tmp/$1/resolved.cfg"
+done
+"$SPRAYBED" predict "$SRC/models/paper-eq32.json" "$tmp/T1" "$tmp/T2" "$tmp/T3" --json >"$tmp/tj" 2>"$tmp/err"
+check predict-tracks-rc $? "$(cat "$tmp/err")"
+python3 - "$tmp/tj" <<'PY'
+import json, sys, math
+d = json.load(open(sys.argv[1]))
+p = {r["id"]: r for r in d["predictions"]}
+assert d["model_interval"] is False
+for k in ("T1", "T2", "T3"):
+    r = p[k]
+    assert r["parts"]["model"] is None and r["parts"]["seeds"] is None, r["parts"]
+    run = r["parts"]["run"]
+    assert run["sd"] > 0 and run["dof"] >= 15, run
+    # the published model's interval is the run's part alone
+    assert abs((r["interval"]["upper"] - r["interval"]["lower"]) / 2 - run["half_width"]) < 1e-9 * run["half_width"]
+pool = p["pooled(T1,T2)"]
+s = pool["parts"]["seeds"]
+assert s["dof"] == 1 and abs(pool["value"] - (p["T1"]["value"] + p["T2"]["value"]) / 2) < 1e-9
+# between-seed variance of the mean of two: (a - b)^2 / 4
+assert abs(s["sd"] - abs(p["T1"]["value"] - p["T2"]["value"]) / 2) < 1e-9 * s["sd"]
+assert abs(pool["parts"]["run"]["sd"] - math.hypot(p["T1"]["parts"]["run"]["sd"], p["T2"]["parts"]["run"]["sd"]) / 2) < 1e-9
+print("  eq (32) on T1: %.4g +- %.3g (run's sampling); pooled T1,T2 seeds SD %.3g" %
+      (p["T1"]["value"], p["T1"]["parts"]["run"]["half_width"], s["sd"]))
+PY
+check predict-tracks-parts $? "$(head -c 800 "$tmp/tj")"
+"$SPRAYBED" predict "$SRC/models/paper-eq32.json" "$tmp/T3" --half-width 0.01 >"$tmp/out" 2>"$tmp/err"
+grep -q "the interval is the run's sampling alone" "$tmp/out" && grep -q 'needs the sampling windows .* times as long' "$tmp/out"
+check predict-half-width $? "$(cat "$tmp/out")"
+printf 'id,Sa\nT1,5.0\nT2,5.1\nT3,6.2\nT4,6.4\n' >"$tmp/tmeas.csv"
+"$SPRAYBED" fit --runs "$tmp/T1" "$tmp/T2" "$tmp/T3" "$tmp/T4" --measured "$tmp/tmeas.csv" \
+  --features mu0_x_s_imp -o "$tmp/tm.json" >"$tmp/out" 2>"$tmp/err"
+check fit-tracks-rc $? "$(cat "$tmp/err")"
+grep -q '"sampling_var_calibration": [0-9]' "$tmp/tm.json"
+check fit-tracks-calibration-sampling $? "$(grep sampling "$tmp/tm.json")"
+"$SPRAYBED" predict "$tmp/tm.json" "$tmp/T3" --json >"$tmp/tj" 2>"$tmp/err"
+"$SPRAYBED" predict "$tmp/tm.json" --table "$tmp/T3/stats.csv" --json >"$tmp/tt" 2>"$tmp/err"
+python3 - "$tmp/tj" "$tmp/tm.json" "$tmp/tt" <<'PY'
+import json, sys, math
+r = json.load(open(sys.argv[1]))["predictions"][0]
+m = json.load(open(sys.argv[2]))
+t = json.load(open(sys.argv[3]))["predictions"][0]
+model, run = r["parts"]["model"], r["parts"]["run"]
+assert model and run and t["parts"]["run"] is None, (r["parts"], t["parts"])
+# a table row keeps sigma2 whole; the run directory replaces the calibration runs'
+# sampling in it by its own: the two model parts differ by min(sigma2, that sampling)
+d = t["parts"]["model"]["sd"] ** 2 - model["sd"] ** 2
+want = min(m["sigma2"], m["sampling_var_calibration"])
+assert abs(d - want) <= 1e-9 * m["sigma2"], (d, want)
+V = model["sd"] ** 2 + run["sd"] ** 2
+half = (r["interval"]["upper"] - r["interval"]["lower"]) / 2
+assert half > math.sqrt(V) * 1.95, (half, V)
+PY
+check predict-tracks-combined $? "$(head -c 600 "$tmp/tj")"
 
 # --- bad input: exit 2, one line, no NaN ---------------------------------------------
 expect() { # NAME PATTERN ARGS...

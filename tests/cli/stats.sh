@@ -57,6 +57,19 @@ done
 out=$("$S" stats "$T/runA" --json --hist fixed --no-se) || bad "stats --hist fixed exit $?"
 grep -q '"overflow": 0' <<<"$out" && grep -q '"source": "summary"' <<<"$out" || bad "--hist fixed: no summary histogram"
 "$S" stats "$T/runA" "$T/runB" --json | grep -q '"runs": \[' || bad "several runs: no runs array"
+
+# standard errors, standard names, units, censoring (values: test_analysis_stats.c)
+out=$("$S" stats "$T/runA" --json) || bad "stats --json (SE) exit $?"
+for key in '"variance": "population (1/N)"' '"name": "population variance"' '"unit": "s3"' \
+           '"unit": "m2/s2"' '"se": 0.4838667007833' '"n_eff": 3.9375' '"censoring": {' \
+           '"open_films": 0' '"censored_fraction": 0' '"km_restricted_mean": 1.16666666666666' \
+           '"method": "blocking'; do
+  grep -qF -- "$key" <<<"$out" || bad "JSON lacks $key"
+done
+"$S" stats "$T/runA" --json --no-se | grep -q '"censoring"\|"se":' && bad "--no-se still gives standard errors"
+txt=$("$S" stats "$T/runA")
+grep -q '^  mu1_t_evap   population variance .* s2$' <<<"$txt" && grep -q 'censored fraction 0.000' <<<"$txt" &&
+  grep -q 'population (1/N)' <<<"$txt" || bad "text output: names, units, censoring: $txt"
 "$S" stats "$T/runA" | grep -q "^  v_imp " || bad "text output lacks v_imp"
 
 # export

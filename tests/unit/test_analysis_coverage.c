@@ -23,7 +23,9 @@
  * 0.95 +- 2.9 sqrt(0.95 0.05 / T) (200 trials: 90.5-99.5 %).
  *
  * Usage: test_analysis_coverage [TRIALS] (default 200; scripts/validate-uncertainty.sh
- * runs 1000).
+ * runs 1000); test_analysis_coverage --write DIR N T M S SEED writes one such run, with
+ * films (every 4th impact wets a particle that dries after an exponential lifetime of
+ * mean 0.3 T, or is still wet at T), for tests/cli/fit_predict.sh.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -33,6 +35,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include "analysis/sb_model.h"
 #include "analysis/sb_regression.h"
 #include "analysis/sb_stats.h"
@@ -58,8 +61,11 @@ static double nrand(void) {
 #define K 15
 static const double B[3] = {1, 10, 0.8}, PHI = 0.9, SD_X = 0.15, V_MEAN = 5, SD_M = 0.15;
 
-/* writes a run of n impacts over [0, T] with x_s mean m and v variance s; its stats */
-static void run(const char *d, int n, double T, double m, double s, SbRunStats *st) {
+/* writes a run of n impacts over [0, T] with x_s mean m and v variance s; films: with
+ * `films`, every 4th impact wets particle i of its own, dry after an exponential life of
+ * mean 0.3 T (open at T when later); its stats when st != NULL */
+static void run_films(const char *d, int n, double T, double m, double s, int films,
+                      SbRunStats *st) {
   static SbTrackOptions opt;
   static int have;
   if (!have) {
@@ -76,6 +82,7 @@ static void run(const char *d, int n, double T, double m, double s, SbRunStats *
   SbTracker tr;
   assert_int_equal(sb_tracker_create(&su, &tr), 0);
   double a = nrand(), b = nrand(), c = sqrt(1 - PHI * PHI);
+  int64_t open = 0;
   for (int i = 0; i < n; i++) {
     a = PHI * a + c * nrand();
     b = PHI * b + c * nrand();
@@ -84,13 +91,34 @@ static void run(const char *d, int n, double T, double m, double s, SbRunStats *
                   .x_s = m + SD_X * a,
                   .v = V_MEAN + sqrt(s) * b,
                   .mass = 1e-12};
+    if (films && i % 4 == 0) {
+      e.particle = 100000 + i;
+      e.wetting = 1;
+      double life = -0.3 * T * log(urand());
+      if (e.t + life <= T) {
+        SbDryout dr = {.particle = e.particle,
+                       .t_wet = e.t,
+                       .t_dry = e.t + life,
+                       .t_evap = life,
+                       .water = 1e-12,
+                       .impacts = 1};
+        assert_int_equal(sb_tracker_dryout(tr, &dr), 0);
+      } else
+        open++;
+    }
     assert_int_equal(sb_tracker_impact(tr, &e), 0);
   }
+  sb_tracker_set_open_films(tr, open);
   assert_int_equal(sb_tracker_destroy(&tr), 0);
+  if (!st) return;
   SbStatsOptions o;
   sb_stats_options_default(&o);
   o.uncertainty = PETSC_TRUE;
   assert_int_equal(sb_stats_compute(d, &o, st), 0);
+}
+
+static void run(const char *d, int n, double T, double m, double s, SbRunStats *st) {
+  run_films(d, n, T, m, s, 0, st);
 }
 
 static void features(const SbRunStats *st, double *x) {
@@ -182,11 +210,21 @@ static void test_coverage(void **state) {
 }
 
 int main(int argc, char **argv) {
+  /* --write DIR N T M S SEED: one synthetic run with films (tests/cli/fit_predict.sh) */
+  if (argc == 8 && !strcmp(argv[1], "--write")) {
+    PetscInitializeNoArguments();
+    sb_error_install();
+    rng_state = strtoull(argv[7], NULL, 10);
+    run_films(argv[2], atoi(argv[3]), atof(argv[4]), atof(argv[5]), atof(argv[6]), 1, NULL);
+    PetscFinalize();
+    return 0;
+  }
   if (argc > 1) trials = atoi(argv[1]);
   if (trials < 1) trials = 200;
   PetscInitializeNoArguments();
   sb_error_install();
-  strcpy(dir, "/tmp/sb_coverageXXXXXX");
+  /* memory-backed when there is one: 3200 small track files */
+  strcpy(dir, access("/dev/shm", W_OK) ? "/tmp/sb_coverageXXXXXX" : "/dev/shm/sb_coverageXXXXXX");
   if (!mkdtemp(dir)) return 1;
   const struct CMUnitTest tests[] = {cmocka_unit_test(test_coverage)};
   int rc = cmocka_run_group_tests(tests, NULL, NULL);

@@ -577,6 +577,66 @@ PetscErrorCode sb_stats_run_sampling_se(const char *rundir, int p, const char *c
   PetscFunctionReturn(0);
 }
 
+/* The resolved case of a run without its seed line: runs with equal keys are runs of one
+ * case with different seeds.  NULL when the run has no resolved.cfg. */
+PetscErrorCode sb_stats_case_key(const char *dir, char **key) {
+  PetscFunctionBegin;
+  *key = NULL;
+  char path[PETSC_MAX_PATH_LEN];
+  snprintf(path, sizeof path, "%s/resolved.cfg", dir);
+  FILE *f = fopen(path, "r");
+  if (!f) PetscFunctionReturn(0);
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *o = open_memstream(&buf, &len);
+  PetscCheck(o, PETSC_COMM_SELF, PETSC_ERR_MEM, "open_memstream failed");
+  char line[4096];
+  while (fgets(line, sizeof line, f)) {
+    const char *c = line + strspn(line, " \t");
+    if (!strncmp(c, "seed", 4) && strchr(" \t=:", c[4])) continue;
+    fputs(line, o);
+  }
+  fclose(f);
+  fclose(o);
+  *key = buf;
+  PetscFunctionReturn(0);
+}
+
+void sb_stats_print_pooled(FILE *f, int k, const SbRunStats *const *runs) {
+  fprintf(f, "%d runs of one case (", k);
+  for (int r = 0; r < k; r++)
+    fprintf(f, "%s%s", r ? ", " : "", runs[r]->id);
+  fprintf(f, "), pooled over their seeds:\n");
+  fprintf(f, "  %-12s %13s %13s %13s %8s  %s\n", "moment", "mean of runs", "between SD",
+          "within SE", "ratio", "unit");
+  for (int q = 0; q < SB_TRACK_NQ; q++)
+    for (int m = 0; m < 3; m++) {
+      double sum = 0, ss = 0, se2 = 0;
+      int n = 0, nse = 0;
+      for (int r = 0; r < k; r++) {
+        const SbMoments *mo = &runs[r]->q[q].m;
+        double v = m == 0 ? sb_moments_mu0(mo) : m == 1 ? sb_moments_mu1(mo) : sb_moments_mu2(mo);
+        if (isnan(v)) continue;
+        sum += v;
+        ss += v * v;
+        n++;
+        if (runs[r]->q[q].has_se && !isnan(runs[r]->q[q].se[m])) {
+          se2 += runs[r]->q[q].se[m] * runs[r]->q[q].se[m];
+          nse++;
+        }
+      }
+      double mean = n ? sum / n : NAN;
+      double sd = n > 1 ? sqrt(fmax(0, (ss - n * mean * mean) / (n - 1))) : NAN;
+      double se = nse ? sqrt(se2 / nse) : NAN;
+      char name[32];
+      snprintf(name, sizeof name, "mu%d_%s", m, sb_track_quantity_name(q));
+      fprintf(f, "  %-12s %13.6g %13.4g %13.4g %8.3g  %s\n", name, mean, sd, se, sd / se,
+              sb_stats_moment_unit(q, m));
+    }
+  fprintf(f, "  ratio: between-seed SD over the runs' own SE (about 1 when the blocking SE "
+             "accounts for what a new seed changes)\n");
+}
+
 const char *sb_stats_moment_name(int k) {
   static const char *n[3] = {"mean", "population variance", "third central moment"};
   return k >= 0 && k < 3 ? n[k] : "?";

@@ -104,6 +104,12 @@ int sb_stats_feature_moment(const char *name, int *q, int *k);
 PetscErrorCode sb_stats_run_sampling_se(const char *rundir, int p, const char *const *names,
                                         const double *coef, double *se, SbBlocking *b,
                                         PetscBool *found, char *why, size_t n);
+/* The run's resolved.cfg without its `seed` line (malloc'ed; NULL without the file): runs
+ * with equal keys are runs of one case with different seeds. */
+PetscErrorCode sb_stats_case_key(const char *dir, char **key);
+/* Several runs of one case: per moment the mean over the k runs, the between-seed SD
+ * and the root mean square of the runs' own SEs (printed by `stats`). */
+void sb_stats_print_pooled(FILE *f, int k, const SbRunStats *const *runs);
 /* Standard names and the unit of moment k (0..2) of quantity q ("s", "s2", "s3"; "1";
  * "m/s", "m2/s2", "m3/s3"). */
 const char *sb_stats_moment_name(int k);

@@ -14,31 +14,6 @@
 
 #define SB_PREDICT_MAXRUNS 1024
 
-/* The resolved case of a run without its seed line: runs with equal keys are runs of one
- * case with different seeds.  NULL when the run has no resolved.cfg. */
-static PetscErrorCode case_key(const char *dir, char **key) {
-  PetscFunctionBegin;
-  *key = NULL;
-  char path[PETSC_MAX_PATH_LEN];
-  snprintf(path, sizeof path, "%s/resolved.cfg", dir);
-  FILE *f = fopen(path, "r");
-  if (!f) PetscFunctionReturn(0);
-  char *buf = NULL;
-  size_t len = 0;
-  FILE *o = open_memstream(&buf, &len);
-  PetscCheck(o, PETSC_COMM_SELF, PETSC_ERR_MEM, "open_memstream failed");
-  char line[4096];
-  while (fgets(line, sizeof line, f)) {
-    const char *c = line + strspn(line, " \t");
-    if (!strncmp(c, "seed", 4) && strchr(" \t=:", c[4])) continue;
-    fputs(line, o);
-  }
-  fclose(f);
-  fclose(o);
-  *key = buf;
-  PetscFunctionReturn(0);
-}
-
 static void part_json(SbJson j, const char *name, int has, double var, double half, double dof) {
   if (!has) {
     sb_json_null(j, name);
@@ -190,7 +165,7 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
       nrun_se++;
     else
       sb_info("%s: the run's sampling is not known (%s)", runs[r], why);
-    PetscCall(case_key(runs[r], &key[r]));
+    PetscCall(sb_stats_case_key(runs[r], &key[r]));
   }
   SbJson j = NULL;
   if (json) {

@@ -79,6 +79,35 @@ static PetscErrorCode parse_args(int argc, char **argv, SbStatsOptions *o, Petsc
   PetscFunctionReturn(0);
 }
 
+/* runs of one case (resolved.cfg equal but for the seed), pooled */
+static PetscErrorCode print_pooled(int ndir, const char **dirs, const SbRunStats *s) {
+  PetscFunctionBegin;
+  char **key = calloc((size_t)ndir, sizeof *key);
+  const SbRunStats **grp = calloc((size_t)ndir, sizeof *grp);
+  int *done = calloc((size_t)ndir, sizeof *done);
+  PetscErrorCode ierr = key && grp && done ? 0 : PETSC_ERR_MEM;
+  for (int r = 0; !ierr && r < ndir; r++)
+    ierr = sb_stats_case_key(dirs[r], &key[r]);
+  for (int r = 0; !ierr && r < ndir; r++) {
+    if (done[r] || !key[r]) continue;
+    int k = 0;
+    for (int q = r; q < ndir; q++)
+      if (key[q] && !strcmp(key[q], key[r])) {
+        grp[k++] = &s[q];
+        done[q] = 1;
+      }
+    if (k > 1) sb_stats_print_pooled(stdout, k, grp);
+  }
+  for (int r = 0; key && r < ndir; r++)
+    free(key[r]);
+  free(key);
+  free(grp);
+  free(done);
+  PetscCheck(ierr != PETSC_ERR_MEM, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  PetscCall(ierr);
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode output(int ndir, const char **dirs, const SbRunStats *s,
                              const SbStatsOptions *o, PetscBool json, PetscBool csv) {
   PetscFunctionBegin;
@@ -108,9 +137,11 @@ static PetscErrorCode output(int ndir, const char **dirs, const SbRunStats *s,
       sb_json_end_object(j);
     }
     PetscCall(sb_json_destroy(&j));
-  } else
+  } else {
     for (int r = 0; r < ndir; r++)
       sb_stats_print(stdout, &s[r], o);
+    PetscCall(print_pooled(ndir, dirs, s));
+  }
   PetscFunctionReturn(0);
 }
 

@@ -67,6 +67,15 @@ for key in '"variance": "population (1/N)"' '"name": "population variance"' '"un
   grep -qF -- "$key" <<<"$out" || bad "JSON lacks $key"
 done
 "$S" stats "$T/runA" --json --no-se | grep -q '"censoring"\|"se":' && bad "--no-se still gives standard errors"
+# two runs of one case (resolved.cfg equal but for the seed): pooled; runB is runA's copy
+printf 'a = 1;\nseed = 1;\n' >"$T/runA/resolved.cfg"
+printf 'a = 1;\n  seed = 7;\n' >"$T/runB/resolved.cfg"
+txt=$("$S" stats "$T/runA" "$T/runB")
+grep -q '^2 runs of one case (runA, runB), pooled over their seeds:' <<<"$txt" &&
+  grep -Eq '^  mu0_t_evap +1.625 +0 +0.48' <<<"$txt" || bad "pooled seeds: $txt"
+printf 'a = 2;\nseed = 7;\n' >"$T/runB/resolved.cfg"
+"$S" stats "$T/runA" "$T/runB" | grep -q 'pooled' && bad "two cases pooled"
+rm -f "$T/runA/resolved.cfg" "$T/runB/resolved.cfg"
 txt=$("$S" stats "$T/runA")
 grep -q '^  mu1_t_evap   population variance .* s2$' <<<"$txt" && grep -q 'censored fraction 0.000' <<<"$txt" &&
   grep -q 'population (1/N)' <<<"$txt" || bad "text output: names, units, censoring: $txt"

@@ -41,9 +41,10 @@ if run and p["interval"]:
 else:
     print("  Sa (eq. 32) = %.3f um; the run's sampling is not known" % p["value"])
 print("  t_evap: %s of %s films wetted in the window still wet at its end (censored fraction "
-      "%.3f), %s films wet at the end of the run; Kaplan-Meier restricted mean %.4g s, median %s s"
+      "%.3f), %s films wet at the end of the run; Kaplan-Meier restricted mean %.4g s, median %s"
       % (c["films"] - c["dried"], c["films"], c["censored_fraction"], c["open_films"],
-         c["km_restricted_mean"], "%.4g" % c["km_median"] if c["km_median"] is not None else "not reached"))
+         c["km_restricted_mean"],
+         "%.4g s" % c["km_median"] if c["km_median"] is not None else "not reached"))
 PY
 echo "== spraybed report $RUN -o $RUN/report"
 "$SPRAYBED" report "$RUN" -o "$RUN/report"

@@ -836,10 +836,15 @@ void sb_stats_print(FILE *f, const SbRunStats *s, const SbStatsOptions *o) {
             "  t_evap with censoring: %lld films wetted in the window, %lld dried in it, %lld "
             "censored (censored fraction %.3f)\n",
             s->cohort, s->cohort_dry, cens, s->cohort ? (double)cens / (double)s->cohort : NAN);
+    char med[64];
+    if (isnan(km->median))
+      snprintf(med, sizeof med, "not reached (S > 0.5 to %.4g s)", km->tau);
+    else
+      snprintf(med, sizeof med, "%.6g s", km->median);
     fprintf(f,
-            "    Kaplan-Meier: restricted mean to %.4g s %.6g +- %.3g s, median %.6g s "
-            "(mu0 over the dry-outs: %.6g s)\n",
-            km->tau, km->rmean, km->rmean_se, km->median, sb_moments_mu0(&s->q[0].m));
+            "    Kaplan-Meier: restricted mean to %.4g s %.6g +- %.3g s, median %s (mu0 over "
+            "the dry-outs: %.6g s)\n",
+            km->tau, km->rmean, km->rmean_se, med, sb_moments_mu0(&s->q[0].m));
   }
   if (o->npct) {
     fprintf(f, "  percentiles:\n");

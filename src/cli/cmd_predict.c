@@ -161,6 +161,10 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
     PetscCall(sb_stats_run_sampling_se(runs[r], p, (const char *const *)m->names, m->coef, &se[r],
                                        &bl, &found, why, sizeof why));
     dof[r] = bl.dof;
+    if (found && !bl.converged)
+      sb_warn("%s: the blocking of the run's sampling of %s did not converge (the run is short "
+              "for its correlation): the run's part is likely too small",
+              runs[r], m->target);
     if (found)
       nrun_se++;
     else

@@ -2,6 +2,7 @@
 #include "spray/sb_spray.h"
 #include "core/sb_geom.h"
 #include "core/sb_error.h"
+#include "core/sb_events.h"
 #include "thermo/sb_thermo.h"
 #include <math.h>
 #include <string.h>
@@ -62,6 +63,7 @@ static PetscErrorCode sb_couple_force_hook(void *ctx, SbParticles *p, double t) 
   double t0 = MPI_Wtime();
   (void)t;
   PetscFunctionBegin;
+  PetscCall(SB_EV_BEGIN(SB_EV_DRAG));
   const double dt = sb_dem_params(c->dem)->dt;
   for (int i = 0; i < p->n_owned; i++) {
     const double *v = &p->v[3 * i];
@@ -75,6 +77,7 @@ static PetscErrorCode sb_couple_force_hook(void *ctx, SbParticles *p, double t) 
     }
     a[AUX_NS] += 1;
   }
+  PetscCall(SB_EV_END(SB_EV_DRAG));
   c->hook_time += MPI_Wtime() - t0;
   PetscFunctionReturn(0);
 }
@@ -83,6 +86,7 @@ PetscErrorCode sb_couple_update_voidfrac(SbCouple c) {
   SbParticles *p = sb_dem_particles(c->dem);
   SbVoidFracStats st;
   PetscFunctionBegin;
+  PetscCall(SB_EV_BEGIN(SB_EV_VOIDFRAC));
   int n = p->n_owned;
   PetscCall(sb_couple_reserve(c, n));
   for (int i = 0; i < n; i++)
@@ -96,6 +100,7 @@ PetscErrorCode sb_couple_update_voidfrac(SbCouple c) {
   PetscCall(sb_couple_voidfrac(c->grid, &in, sb_gas_alpha(c->gas), &st));
   c->tot.uncoupled = st.uncoupled;
   c->tot.alpha_min_seen = st.alpha_min_seen;
+  PetscCall(SB_EV_END(SB_EV_VOIDFRAC));
   PetscFunctionReturn(0);
 }
 
@@ -261,7 +266,11 @@ static PetscErrorCode sb_couple_deposit(SbCouple c) {
       }
     }
   PetscCall(MPIU_Allreduce(&drag_low, &c->tot.drag_low, 1, MPI_DOUBLE, MPI_SUM, c->grid->comm));
-  if (c->hook) PetscCall(c->hook(c->hook_ctx, c, Q, c->tot.time, c->cfg.dt));
+  if (c->hook) { /* the spray's sources: its own events */
+    PetscCall(SB_EV_END(SB_EV_EXCHANGE));
+    PetscCall(c->hook(c->hook_ctx, c, Q, c->tot.time, c->cfg.dt));
+    PetscCall(SB_EV_BEGIN(SB_EV_EXCHANGE));
+  }
   PetscCall(sb_gas_sources_restore(c->gas, &Q));
   PetscCall(VecRestoreArrayRead(c->f[F_UY], &UY));
   PetscFunctionReturn(0);
@@ -295,6 +304,7 @@ static PetscErrorCode sb_couple_heat(SbCouple c) {
 PetscErrorCode sb_couple_create(SbGas gas, SbDem dem, const SbCoupleConfig *cfg, SbCouple *out) {
   SbCouple c;
   PetscFunctionBegin;
+  PetscCall(sb_events_register());
   PetscCall(PetscNew(&c));
   c->gas = gas;
   c->dem = dem;
@@ -338,7 +348,9 @@ PetscErrorCode sb_couple_destroy(SbCouple *pc) {
 PetscErrorCode sb_couple_step(SbCouple c) {
   PetscFunctionBegin;
   double t0 = MPI_Wtime();
+  PetscCall(SB_EV_BEGIN(SB_EV_EXCHANGE));
   PetscCall(sb_couple_interpolate(c));
+  PetscCall(SB_EV_END(SB_EV_EXCHANGE));
   double t1 = MPI_Wtime();
   c->hook_time = 0;
   for (int d = 0; d < 3; d++)
@@ -350,11 +362,15 @@ PetscErrorCode sb_couple_step(SbCouple c) {
     c->tot.impulse_particles[d] += imp[d];
   double t2 = MPI_Wtime();
   PetscCall(sb_couple_update_voidfrac(c));
+  PetscCall(SB_EV_BEGIN(SB_EV_EXCHANGE));
   PetscCall(sb_couple_deposit(c));
+  PetscCall(SB_EV_END(SB_EV_EXCHANGE));
   double t3 = MPI_Wtime();
   PetscCall(sb_gas_step(c->gas, c->cfg.dt));
   double t4 = MPI_Wtime();
+  PetscCall(SB_EV_BEGIN(SB_EV_EXCHANGE));
   if (c->cfg.heat) PetscCall(sb_couple_heat(c));
+  PetscCall(SB_EV_END(SB_EV_EXCHANGE));
   double t5 = MPI_Wtime();
   c->tot.t_dem += (t2 - t1) - c->hook_time;
   c->tot.t_couple += (t1 - t0) + c->hook_time + (t3 - t2) + (t5 - t4);

@@ -4,6 +4,7 @@
 #include "core/sb_geom.h"
 #include "core/sb_error.h"
 #include "core/sb_log.h"
+#include "core/sb_events.h"
 #include "dem/sb_dem_contact.h"
 #include <math.h>
 #include <stdlib.h>
@@ -81,6 +82,7 @@ SbDemParams sb_dem_params_from_options(const SbDemOptions *o) {
 PetscErrorCode sb_dem_create(const SbDemParams *par, SbDem *dem) {
   SbDem d;
   PetscFunctionBegin;
+  PetscCall(sb_events_register());
   PetscCall(PetscCalloc1(1, &d));
   d->par = *par;
   d->mpp = contact_mat(&par->pp);
@@ -311,7 +313,7 @@ static int find_entry(SbDem d, int a, int b) {
 
 /* Cell lists, optional re-sort by cell, the half Verlet list, history transfer, wall
  * candidates. */
-static PetscErrorCode build_lists(SbDem d) {
+static PetscErrorCode build_lists_now(SbDem d) {
   SbParticles *p = &d->p;
   int n = p->n_owned + p->n_halo;
   double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
@@ -504,6 +506,14 @@ static PetscErrorCode build_lists(SbDem d) {
   d->list_n = n;
   d->builds++;
   d->need_build = 0;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode build_lists(SbDem d) {
+  PetscFunctionBegin;
+  PetscCall(SB_EV_BEGIN(SB_EV_DEM_LISTS));
+  PetscCall(build_lists_now(d));
+  PetscCall(SB_EV_END(SB_EV_DEM_LISTS));
   PetscFunctionReturn(0);
 }
 
@@ -784,6 +794,7 @@ static PetscErrorCode compute_forces(SbDem d, int stats) {
   SbBatch *b = &batch;
   b->n = 0;
   SbPairAcc acc = {0, 0, 0, 0, 0};
+  PetscCall(SB_EV_BEGIN(SB_EV_DEM_PAIRS));
   double t0 = sb_wtime();
   for (int i = 0; i < n; i++) {
     const double xi0 = X[3 * i], xi1 = X[3 * i + 1], xi2 = X[3 * i + 2];
@@ -815,6 +826,8 @@ static PetscErrorCode compute_forces(SbDem d, int stats) {
   sumrel = acc.sumrel;
   contacts = acc.contacts;
   double t1 = sb_wtime();
+  PetscCall(SB_EV_END(SB_EV_DEM_PAIRS));
+  PetscCall(SB_EV_BEGIN(SB_EV_DEM_WALLS));
   {
     SbWallBatch wb;
     wb.n = 0;
@@ -828,6 +841,7 @@ static PetscErrorCode compute_forces(SbDem d, int stats) {
     wcontacts = wacc.contacts;
   }
   double t2 = sb_wtime();
+  PetscCall(SB_EV_END(SB_EV_DEM_WALLS));
   d->time_pairs += t1 - t0;
   d->time_walls += t2 - t1;
   d->elastic = elastic;
@@ -849,6 +863,7 @@ PetscErrorCode sb_dem_run(SbDem d, long long nsteps) {
   const double dt = d->par.dt, hdt = 0.5 * dt;
   const double lim = 0.25 * d->par.skin * d->par.skin;
   PetscFunctionBegin;
+  PetscCall(SB_EV_BEGIN(SB_EV_DEM_RUN));
   if (d->sync)
     PetscCall(d->sync(d->sync_ctx, d, d->need_build));
   else if (d->need_build)
@@ -856,6 +871,7 @@ PetscErrorCode sb_dem_run(SbDem d, long long nsteps) {
   if (!d->forces_valid) PetscCall(compute_forces(d, 1));
   double t0 = sb_wtime();
   for (long long s = 0; s < nsteps; s++) {
+    PetscCall(SB_EV_BEGIN(SB_EV_DEM_INTEGRATE));
     int n = p->n_owned + p->n_halo;
     double maxd2 = 0;
     for (int i = 0; i < n; i++) {
@@ -875,6 +891,7 @@ PetscErrorCode sb_dem_run(SbDem d, long long nsteps) {
     d->t += dt;
     d->steps++;
     double t1 = sb_wtime();
+    PetscCall(SB_EV_END(SB_EV_DEM_INTEGRATE));
     if (d->sync) {
       PetscCall(d->sync(d->sync_ctx, d, maxd2 > lim || d->need_build));
       n = p->n_owned + p->n_halo;
@@ -885,6 +902,7 @@ PetscErrorCode sb_dem_run(SbDem d, long long nsteps) {
     }
     d->time_integrate += t1 - t0;
     PetscCall(compute_forces(d, s == nsteps - 1));
+    PetscCall(SB_EV_BEGIN(SB_EV_DEM_INTEGRATE));
     t0 = sb_wtime();
     for (int i = 0; i < n; i++) {
       double im = hdt * p->inv_mass[i], ii = hdt * p->inv_inertia[i];
@@ -895,6 +913,7 @@ PetscErrorCode sb_dem_run(SbDem d, long long nsteps) {
         w[k] += ii * t[k];
       }
     }
+    PetscCall(SB_EV_END(SB_EV_DEM_INTEGRATE));
   }
   d->time_integrate += sb_wtime() - t0;
   if (d->slot_overflow) {
@@ -903,6 +922,7 @@ PetscErrorCode sb_dem_run(SbDem d, long long nsteps) {
             d->slot_overflow, SB_WALL_SLOTS);
     d->slot_overflow = 0;
   }
+  PetscCall(SB_EV_END(SB_EV_DEM_RUN));
   PetscFunctionReturn(0);
 }
 

@@ -1,3 +1,4 @@
+#include "core/sb_events.h"
 #include "dem/sb_dem_mpi.h"
 #include "core/sb_error.h"
 #include "core/sb_log.h"
@@ -531,9 +532,12 @@ static PetscErrorCode sync_hook(void *ctx, SbDem dem, int wish) {
   MPI_Request vote;
   PetscFunctionBegin;
   if (m->first) {
+    PetscCall(SB_EV_BEGIN(SB_EV_DEM_LISTS));
     PetscCall(rebuild(m));
+    PetscCall(SB_EV_END(SB_EV_DEM_LISTS));
     PetscFunctionReturn(0);
   }
+  PetscCall(SB_EV_BEGIN(SB_EV_DEM_HALO));
   if (m->size > 1) PetscCallMPI(MPI_Iallreduce(&wish, &any, 1, MPI_INT, MPI_MAX, m->comm, &vote));
   PetscCall(refresh(m));
   if (m->size > 1) {
@@ -542,7 +546,12 @@ static PetscErrorCode sync_hook(void *ctx, SbDem dem, int wish) {
     m->cnt.comm_time += sb_wtime() - t0;
     m->cnt.comm_cpu += cpu_now() - c0;
   }
-  if (any) PetscCall(rebuild(m));
+  PetscCall(SB_EV_END(SB_EV_DEM_HALO));
+  if (any) {
+    PetscCall(SB_EV_BEGIN(SB_EV_DEM_LISTS));
+    PetscCall(rebuild(m));
+    PetscCall(SB_EV_END(SB_EV_DEM_LISTS));
+  }
   PetscFunctionReturn(0);
 }
 

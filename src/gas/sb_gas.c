@@ -1,6 +1,7 @@
 #include "gas/sb_gas.h"
 #include "gas/sb_gas_private.h"
 #include "core/sb_error.h"
+#include "core/sb_events.h"
 #include "core/sb_log.h"
 #include "thermo/sb_thermo.h"
 #include <math.h>
@@ -83,6 +84,7 @@ PetscErrorCode sb_gas_create(SbGrid grid, const SbGasConfig *cfg, SbGas *out) {
   PetscFunctionBegin;
   PetscCheck(grid->finalized, grid->comm, PETSC_ERR_ORDER,
              "sb_grid_finalize() the grid before sb_gas_create()");
+  PetscCall(sb_events_register());
   PetscCall(PetscNew(&g));
   g->grid = grid;
   g->cfg = *cfg;
@@ -543,6 +545,7 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
   PetscCall(DMDAVecGetArrayRead(g->dmV, g->Us, &Us));
   PetscCall(DMDAVecGetArrayRead(g->dmV, g->Dc, &Dc));
   PetscCall(DMDAVecGetArrayRead(g->dmQ, g->Qw, &Q));
+  PetscCall(SB_EV_BEGIN(SB_EV_GAS_PSETUP));
   PetscCall(DMDAVecGetArray(g->dmP, g->b, &B));
   PetscCall(MatZeroEntries(g->A));
   LOOP_OWNED(gr) {
@@ -595,13 +598,16 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
   PetscCall(DMDAVecRestoreArrayRead(g->dmC, g->C, &C));
   PetscCall(MatAssemblyBegin(g->A, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(g->A, MAT_FINAL_ASSEMBLY));
+  PetscCall(SB_EV_END(SB_EV_GAS_PSETUP));
   /* The AMG setup costs more than the solve: keep the preconditioner of an earlier
    * matrix (CG stays correct with any SPD preconditioner) until it ages or slows. */
   PetscBool rebuild =
       g->pc_age == 0 || g->pc_age >= g->pc_lag || g->mon.ksp_its > 2 * g->pc_its0 + 2;
   PetscCall(KSPSetReusePreconditioner(g->ksp, rebuild ? PETSC_FALSE : PETSC_TRUE));
   PetscCall(KSPSetOperators(g->ksp, g->A, g->A));
+  PetscCall(SB_EV_BEGIN(SB_EV_GAS_PSOLVE));
   PetscCall(KSPSolve(g->ksp, g->b, g->P));
+  PetscCall(SB_EV_END(SB_EV_GAS_PSOLVE));
   KSPConvergedReason reason;
   PetscCall(KSPGetConvergedReason(g->ksp, &reason));
   PetscCheck(reason >= 0, gr->comm, PETSC_ERR_NOT_CONVERGED,
@@ -825,6 +831,8 @@ PetscErrorCode sb_gas_step(SbGas g, double dt) {
   Vec alpha_l;
   double cfl, dnum, t0 = MPI_Wtime();
   PetscFunctionBegin;
+  PetscCall(SB_EV_BEGIN(SB_EV_GAS_STEP));
+  PetscCall(SB_EV_BEGIN(SB_EV_GAS_MOMENTUM));
   PetscCall(DMGetLocalVector(gr->da, &alpha_l));
   PetscCall(DMGlobalToLocal(gr->da, g->alpha, INSERT_VALUES, alpha_l));
   PetscCall(DMDAVecGetArrayRead(gr->da, alpha_l, &Al));
@@ -843,13 +851,16 @@ PetscErrorCode sb_gas_step(SbGas g, double dt) {
   PetscCall(sb_gas_collect_sources(g));
   PetscCall(sb_gas_turbulence(g));
   PetscCall(sb_gas_momentum(g, dt, &cfl, &dnum));
+  PetscCall(SB_EV_END(SB_EV_GAS_MOMENTUM));
   PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &dnum, 1, MPI_DOUBLE, MPI_MAX, gr->comm));
   g->mon.diffusion_number = dnum;
   double t1 = MPI_Wtime();
   PetscCall(sb_gas_pressure(g, dt));
   g->mon.wall_pressure += MPI_Wtime() - t1;
   g->cfl_out = 0;
+  PetscCall(SB_EV_BEGIN(SB_EV_GAS_CORRECT));
   PetscCall(sb_gas_correct(g, dt));
+  PetscCall(SB_EV_END(SB_EV_GAS_CORRECT));
   PetscCall(MPIU_Allreduce(&g->cfl_out, &cfl, 1, MPI_DOUBLE, MPI_MAX, gr->comm));
   g->mon.cfl = cfl;
   if (!g->warned && (cfl > 1 || dnum > 1.0 / 6)) {
@@ -859,6 +870,7 @@ PetscErrorCode sb_gas_step(SbGas g, double dt) {
             dt, g->time, cfl, dnum);
     g->warned = PETSC_TRUE;
   }
+  PetscCall(SB_EV_BEGIN(SB_EV_GAS_SCALARS));
   PetscCall(sb_gas_ghosts(g->dmC, g->C));
   PetscCall(sb_gas_scalars(g, dt));
   /* The new alpha becomes the state's. */
@@ -869,11 +881,13 @@ PetscErrorCode sb_gas_step(SbGas g, double dt) {
         C[k][j][i].alpha = C[k][j][i].an;
   PetscCall(DMDAVecRestoreArray(g->dmC, g->C, &C));
   PetscCall(sb_gas_ghosts(g->dmC, g->C));
+  PetscCall(SB_EV_END(SB_EV_GAS_SCALARS));
   g->nsteps++;
   g->time += dt;
   g->mon.time = g->time;
   if (g->averaging) PetscCall(sb_gas_accumulate_average(g, dt));
   g->mon.wall_step += MPI_Wtime() - t0;
+  PetscCall(SB_EV_END(SB_EV_GAS_STEP));
   PetscFunctionReturn(0);
 }
 

@@ -4,6 +4,7 @@
 #include "closure/sb_closure.h"
 #include "dem/sb_dem_mpi.h"
 #include "core/sb_error.h"
+#include "core/sb_events.h"
 #include "core/sb_json.h"
 #include "core/sb_rng.h"
 #include "thermo/sb_thermo.h"
@@ -163,6 +164,7 @@ static PetscErrorCode sb_spray_nozzle_setup(SbSpray s, int k, const SbNozzle *nz
 PetscErrorCode sb_spray_create(SbGas gas, SbDem dem, const SbSprayConfig *cfg, SbSpray *out) {
   SbSpray s;
   PetscFunctionBegin;
+  PetscCall(sb_events_register());
   PetscCall(PetscNew(&s));
   s->gas = gas;
   s->dem = dem;
@@ -536,9 +538,13 @@ PetscErrorCode sb_spray_sources(SbSpray s, SbGasSource ***Q, double t, double dt
     s->tot.energy_air += s->noz[k].air_rate * s->noz[k].air_h * dt;
     s->tot.energy_to_gas += s->noz[k].air_rate * s->noz[k].air_h * dt;
   }
+  PetscCall(SB_EV_BEGIN(SB_EV_SPRAY));
   PetscCall(sb_spray_inject(s, t, dt));
   PetscCall(sb_spray_fly(s, Q, dt));
+  PetscCall(SB_EV_END(SB_EV_SPRAY));
+  PetscCall(SB_EV_BEGIN(SB_EV_FILMS));
   PetscCall(sb_spray_film_sources(s, Q, dt));
+  PetscCall(SB_EV_END(SB_EV_FILMS));
   PetscFunctionReturn(0);
 }
 
@@ -549,7 +555,11 @@ static PetscErrorCode sb_spray_dryout(SbSpray s, SbParticles *p, int i, double t
   PetscFunctionBegin;
   if (sb_track_film_update(&st, p->id[i], t, p->m_surface[i] / s->cg3, s->cfg.threshold, &out)) {
     s->tot.dryouts++;
-    if (s->cfg.tracker) PetscCall(sb_tracker_dryout(s->cfg.tracker, &out));
+    if (s->cfg.tracker) {
+      PetscCall(SB_EV_BEGIN(SB_EV_TRACK));
+      PetscCall(sb_tracker_dryout(s->cfg.tracker, &out));
+      PetscCall(SB_EV_END(SB_EV_TRACK));
+    }
   }
   p->time_wetted[i] = st.t_wet;
   p->water_received[i] = st.water;
@@ -645,7 +655,11 @@ static PetscErrorCode sb_spray_apply_impact(SbSpray s, SbParticles *p, int j,
                  .wetting = wetting};
   for (int e = 0; e < 3; e++)
     ev.x[e] = ri->x[e];
-  if (s->cfg.tracker) PetscCall(sb_tracker_impact(s->cfg.tracker, &ev));
+  if (s->cfg.tracker) {
+    PetscCall(SB_EV_BEGIN(SB_EV_TRACK));
+    PetscCall(sb_tracker_impact(s->cfg.tracker, &ev));
+    PetscCall(SB_EV_END(SB_EV_TRACK));
+  }
   s->tot.water_deposited += ri->water;
   s->tot.solids_deposited += ri->solids;
   s->tot.parcels_deposited++;
@@ -770,9 +784,13 @@ static PetscErrorCode sb_spray_deposit_remote(SbSpray s) {
 
 PetscErrorCode sb_spray_after_step(SbSpray s, double t1) {
   PetscFunctionBegin;
+  PetscCall(SB_EV_BEGIN(SB_EV_FILMS));
   PetscCall(sb_spray_film_update(s, t1));
+  PetscCall(SB_EV_END(SB_EV_FILMS));
+  PetscCall(SB_EV_BEGIN(SB_EV_SPRAY));
   PetscCall(sb_spray_deposit(s, t1));
   PetscCall(sb_spray_deposit_remote(s));
+  PetscCall(SB_EV_END(SB_EV_SPRAY));
   PetscFunctionReturn(0);
 }
 

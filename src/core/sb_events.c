@@ -32,3 +32,27 @@ double sb_events_time(SbEvent e) {
   if (PetscLogEventGetPerfInfo(PETSC_DETERMINE, sb_event[e], &info)) return 0;
   return info.time;
 }
+
+PetscErrorCode sb_events_start(void) {
+  PetscBool on = PETSC_FALSE;
+  PetscFunctionBegin;
+  PetscCall(sb_events_register());
+  PetscCall(PetscLogIsActive(&on));
+  if (!on) PetscCall(PetscLogDefaultBegin());
+  PetscFunctionReturn(0);
+}
+
+void sb_events_snapshot(double t[SB_EV_N]) {
+  for (int e = 0; e < SB_EV_N; e++)
+    t[e] = sb_events_time((SbEvent)e);
+}
+
+void sb_events_json(FILE *f, const double t0[SB_EV_N], double steps) {
+  double t[SB_EV_N];
+  sb_events_snapshot(t);
+  fprintf(f, "\"phases_per_step_s\": {");
+  for (int e = 0; e < SB_EV_N; e++)
+    fprintf(f, "%s\"%s\": %.6g", e ? ", " : "", names[e] + 3,
+            (t[e] - t0[e]) / (steps > 0 ? steps : 1));
+  fprintf(f, "}");
+}

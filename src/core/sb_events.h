@@ -8,6 +8,7 @@
  */
 #pragma once
 #include <petscsys.h>
+#include <stdio.h>
 
 typedef enum {
   SB_EV_GAS_STEP,      /* the whole sb_gas_step */
@@ -38,6 +39,13 @@ const char *sb_event_name(SbEvent e);
 /* Inclusive wall time (s) of event e on this rank since logging began (0 when PETSc
  * logging is off: start it with PetscLogDefaultBegin or -log_view). */
 double sb_events_time(SbEvent e);
+/* Turn PETSc's default logging on (if -log_view has not) so that sb_events_time counts. */
+PetscErrorCode sb_events_start(void);
+/* The inclusive times of all events now (s, this rank). */
+void sb_events_snapshot(double t[SB_EV_N]);
+/* Writes "\"phases_per_step_s\": {...}" (no trailing comma): (now - t0) / steps per event,
+ * keyed by the event's name without its prefix. */
+void sb_events_json(FILE *f, const double t0[SB_EV_N], double steps);
 /* Begin/End that return an error code to PetscCall. */
 #define SB_EV_BEGIN(e) PetscLogEventBegin(sb_event[e], 0, 0, 0, 0)
 #define SB_EV_END(e)   PetscLogEventEnd(sb_event[e], 0, 0, 0, 0)

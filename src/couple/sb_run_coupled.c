@@ -1,4 +1,5 @@
 #include "couple/sb_run_coupled.h"
+#include "core/sb_events.h"
 #include "core/sb_error.h"
 #include "core/sb_log.h"
 #include "couple/sb_run_checkpoint.h"
@@ -342,7 +343,9 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
   PetscCall(sb_progress_create("cfd-dem", total * dt, "s simulated", &pg));
   if (rc.serial) sb_run_signals_catch();
   PetscErrorCode ierr = 0;
-  double t_after = 0;
+  double t_after = 0, ev0[SB_EV_N];
+  PetscCall(sb_events_start()); /* timings.json's phases */
+  sb_events_snapshot(ev0);
   res->interrupted = 0;
   for (long long n = n0 + 1; !ierr && n <= total; n++) {
     ierr = sb_couple_step(cpl);
@@ -394,9 +397,13 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
         tj,
         "{\"parcels\": %lld, \"gas_cells\": %lld, \"steps\": %lld, \"dem_substeps\": %lld, "
         "\"simulated_s\": %.6g, \"wall_s\": %.6g, \"per_step_s\": {\"dem\": %.6g, \"coupling\": "
-        "%.6g, \"gas\": %.6g}}\n",
+        "%.6g, \"gas\": %.6g}, ",
         res->parcels, res->cells, res->steps, sub, res->t_end, res->wall, tot.t_dem / ns,
         res->t_couple / ns, tot.t_gas / ns);
+  if (tj) {
+    sb_events_json(tj, ev0, ns);
+    fprintf(tj, "}\n");
+  }
   if (tj) fclose(tj);
   if (spray) {
     PetscCall(sb_run_write_balance(spray, dir, total * dt));

@@ -140,35 +140,59 @@ PetscErrorCode sb_gas_create(SbGrid grid, const SbGasConfig *cfg, SbGas *out) {
   PetscCall(DMDAVecRestoreArray(g->dmV, g->U, &U));
   PetscCall(DMDAVecRestoreArray(g->dmC, g->C, &C));
 
+  /* The pressure preconditioner: HYPRE's structured multigrid PFMG (symmetric red-black
+   * Gauss-Seidel, set up every step: cheap) on HYPRE's struct matrix by default, BoomerAMG
+   * with -gas_pc_type hypre (its set-up lagged, -gas_pc_lag), PCMG on the DMDA's hierarchy
+   * with -gas_pc_type mg (Q0: cell-centred), or any PETSc PC (docs/gas.md compares them). */
+  char pctype[64] = "";
+  PetscBool pcset;
+  PetscCall(PetscOptionsGetString(NULL, "gas_", "-pc_type", pctype, sizeof pctype, &pcset));
+#if defined(PETSC_HAVE_HYPRE)
+  if (!pcset) PetscCall(PetscStrncpy(pctype, PCPFMG, sizeof pctype));
+#else
+  if (!pcset) PetscCall(PetscStrncpy(pctype, PCGAMG, sizeof pctype));
+#endif
+  PetscBool structured = !strcmp(pctype, PCPFMG) || !strcmp(pctype, PCSMG);
+  if (structured) PetscCall(DMSetMatType(g->dmP, MATHYPRESTRUCT));
+  if (!strcmp(pctype, PCMG)) PetscCall(DMDASetInterpolationType(g->dmP, DMDA_Q0));
   PetscCall(DMCreateMatrix(g->dmP, &g->A));
   PetscCall(KSPCreate(grid->comm, &g->ksp));
+  if (!strcmp(pctype, PCMG)) {
+    PetscCall(KSPSetDM(g->ksp, g->dmP));
+    PetscCall(KSPSetDMActive(g->ksp, PETSC_FALSE));
+  }
   PetscCall(KSPSetOptionsPrefix(g->ksp, "gas_"));
   PetscCall(KSPSetType(g->ksp, KSPCG));
   PC pc;
   PetscCall(KSPGetPC(g->ksp, &pc));
-#if defined(PETSC_HAVE_HYPRE)
-  PetscCall(PCSetType(pc, PCHYPRE));
-  PetscCall(PCHYPRESetType(pc, "boomeramg"));
-  /* 3D settings of BoomerAMG (cheaper setup and cycle than the 2D-tuned defaults);
-   * any -gas_pc_hypre_* option given by the user wins. */
-  const char *amg[][2] = {{"-gas_pc_hypre_boomeramg_coarsen_type", "HMIS"},
-                          {"-gas_pc_hypre_boomeramg_interp_type", "ext+i"},
-                          {"-gas_pc_hypre_boomeramg_P_max", "4"},
-                          {"-gas_pc_hypre_boomeramg_strong_threshold", "0.5"},
-                          {"-gas_pc_hypre_boomeramg_agg_nl", "1"}};
-  for (size_t q = 0; q < sizeof amg / sizeof amg[0]; q++) {
+  PetscCall(PCSetType(pc, pctype));
+  /* defaults that any option given by the user overrides */
+  const char *defaults[][2] = {
+      {"-gas_pc_pfmg_relax_type", "symmetric-red/black-Gauss-Seidel"},
+      /* 3D settings of BoomerAMG (cheaper set-up and cycle than the 2D-tuned ones) */
+      {"-gas_pc_hypre_boomeramg_coarsen_type", "HMIS"},
+      {"-gas_pc_hypre_boomeramg_interp_type", "ext+i"},
+      {"-gas_pc_hypre_boomeramg_P_max", "4"},
+      {"-gas_pc_hypre_boomeramg_strong_threshold", "0.5"},
+      {"-gas_pc_hypre_boomeramg_agg_nl", "1"}};
+  for (size_t q = 0; q < sizeof defaults / sizeof defaults[0]; q++) {
     PetscBool set;
-    PetscCall(PetscOptionsHasName(NULL, NULL, amg[q][0], &set));
-    if (!set) PetscCall(PetscOptionsSetValue(NULL, amg[q][0], amg[q][1]));
+    if (strstr(defaults[q][0], "pfmg") ? !structured : strcmp(pctype, PCHYPRE)) continue;
+    PetscCall(PetscOptionsHasName(NULL, NULL, defaults[q][0], &set));
+    if (!set) PetscCall(PetscOptionsSetValue(NULL, defaults[q][0], defaults[q][1]));
   }
-#else
-  PetscCall(PCSetType(pc, PCGAMG));
-#endif
+  if (!strcmp(pctype, PCHYPRE)) {
+    char ht[64] = "";
+    PetscCall(PetscOptionsGetString(NULL, "gas_", "-pc_hypre_type", ht, sizeof ht, NULL));
+    if (!ht[0]) PetscCall(PCHYPRESetType(pc, "boomeramg"));
+  }
   PetscCall(KSPSetTolerances(g->ksp, cfg->ksp_rtol > 0 ? cfg->ksp_rtol : 1e-9, 1e-50, PETSC_DEFAULT,
                              500));
   PetscCall(KSPSetInitialGuessNonzero(g->ksp, PETSC_TRUE));
   PetscCall(KSPSetFromOptions(g->ksp));
-  g->pc_lag = 20;
+  /* the struct matrix cannot be copied for a checkpoint (g->Apc): PFMG and SMG set up
+   * every step, which keeps a restart exact */
+  g->pc_lag = structured ? 1 : 20;
   PetscCall(PetscOptionsGetInt(NULL, "gas_", "-pc_lag", &g->pc_lag, NULL));
   *out = g;
   PetscFunctionReturn(0);
@@ -615,8 +639,13 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
   PetscCall(KSPGetIterationNumber(g->ksp, &g->mon.ksp_its));
   if (rebuild) {
     g->pc_age = 0, g->pc_its0 = g->mon.ksp_its;
-    /* a checkpoint stores the matrix of the preconditioner: a restart sets it up again */
-    if (g->Apc)
+    /* a checkpoint stores the matrix of the preconditioner: a restart sets it up again
+     * (HYPRE's struct matrix cannot be copied: no checkpoint with -gas_pc_type pfmg|smg) */
+    PetscBool hs;
+    PetscCall(PetscObjectTypeCompare((PetscObject)g->A, MATHYPRESTRUCT, &hs));
+    if (hs)
+      ;
+    else if (g->Apc)
       PetscCall(MatCopy(g->A, g->Apc, SAME_NONZERO_PATTERN));
     else
       PetscCall(MatDuplicate(g->A, MAT_COPY_VALUES, &g->Apc));

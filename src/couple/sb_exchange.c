@@ -120,26 +120,9 @@ static PetscErrorCode sb_couple_fetch(SbCouple c, int only_T) {
   PetscCall(DMGlobalToLocal(g->da, sb_gas_alpha(c->gas), INSERT_VALUES, c->f[F_ALPHA]));
   /* the gradient of each owned cell, then its ghost copies (a ghost cell's own stencil would
    * reach beyond this rank's ghost layer) */
-  PetscScalar ***G[3];
+  PetscCall(sb_gas_get_pressure_gradient(c->gas, c->gtmp));
   for (int e = 0; e < 3; e++)
-    PetscCall(DMDAVecGetArray(g->da, c->gtmp[e], &G[e]));
-  for (PetscInt k = g->xs[2]; k < g->xs[2] + g->xm[2]; k++)
-    for (PetscInt j = g->xs[1]; j < g->xs[1] + g->xm[1]; j++)
-      for (PetscInt i = g->xs[0]; i < g->xs[0] + g->xm[0]; i++) {
-        SbGasSample smp;
-        double x[3];
-        for (int e = 0; e < 3; e++)
-          G[e][k][j][i] = 0;
-        if (sb_grid_cell_type(g, i, j, k) != SB_CELL_FLUID) continue;
-        sb_grid_cell_center(g, i, j, k, x);
-        if (sb_gas_sample(c->gas, x, PETSC_FALSE, &smp))
-          for (int e = 0; e < 3; e++)
-            G[e][k][j][i] = smp.grad_p[e];
-      }
-  for (int e = 0; e < 3; e++) {
-    PetscCall(DMDAVecRestoreArray(g->da, c->gtmp[e], &G[e]));
     PetscCall(DMGlobalToLocal(g->da, c->gtmp[e], INSERT_VALUES, c->f[F_GX + e]));
-  }
   PetscFunctionReturn(0);
 }
 
@@ -203,16 +186,33 @@ static PetscErrorCode sb_couple_interpolate(SbCouple c) {
     for (int q = 0; q < AUX_USED; q++)
       ax[q] = 0;
     if (!w->n) continue;
-    double T = sb_couple_interp(c->grid, w, F[F_T], 1, 0),
-           y = sb_couple_interp(c->grid, w, F[F_Y], 1, 0);
-    double rho = sb_couple_interp(c->grid, w, F[F_RHO], 1, 0),
-           a = sb_couple_interp(c->grid, w, F[F_ALPHA], 1, 0);
+    /* the kernel's cells once, then every field over them (sb_couple_interp's sums, in
+     * its order) */
+    PetscInt id[SB_KERNEL_MAX];
+    for (int q = 0; q < w->n; q++)
+      id[q] = sb_grid_gidx(c->grid, w->c[q][0], w->c[q][1], w->c[q][2]);
+    double v[F_N], ug[3], sg[3];
+    for (int f = 0; f < F_N; f++) {
+      double s = 0;
+      for (int q = 0; q < w->n; q++)
+        s += w->w[q] * F[f][id[q]];
+      v[f] = s;
+    }
+    for (int e = 0; e < 3; e++) {
+      double su = 0, ss = 0;
+      for (int q = 0; q < w->n; q++) {
+        su += w->w[q] * XU[3 * id[q] + e];
+        ss += w->w[q] * XS[3 * id[q] + e];
+      }
+      ug[e] = su, sg[e] = ss;
+    }
+    double T = v[F_T], y = v[F_Y], rho = v[F_RHO], a = v[F_ALPHA];
     double slip2 = 0;
     for (int e = 0; e < 3; e++) {
-      double s = sb_couple_interp(c->grid, w, F[F_UX + e], 1, 0) - p->v[3 * i + e];
+      double s = v[F_UX + e] - p->v[3 * i + e];
       slip2 += s * s;
-      ax[AUX_UG + e] = sb_couple_interp(c->grid, w, XU, 3, e);
-      ax[AUX_SG + e] = sb_couple_interp(c->grid, w, XS, 3, e);
+      ax[AUX_UG + e] = ug[e];
+      ax[AUX_SG + e] = sg[e];
     }
     double mu = sb_thermo_viscosity(T, y);
     SbDragInput din = {
@@ -225,7 +225,7 @@ static PetscErrorCode sb_couple_interpolate(SbCouple c) {
       ax[AUX_H] = cg3 * M_PI * d * d * sb_closure_heat_coeff(nu, k, d);
     }
     for (int e = 0; e < 3; e++)
-      ax[AUX_GP + e] = sb_couple_interp(c->grid, w, F[F_GX + e], 1, 0);
+      ax[AUX_GP + e] = v[F_GX + e];
   }
   PetscCall(VecRestoreArrayRead(c->xul, &XU));
   PetscCall(VecRestoreArrayRead(c->xsl, &XS));

@@ -1137,6 +1137,45 @@ PetscErrorCode sb_gas_get_velocity(SbGas g, Vec out) {
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode sb_gas_get_pressure_gradient(SbGas g, Vec grad[3]) {
+  SbGrid gr = g->grid;
+  const PetscScalar *P;
+  PetscScalar ***G[3];
+  PetscFunctionBegin;
+  PetscCall(VecGetArrayRead(g->Pl, &P));
+  for (int e = 0; e < 3; e++)
+    PetscCall(DMDAVecGetArray(gr->da, grad[e], &G[e]));
+#define GI(a, b, e) sb_grid_gidx(gr, (a), (b), (e))
+  LOOP_OWNED(gr) {
+    if (sb_grid_cell_type(gr, i, j, k) != SB_CELL_FLUID) {
+      for (int d = 0; d < 3; d++)
+        G[d][k][j][i] = 0;
+      continue;
+    }
+    /* as sb_gas_sample: the mean of the cell's gas faces' gradients along each d */
+    const PetscInt c[3] = {i, j, k};
+    for (int d = 0; d < 3; d++) {
+      PetscInt lo[3] = {c[0], c[1], c[2]}, hi[3] = {c[0], c[1], c[2]};
+      lo[d]--, hi[d]++;
+      double gsum = 0;
+      int nf = 0;
+      if (sb_face(gr, d, c[0], c[1], c[2]) == FACE_INTERIOR)
+        gsum += (P[GI(c[0], c[1], c[2])] - P[GI(lo[0], lo[1], lo[2])]) / gr->h, nf++;
+      SbFaceType th = sb_face(gr, d, hi[0], hi[1], hi[2]);
+      if (th == FACE_INTERIOR)
+        gsum += (P[GI(hi[0], hi[1], hi[2])] - P[GI(c[0], c[1], c[2])]) / gr->h, nf++;
+      else if (th == FACE_OUTLET)
+        gsum += (0 - P[GI(c[0], c[1], c[2])]) / (0.5 * gr->h), nf++;
+      G[d][k][j][i] = nf ? gsum / nf : 0;
+    }
+  }
+#undef GI
+  for (int e = 0; e < 3; e++)
+    PetscCall(DMDAVecRestoreArray(gr->da, grad[e], &G[e]));
+  PetscCall(VecRestoreArrayRead(g->Pl, &P));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode sb_gas_average_start(SbGas g) {
   PetscFunctionBegin;
   PetscCall(VecSet(g->avg, 0));

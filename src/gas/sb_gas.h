@@ -158,6 +158,9 @@ const char *sb_gas_field_name(SbGasField f);
 /* Cell-centred velocity (mean of the two faces per component) into a global vector of a
  * dof-3 DMDA made by sb_grid_create_dm(grid, 3, ...). */
 PetscErrorCode sb_gas_get_velocity(SbGas g, Vec out);
+/* The pressure gradient of sb_gas_sample at the owned cells' centres (0 in solid cells)
+ * into three global vectors on grid->da, in one sweep (collective). */
+PetscErrorCode sb_gas_get_pressure_gradient(SbGas g, Vec grad[3]);
 /* The adjoint of the momentum predictor's face weighting of the sources K and f: per gas
  * cell c and direction d (dof 3, global vectors of a DMDA made by sb_grid_create_dm(grid,
  * 3, ...)), over the two faces of c along d that carry a momentum equation (interior

@@ -112,7 +112,7 @@ PetscErrorCode sb_gas_read_options(SbCase c, SbGasOptions *o) {
                                   .min = 0,
                                   .max = 1,
                                   .help = "relative tolerance of the pressure solve (CG + "
-                                          "BoomerAMG; -gas_ksp_* options override)"},
+                                          "PFMG; -gas_ksp_* and -gas_pc_* options override)"},
                          &o->ksp_rtol));
   PetscInt every;
   PetscCall(sb_case_int(c,

@@ -1,6 +1,7 @@
 #include "gas/sb_gas.h"
 #include "gas/sb_gas_private.h"
 #include "core/sb_error.h"
+#include "core/sb_events.h"
 #include "core/sb_log.h"
 #include "thermo/sb_thermo.h"
 #include <math.h>
@@ -83,6 +84,7 @@ PetscErrorCode sb_gas_create(SbGrid grid, const SbGasConfig *cfg, SbGas *out) {
   PetscFunctionBegin;
   PetscCheck(grid->finalized, grid->comm, PETSC_ERR_ORDER,
              "sb_grid_finalize() the grid before sb_gas_create()");
+  PetscCall(sb_events_register());
   PetscCall(PetscNew(&g));
   g->grid = grid;
   g->cfg = *cfg;
@@ -138,35 +140,59 @@ PetscErrorCode sb_gas_create(SbGrid grid, const SbGasConfig *cfg, SbGas *out) {
   PetscCall(DMDAVecRestoreArray(g->dmV, g->U, &U));
   PetscCall(DMDAVecRestoreArray(g->dmC, g->C, &C));
 
+  /* The pressure preconditioner: HYPRE's structured multigrid PFMG (symmetric red-black
+   * Gauss-Seidel, set up every step: cheap) on HYPRE's struct matrix by default, BoomerAMG
+   * with -gas_pc_type hypre (its set-up lagged, -gas_pc_lag), PCMG on the DMDA's hierarchy
+   * with -gas_pc_type mg (Q0: cell-centred), or any PETSc PC (docs/gas.md compares them). */
+  char pctype[64] = "";
+  PetscBool pcset;
+  PetscCall(PetscOptionsGetString(NULL, "gas_", "-pc_type", pctype, sizeof pctype, &pcset));
+#if defined(PETSC_HAVE_HYPRE)
+  if (!pcset) PetscCall(PetscStrncpy(pctype, PCPFMG, sizeof pctype));
+#else
+  if (!pcset) PetscCall(PetscStrncpy(pctype, PCGAMG, sizeof pctype));
+#endif
+  PetscBool structured = !strcmp(pctype, PCPFMG) || !strcmp(pctype, PCSMG);
+  if (structured) PetscCall(DMSetMatType(g->dmP, MATHYPRESTRUCT));
+  if (!strcmp(pctype, PCMG)) PetscCall(DMDASetInterpolationType(g->dmP, DMDA_Q0));
   PetscCall(DMCreateMatrix(g->dmP, &g->A));
   PetscCall(KSPCreate(grid->comm, &g->ksp));
+  if (!strcmp(pctype, PCMG)) {
+    PetscCall(KSPSetDM(g->ksp, g->dmP));
+    PetscCall(KSPSetDMActive(g->ksp, PETSC_FALSE));
+  }
   PetscCall(KSPSetOptionsPrefix(g->ksp, "gas_"));
   PetscCall(KSPSetType(g->ksp, KSPCG));
   PC pc;
   PetscCall(KSPGetPC(g->ksp, &pc));
-#if defined(PETSC_HAVE_HYPRE)
-  PetscCall(PCSetType(pc, PCHYPRE));
-  PetscCall(PCHYPRESetType(pc, "boomeramg"));
-  /* 3D settings of BoomerAMG (cheaper setup and cycle than the 2D-tuned defaults);
-   * any -gas_pc_hypre_* option given by the user wins. */
-  const char *amg[][2] = {{"-gas_pc_hypre_boomeramg_coarsen_type", "HMIS"},
-                          {"-gas_pc_hypre_boomeramg_interp_type", "ext+i"},
-                          {"-gas_pc_hypre_boomeramg_P_max", "4"},
-                          {"-gas_pc_hypre_boomeramg_strong_threshold", "0.5"},
-                          {"-gas_pc_hypre_boomeramg_agg_nl", "1"}};
-  for (size_t q = 0; q < sizeof amg / sizeof amg[0]; q++) {
+  PetscCall(PCSetType(pc, pctype));
+  /* defaults that any option given by the user overrides */
+  const char *defaults[][2] = {
+      {"-gas_pc_pfmg_relax_type", "symmetric-red/black-Gauss-Seidel"},
+      /* 3D settings of BoomerAMG (cheaper set-up and cycle than the 2D-tuned ones) */
+      {"-gas_pc_hypre_boomeramg_coarsen_type", "HMIS"},
+      {"-gas_pc_hypre_boomeramg_interp_type", "ext+i"},
+      {"-gas_pc_hypre_boomeramg_P_max", "4"},
+      {"-gas_pc_hypre_boomeramg_strong_threshold", "0.5"},
+      {"-gas_pc_hypre_boomeramg_agg_nl", "1"}};
+  for (size_t q = 0; q < sizeof defaults / sizeof defaults[0]; q++) {
     PetscBool set;
-    PetscCall(PetscOptionsHasName(NULL, NULL, amg[q][0], &set));
-    if (!set) PetscCall(PetscOptionsSetValue(NULL, amg[q][0], amg[q][1]));
+    if (strstr(defaults[q][0], "pfmg") ? !structured : strcmp(pctype, PCHYPRE)) continue;
+    PetscCall(PetscOptionsHasName(NULL, NULL, defaults[q][0], &set));
+    if (!set) PetscCall(PetscOptionsSetValue(NULL, defaults[q][0], defaults[q][1]));
   }
-#else
-  PetscCall(PCSetType(pc, PCGAMG));
-#endif
+  if (!strcmp(pctype, PCHYPRE)) {
+    char ht[64] = "";
+    PetscCall(PetscOptionsGetString(NULL, "gas_", "-pc_hypre_type", ht, sizeof ht, NULL));
+    if (!ht[0]) PetscCall(PCHYPRESetType(pc, "boomeramg"));
+  }
   PetscCall(KSPSetTolerances(g->ksp, cfg->ksp_rtol > 0 ? cfg->ksp_rtol : 1e-9, 1e-50, PETSC_DEFAULT,
                              500));
   PetscCall(KSPSetInitialGuessNonzero(g->ksp, PETSC_TRUE));
   PetscCall(KSPSetFromOptions(g->ksp));
-  g->pc_lag = 20;
+  /* the struct matrix cannot be copied for a checkpoint (g->Apc): PFMG and SMG set up
+   * every step, which keeps a restart exact */
+  g->pc_lag = structured ? 1 : 20;
   PetscCall(PetscOptionsGetInt(NULL, "gas_", "-pc_lag", &g->pc_lag, NULL));
   *out = g;
   PetscFunctionReturn(0);
@@ -543,6 +569,7 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
   PetscCall(DMDAVecGetArrayRead(g->dmV, g->Us, &Us));
   PetscCall(DMDAVecGetArrayRead(g->dmV, g->Dc, &Dc));
   PetscCall(DMDAVecGetArrayRead(g->dmQ, g->Qw, &Q));
+  PetscCall(SB_EV_BEGIN(SB_EV_GAS_PSETUP));
   PetscCall(DMDAVecGetArray(g->dmP, g->b, &B));
   PetscCall(MatZeroEntries(g->A));
   LOOP_OWNED(gr) {
@@ -595,13 +622,16 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
   PetscCall(DMDAVecRestoreArrayRead(g->dmC, g->C, &C));
   PetscCall(MatAssemblyBegin(g->A, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(g->A, MAT_FINAL_ASSEMBLY));
+  PetscCall(SB_EV_END(SB_EV_GAS_PSETUP));
   /* The AMG setup costs more than the solve: keep the preconditioner of an earlier
    * matrix (CG stays correct with any SPD preconditioner) until it ages or slows. */
   PetscBool rebuild =
       g->pc_age == 0 || g->pc_age >= g->pc_lag || g->mon.ksp_its > 2 * g->pc_its0 + 2;
   PetscCall(KSPSetReusePreconditioner(g->ksp, rebuild ? PETSC_FALSE : PETSC_TRUE));
   PetscCall(KSPSetOperators(g->ksp, g->A, g->A));
+  PetscCall(SB_EV_BEGIN(SB_EV_GAS_PSOLVE));
   PetscCall(KSPSolve(g->ksp, g->b, g->P));
+  PetscCall(SB_EV_END(SB_EV_GAS_PSOLVE));
   KSPConvergedReason reason;
   PetscCall(KSPGetConvergedReason(g->ksp, &reason));
   PetscCheck(reason >= 0, gr->comm, PETSC_ERR_NOT_CONVERGED,
@@ -609,8 +639,13 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
   PetscCall(KSPGetIterationNumber(g->ksp, &g->mon.ksp_its));
   if (rebuild) {
     g->pc_age = 0, g->pc_its0 = g->mon.ksp_its;
-    /* a checkpoint stores the matrix of the preconditioner: a restart sets it up again */
-    if (g->Apc)
+    /* a checkpoint stores the matrix of the preconditioner: a restart sets it up again
+     * (HYPRE's struct matrix cannot be copied: no checkpoint with -gas_pc_type pfmg|smg) */
+    PetscBool hs;
+    PetscCall(PetscObjectTypeCompare((PetscObject)g->A, MATHYPRESTRUCT, &hs));
+    if (hs)
+      ;
+    else if (g->Apc)
       PetscCall(MatCopy(g->A, g->Apc, SAME_NONZERO_PATTERN));
     else
       PetscCall(MatDuplicate(g->A, MAT_COPY_VALUES, &g->Apc));
@@ -825,6 +860,8 @@ PetscErrorCode sb_gas_step(SbGas g, double dt) {
   Vec alpha_l;
   double cfl, dnum, t0 = MPI_Wtime();
   PetscFunctionBegin;
+  PetscCall(SB_EV_BEGIN(SB_EV_GAS_STEP));
+  PetscCall(SB_EV_BEGIN(SB_EV_GAS_MOMENTUM));
   PetscCall(DMGetLocalVector(gr->da, &alpha_l));
   PetscCall(DMGlobalToLocal(gr->da, g->alpha, INSERT_VALUES, alpha_l));
   PetscCall(DMDAVecGetArrayRead(gr->da, alpha_l, &Al));
@@ -843,13 +880,16 @@ PetscErrorCode sb_gas_step(SbGas g, double dt) {
   PetscCall(sb_gas_collect_sources(g));
   PetscCall(sb_gas_turbulence(g));
   PetscCall(sb_gas_momentum(g, dt, &cfl, &dnum));
+  PetscCall(SB_EV_END(SB_EV_GAS_MOMENTUM));
   PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &dnum, 1, MPI_DOUBLE, MPI_MAX, gr->comm));
   g->mon.diffusion_number = dnum;
   double t1 = MPI_Wtime();
   PetscCall(sb_gas_pressure(g, dt));
   g->mon.wall_pressure += MPI_Wtime() - t1;
   g->cfl_out = 0;
+  PetscCall(SB_EV_BEGIN(SB_EV_GAS_CORRECT));
   PetscCall(sb_gas_correct(g, dt));
+  PetscCall(SB_EV_END(SB_EV_GAS_CORRECT));
   PetscCall(MPIU_Allreduce(&g->cfl_out, &cfl, 1, MPI_DOUBLE, MPI_MAX, gr->comm));
   g->mon.cfl = cfl;
   if (!g->warned && (cfl > 1 || dnum > 1.0 / 6)) {
@@ -859,6 +899,7 @@ PetscErrorCode sb_gas_step(SbGas g, double dt) {
             dt, g->time, cfl, dnum);
     g->warned = PETSC_TRUE;
   }
+  PetscCall(SB_EV_BEGIN(SB_EV_GAS_SCALARS));
   PetscCall(sb_gas_ghosts(g->dmC, g->C));
   PetscCall(sb_gas_scalars(g, dt));
   /* The new alpha becomes the state's. */
@@ -869,11 +910,13 @@ PetscErrorCode sb_gas_step(SbGas g, double dt) {
         C[k][j][i].alpha = C[k][j][i].an;
   PetscCall(DMDAVecRestoreArray(g->dmC, g->C, &C));
   PetscCall(sb_gas_ghosts(g->dmC, g->C));
+  PetscCall(SB_EV_END(SB_EV_GAS_SCALARS));
   g->nsteps++;
   g->time += dt;
   g->mon.time = g->time;
   if (g->averaging) PetscCall(sb_gas_accumulate_average(g, dt));
   g->mon.wall_step += MPI_Wtime() - t0;
+  PetscCall(SB_EV_END(SB_EV_GAS_STEP));
   PetscFunctionReturn(0);
 }
 
@@ -1091,6 +1134,45 @@ PetscErrorCode sb_gas_get_velocity(SbGas g, Vec out) {
   PetscCall(DMDAVecRestoreArrayRead(g->dmP, g->Pl, &P));
   PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->U, &U));
   PetscCall(DMDAVecRestoreArrayRead(g->dmC, g->C, &C));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_gas_get_pressure_gradient(SbGas g, Vec grad[3]) {
+  SbGrid gr = g->grid;
+  const PetscScalar *P;
+  PetscScalar ***G[3];
+  PetscFunctionBegin;
+  PetscCall(VecGetArrayRead(g->Pl, &P));
+  for (int e = 0; e < 3; e++)
+    PetscCall(DMDAVecGetArray(gr->da, grad[e], &G[e]));
+#define GI(a, b, e) sb_grid_gidx(gr, (a), (b), (e))
+  LOOP_OWNED(gr) {
+    if (sb_grid_cell_type(gr, i, j, k) != SB_CELL_FLUID) {
+      for (int d = 0; d < 3; d++)
+        G[d][k][j][i] = 0;
+      continue;
+    }
+    /* as sb_gas_sample: the mean of the cell's gas faces' gradients along each d */
+    const PetscInt c[3] = {i, j, k};
+    for (int d = 0; d < 3; d++) {
+      PetscInt lo[3] = {c[0], c[1], c[2]}, hi[3] = {c[0], c[1], c[2]};
+      lo[d]--, hi[d]++;
+      double gsum = 0;
+      int nf = 0;
+      if (sb_face(gr, d, c[0], c[1], c[2]) == FACE_INTERIOR)
+        gsum += (P[GI(c[0], c[1], c[2])] - P[GI(lo[0], lo[1], lo[2])]) / gr->h, nf++;
+      SbFaceType th = sb_face(gr, d, hi[0], hi[1], hi[2]);
+      if (th == FACE_INTERIOR)
+        gsum += (P[GI(hi[0], hi[1], hi[2])] - P[GI(c[0], c[1], c[2])]) / gr->h, nf++;
+      else if (th == FACE_OUTLET)
+        gsum += (0 - P[GI(c[0], c[1], c[2])]) / (0.5 * gr->h), nf++;
+      G[d][k][j][i] = nf ? gsum / nf : 0;
+    }
+  }
+#undef GI
+  for (int e = 0; e < 3; e++)
+    PetscCall(DMDAVecRestoreArray(gr->da, grad[e], &G[e]));
+  PetscCall(VecRestoreArrayRead(g->Pl, &P));
   PetscFunctionReturn(0);
 }
 

@@ -23,7 +23,7 @@
  *      pressure drop over its thickness);
  *   2. projection: u = u* - (alpha_f/a_f) grad p with div phi = S_m - (alpha^{n+1}
  *      rho_EOS(T^n, y^n) - m^n)/dt, an SPD system solved by KSP (prefix "gas_",
- *      default CG + BoomerAMG); since the correction uses the full diagonal a_f, u
+ *      default CG + HYPRE PFMG); since the correction uses the full diagonal a_f, u
  *      solves the semi-implicit momentum equation exactly (no splitting error);
  *   3. m^{n+1} = m^n + dt (S_m - div phi): mass is conserved to round-off whatever the
  *      solver tolerance, and m tracks alpha rho_EOS with one step of lag;
@@ -158,6 +158,9 @@ const char *sb_gas_field_name(SbGasField f);
 /* Cell-centred velocity (mean of the two faces per component) into a global vector of a
  * dof-3 DMDA made by sb_grid_create_dm(grid, 3, ...). */
 PetscErrorCode sb_gas_get_velocity(SbGas g, Vec out);
+/* The pressure gradient of sb_gas_sample at the owned cells' centres (0 in solid cells)
+ * into three global vectors on grid->da, in one sweep (collective). */
+PetscErrorCode sb_gas_get_pressure_gradient(SbGas g, Vec grad[3]);
 /* The adjoint of the momentum predictor's face weighting of the sources K and f: per gas
  * cell c and direction d (dof 3, global vectors of a DMDA made by sb_grid_create_dm(grid,
  * 3, ...)), over the two faces of c along d that carry a momentum equation (interior

@@ -7,6 +7,7 @@
 #include "core/sb_error.h"
 #include "core/sb_json.h"
 #include "core/sb_jsonread.h"
+#include "io/sb_snapshot_particles.h"
 #include "track/sb_track_h5.h"
 #include <hdf5.h>
 #include <ctype.h>
@@ -367,26 +368,14 @@ static int read_dataset(hid_t f, const char *name, int ncomp, double **v, hsize_
   return ok ? 0 : -1;
 }
 
-/* The time of snapshot file `h5` (a path ending in the file name) from DIR/particles.xmf;
- * 0 when found. */
-static int snapshot_time(const char *dir, const char *h5, double *t) {
-  char path[4200];
-  snprintf(path, sizeof path, "%s/particles.xmf", dir);
-  FILE *f = fopen(path, "r");
-  if (!f) return -1;
-  const char *base = strrchr(h5, '/');
-  base = base ? base + 1 : h5;
-  char line[1024], want[300];
-  snprintf(want, sizeof want, ">%s:/position<", base);
-  double last = NAN;
-  int found = 0;
-  while (!found && fgets(line, sizeof line, f)) {
-    const char *v = strstr(line, "<Time Value=\"");
-    if (v) last = strtod(v + 13, NULL);
-    if (strstr(line, want) && isfinite(last)) *t = last, found = 1;
-  }
-  fclose(f);
-  return found ? 0 : -1;
+/* The time of snapshot file `h5` (its root attribute, io/sb_snapshot_particles.h); 0 when
+ * found. */
+static int snapshot_time(const char *h5, double *t) {
+  hid_t f = H5Fopen(h5, H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) return -1;
+  int rc = sb_snapshot_particles_time(f, t);
+  H5Fclose(f);
+  return rc;
 }
 
 #define NPROF 40
@@ -406,7 +395,7 @@ static int profile_run(const char *dir, const double *window, double *xc, double
     int k = 0, untimed = 0;
     for (int i = 0; i < nf; i++) {
       double t;
-      int timed = !snapshot_time(dir, files[i], &t);
+      int timed = !snapshot_time(files[i], &t);
       untimed += !timed;
       if (timed && t >= window[0] && t <= window[1])
         files[k++] = files[i];
@@ -415,7 +404,7 @@ static int profile_run(const char *dir, const double *window, double *xc, double
     }
     if (k == 0) {
       if (untimed)
-        snprintf(why, nwhy, "the particle snapshots have no times (particles.xmf) for the window");
+        snprintf(why, nwhy, "the particle snapshots have no times (attribute time) for the window");
       else
         snprintf(why, nwhy, "no particle snapshot in the window %g:%g s", window[0], window[1]);
       free(files);

@@ -1,4 +1,5 @@
 #include "analysis/sb_report_gas.h"
+#include "io/sb_snapshot_gas.h"
 #include <dirent.h>
 #include <hdf5.h>
 #include <math.h>
@@ -6,12 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-typedef struct {
-  int n[3];         /* cells x, y, z */
-  double origin[3]; /* x, y, z */
-  double h;
-  double t;
-} GasGrid;
+typedef SbGasSnapInfo GasGrid;
 
 static int cmp_name(const void *a, const void *b) {
   return strcmp(*(char *const *)a, *(char *const *)b);
@@ -41,63 +37,7 @@ static int list_gas(const char *dir, char ***names) {
   return n;
 }
 
-/* The grid and time of snapshot `h5` from the XDMF file beside it; 0 when found. */
-static int read_xmf(const char *h5, GasGrid *g) {
-  char path[4200];
-  size_t l = strlen(h5);
-  if (l < 3 || l + 2 > sizeof path) return -1;
-  snprintf(path, sizeof path, "%.*s.xmf", (int)(l - 3), h5);
-  FILE *f = fopen(path, "r");
-  if (!f) return -1;
-  char buf[16384];
-  size_t n = fread(buf, 1, sizeof buf - 1, f);
-  fclose(f);
-  buf[n] = 0;
-  const char *t = strstr(buf, "<Time Value=\"");
-  const char *top = strstr(buf, "TopologyType=\"3DCoRectMesh\" Dimensions=\"");
-  const char *geo = strstr(buf, "GeometryType=\"ORIGIN_DXDYDZ\"");
-  const char *o = geo ? strstr(geo, "Format=\"XML\">") : NULL;
-  const char *s = o ? strstr(o + 1, "Format=\"XML\">") : NULL;
-  int d[3];
-  double org[3], sp[3];
-  if (!t || !top || !o || !s || sscanf(t + 13, "%lf", &g->t) != 1 ||
-      sscanf(top + 40, "%d %d %d", &d[0], &d[1], &d[2]) != 3 ||
-      sscanf(o + 13, "%lf %lf %lf", &org[0], &org[1], &org[2]) != 3 ||
-      sscanf(s + 13, "%lf %lf %lf", &sp[0], &sp[1], &sp[2]) != 3)
-    return -1;
-  for (int k = 0; k < 3; k++) { /* XDMF order z y x, point counts */
-    g->n[k] = d[2 - k] - 1;
-    g->origin[k] = org[2 - k];
-  }
-  g->h = sp[0];
-  if (!(g->h > 0) || fabs(sp[1] - g->h) > 1e-9 * g->h || fabs(sp[2] - g->h) > 1e-9 * g->h)
-    return -1;
-  return g->n[0] > 0 && g->n[1] > 0 && g->n[2] > 0 ? 0 : -1;
-}
-
-/* Layer k of dataset `name` ([n2][n1][n0], or [n2][n1][n0][ncomp]) into v (n1*n0*ncomp
- * doubles); 0 on success, 1 when the dataset is absent, -1 when its shape is wrong. */
-static int read_layer(hid_t f, const char *name, const GasGrid *g, int k, int ncomp, double *v) {
-  if (H5Lexists(f, name, H5P_DEFAULT) <= 0) return 1;
-  hid_t ds = H5Dopen2(f, name, H5P_DEFAULT);
-  if (ds < 0) return -1;
-  hid_t sp = H5Dget_space(ds);
-  hsize_t dims[4] = {0, 0, 0, 1};
-  int rank = H5Sget_simple_extent_ndims(sp);
-  int ok = (rank == 3 || rank == 4) && H5Sget_simple_extent_dims(sp, dims, NULL) == rank &&
-           dims[0] == (hsize_t)g->n[2] && dims[1] == (hsize_t)g->n[1] &&
-           dims[2] == (hsize_t)g->n[0] && dims[3] == (hsize_t)ncomp && (rank == 4 || ncomp == 1);
-  if (ok) {
-    hsize_t start[4] = {(hsize_t)k, 0, 0, 0}, count[4] = {1, dims[1], dims[2], dims[3]};
-    hid_t mem = H5Screate_simple(rank, count, NULL);
-    ok = mem >= 0 && H5Sselect_hyperslab(sp, H5S_SELECT_SET, start, NULL, count, NULL) >= 0 &&
-         H5Dread(ds, H5T_NATIVE_DOUBLE, mem, sp, H5P_DEFAULT, v) >= 0;
-    if (mem >= 0) H5Sclose(mem);
-  }
-  H5Sclose(sp);
-  H5Dclose(ds);
-  return ok ? 0 : -1;
-}
+#define read_layer sb_snapshot_gas_read_layer
 
 void sb_report_gas_midplane_free(SbGasMidplane *m) {
   free(m->T);
@@ -129,8 +69,18 @@ int sb_report_gas_midplane(const char *dir, const double *window, SbGasMidplane 
   m->t1 = -INFINITY;
   for (int q = 0; q < nf && !rc; q++) {
     GasGrid g;
-    if (read_xmf(files[q], &g)) {
-      snprintf(why, nwhy, "%s: no grid beside it (its .xmf file with a 3DCoRectMesh)", files[q]);
+    hid_t f = H5Fopen(files[q], H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0) {
+      snprintf(why, nwhy, "%s: not an HDF5 file", files[q]);
+      rc = -1;
+      break;
+    }
+    if (sb_snapshot_gas_info(f, &g)) {
+      snprintf(why, nwhy,
+               "%s: no grid and time attributes (grid_cells, grid_origin, grid_cell_size, time: "
+               "a snapshot of spraybed 0.9 or later)",
+               files[q]);
+      H5Fclose(f);
       rc = -1;
       break;
     }
@@ -143,6 +93,7 @@ int sb_report_gas_midplane(const char *dir, const double *window, SbGasMidplane 
         snprintf(why, nwhy, "%s: z = 0 lies outside the grid (%g to %g m)", files[q], g.origin[2],
                  g.origin[2] + g.n[2] * g.h);
         rc = -1;
+        H5Fclose(f);
         break;
       }
       if ((frac < 1e-6 && kc > 0) || (frac > 1 - 1e-6 && kc + 1 < g.n[2])) {
@@ -160,21 +111,17 @@ int sb_report_gas_midplane(const char *dir, const double *window, SbGasMidplane 
       if (!sT || !sY || !buf || !vel || !gas || !typed) {
         snprintf(why, nwhy, "out of memory");
         rc = -1;
+        H5Fclose(f);
         break;
       }
     } else if (memcmp(g.n, g0.n, sizeof g.n) || g.h != g0.h ||
                memcmp(g.origin, g0.origin, sizeof g.origin)) {
       snprintf(why, nwhy, "%s: another grid than %s", files[q], files[0]);
       rc = -1;
+      H5Fclose(f);
       break;
     }
     int in = !window || (g.t >= window[0] && g.t <= window[1]);
-    hid_t f = H5Fopen(files[q], H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (f < 0) {
-      snprintf(why, nwhy, "%s: not an HDF5 file", files[q]);
-      rc = -1;
-      break;
-    }
     for (int l = 0; l < nl && !rc; l++) {
       unsigned char *G = gas + l * nc;
       int e = read_layer(f, "cell_type", &g, k[l], 1, buf);
@@ -182,25 +129,27 @@ int sb_report_gas_midplane(const char *dir, const double *window, SbGasMidplane 
       if (e == 0 && !typed[l]) { /* the grid says which cells hold gas */
         typed[l] = 1;
         for (size_t c = 0; c < nc; c++)
-          G[c] = buf[c] == 1;
+          G[c] = sb_snapshot_cell_is_gas(buf[c]);
       }
       if (!rc && !typed[l]) {
-        if (read_layer(f, "p", &g, k[l], 1, buf) || read_layer(f, "velocity", &g, k[l], 3, vel))
+        if (read_layer(f, "pressure_rel_outlet", &g, k[l], 1, buf) ||
+            read_layer(f, "velocity", &g, k[l], 3, vel))
           rc = -1;
         for (size_t c = 0; !rc && c < nc; c++)
           G[c] |= buf[c] != 0 || vel[3 * c] != 0 || vel[3 * c + 1] != 0 || vel[3 * c + 2] != 0;
       }
       if (!rc && in) {
-        if (read_layer(f, "T", &g, k[l], 1, buf)) rc = -1;
+        if (read_layer(f, "temperature", &g, k[l], 1, buf)) rc = -1;
         for (size_t c = 0; !rc && c < nc; c++)
           sT[l * nc + c] += buf[c];
-        if (!rc && read_layer(f, "y", &g, k[l], 1, buf)) rc = -1;
+        if (!rc && read_layer(f, "vapour_mass_fraction", &g, k[l], 1, buf)) rc = -1;
         for (size_t c = 0; !rc && c < nc; c++)
           sY[l * nc + c] += buf[c];
       }
       if (rc)
         snprintf(why, nwhy,
-                 "%s: no cell datasets p, T, y (%d x %d x %d) and velocity (x 3) of the gas grid",
+                 "%s: no cell datasets temperature, vapour_mass_fraction (%d x %d x %d) and "
+                 "cell_type (or pressure_rel_outlet and velocity) of the gas grid",
                  files[q], g.n[2], g.n[1], g.n[0]);
     }
     H5Fclose(f);

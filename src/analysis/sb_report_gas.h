@@ -1,14 +1,14 @@
 /* The gas mid-plane of a run for `spraybed report` (paper Fig. 10), read back from the
- * gas snapshots of the coupled run (src/io/sb_snapshot_gas.h): DIR/gas_<k>.h5 holds the
- * cell fields "/T" (K), "/y" (vapour mass fraction, kg/kg), "/p" (Pa), "/velocity"
- * (m/s, 3 components) as datasets [n2][n1][n0] (x fastest; velocity [..][3]); beside it
- * DIR/gas_<k>.xmf gives the grid (3DCoRectMesh: cell counts, ORIGIN_DXDYDZ: the low
- * corner and the cell edge h, in z y x order) and the snapshot's time.
+ * gas snapshots of the coupled run with io/'s reader (src/io/sb_snapshot_gas.h):
+ * DIR/gas_<k>.h5 holds the cell fields "/temperature" (K), "/vapour_mass_fraction"
+ * (kg/kg), "/pressure_rel_outlet" (Pa), "/velocity" (m/s, 3 components) and "/cell_type"
+ * as datasets [n2][n1][n0] (x fastest; velocity [..][3]); its root attributes give the
+ * grid (cells, low corner, cell edge) and the snapshot's time.
  *
  * Layer: the cells whose centre is nearest z = 0 (the apparatus mid-plane); when z = 0
  * is a face between two layers (an even number of cells across), the mean of the two.
- * Cells: only gas cells are drawn.  A snapshot with a dataset "/cell_type" (1: fluid,
- * src/grid/sb_grid.h) says which; otherwise a cell is a gas cell when its pressure or
+ * Cells: only gas cells are drawn.  A snapshot with a dataset "/cell_type" (fluid or
+ * inlet: sb_snapshot_cell_is_gas) says which; otherwise a cell is a gas cell when its pressure or
  * velocity is non-zero in some snapshot of the run: the pressure of a solid cell is
  * held at exactly 0 and its faces are walls (src/gas/sb_gas.c), and the top row (the
  * outlet row above the domain, sb_grid.h) is never drawn.

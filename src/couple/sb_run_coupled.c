@@ -14,18 +14,29 @@
 #include <stdio.h>
 #include <string.h>
 
-/* One gas snapshot (ParaView): p, T, y, rho, alpha_g and the cell-centred velocity. */
+/* One gas snapshot (ParaView): pressure, temperature, vapour mass fraction, density,
+ * void fraction, the cell-centred velocity and the cell types (io/sb_snapshot_gas.h). */
 typedef struct {
   SbGasSnapshot snap;
   DM dm3;
   Vec sc[5], u;
+  int typed; /* the cell types given to the writer */
 } SbGasOut;
 
-static const SbGasField sb_gas_out_fields[5] = {SB_GAS_FIELD_P, SB_GAS_FIELD_T, SB_GAS_FIELD_Y,
-                                                SB_GAS_FIELD_RHO, SB_GAS_FIELD_ALPHA};
+static const struct {
+  SbGasField f;
+  const char *name, *units, *desc;
+} sb_gas_out_fields[5] = {
+    {SB_GAS_FIELD_P, "pressure_rel_outlet", "Pa",
+     "gas pressure minus the outlet pressure (the hydrostatic head included)"},
+    {SB_GAS_FIELD_T, "temperature", "K", "gas temperature"},
+    {SB_GAS_FIELD_Y, "vapour_mass_fraction", "kg/kg", "water vapour mass per mass of humid gas"},
+    {SB_GAS_FIELD_RHO, "density", "kg/m3", "gas density"},
+    {SB_GAS_FIELD_ALPHA, "void_fraction", "1", "gas volume fraction alpha_g of the cell"}};
 
 static PetscErrorCode sb_gas_out_create(SbGrid grid, const char *dir, SbGasOut *o) {
   PetscFunctionBegin;
+  o->typed = 0;
   PetscCall(
       sb_snapshot_gas_create(grid->comm, dir, "gas", grid->n, grid->origin, grid->h, &o->snap));
   for (int f = 0; f < 5; f++)
@@ -35,16 +46,29 @@ static PetscErrorCode sb_gas_out_create(SbGrid grid, const char *dir, SbGasOut *
   PetscFunctionReturn(0);
 }
 
+/* The snapshot at time t (the step count times the gas step). */
 static PetscErrorCode sb_gas_out_write(SbGasOut *o, SbGas gas, double t) {
   SbSnapshotField f[6];
   PetscFunctionBegin;
+  if (!o->typed) {
+    PetscCall(sb_gas_get_field(gas, SB_GAS_FIELD_FLAG, o->sc[0]));
+    PetscCall(sb_snapshot_gas_set_cells(o->snap, o->sc[0]));
+    o->typed = 1;
+  }
   for (int k = 0; k < 5; k++) {
-    PetscCall(sb_gas_get_field(gas, sb_gas_out_fields[k], o->sc[k]));
-    f[k] = (SbSnapshotField){
-        .name = sb_gas_field_name(sb_gas_out_fields[k]), .v = o->sc[k], .ncomp = 1};
+    PetscCall(sb_gas_get_field(gas, sb_gas_out_fields[k].f, o->sc[k]));
+    f[k] = (SbSnapshotField){.name = sb_gas_out_fields[k].name,
+                             .v = o->sc[k],
+                             .ncomp = 1,
+                             .units = sb_gas_out_fields[k].units,
+                             .description = sb_gas_out_fields[k].desc};
   }
   PetscCall(sb_gas_get_velocity(gas, o->u));
-  f[5] = (SbSnapshotField){.name = "velocity", .v = o->u, .ncomp = 3};
+  f[5] = (SbSnapshotField){.name = "velocity",
+                           .v = o->u,
+                           .ncomp = 3,
+                           .units = "m/s",
+                           .description = "interstitial gas velocity at the cell centre"};
   PetscCall(sb_snapshot_gas_write(o->snap, t, 6, f, NULL));
   PetscFunctionReturn(0);
 }
@@ -335,7 +359,7 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
     }
     PetscCall(sb_run_monitor(mon, cpl, spray, &res->last));
     if (every_snap > 0) {
-      PetscCall(sb_run_dem_snapshot(snap, dem, mp, &nsnap));
+      PetscCall(sb_run_dem_snapshot(snap, dem, mp, 0, &nsnap));
       PetscCall(sb_gas_out_write(&gout, gas, 0));
     }
   }
@@ -356,7 +380,7 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
       ierr = sb_run_monitor(mon, cpl, spray, &res->last);
     if (!ierr && ((every_snap > 0 && n % every_snap == 0) ||
                   (n == total && (every_snap == 0 || total % every_snap != 0)))) {
-      ierr = sb_run_dem_snapshot(snap, dem, mp, &nsnap);
+      ierr = sb_run_dem_snapshot(snap, dem, mp, n * dt, &nsnap);
       if (!ierr) ierr = sb_gas_out_write(&gout, gas, n * dt);
     }
     int due = sb_run_control_due(&rc, n);

@@ -96,7 +96,8 @@ static void view_free(SbRunView *w) {
   if (w->gathered) sb_dem_gathered_free(&w->g);
 }
 
-PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, SbDemMpi mp, int *count) {
+PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, SbDemMpi mp, double t,
+                                   int *count) {
   SbRunView w;
   int rank;
   PetscFunctionBegin;
@@ -104,7 +105,9 @@ PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, SbDemMpi 
   PetscCall(view_get(dem, mp, &w));
   if (rank == 0) {
     SbParticleScalar sc[3] = {
-        {"temperature", w.g.temperature}, {"m_surface", w.g.m_surface}, {"m_solid", w.g.m_solid}};
+        {"temperature", w.g.temperature, "K", "particle temperature"},
+        {"m_surface", w.g.m_surface, "kg", "liquid water on the parcel's surface"},
+        {"m_solid", w.g.m_solid, "kg", "solid deposited on the parcel from the sprayed liquid"}};
     SbParticleFrame fr = {.n = w.g.n,
                           .x = w.g.x,
                           .v = w.g.v,
@@ -113,7 +116,7 @@ PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, SbDemMpi 
                           .id = w.g.id,
                           .nscalar = 3,
                           .scalar = sc};
-    PetscErrorCode err = sb_snapshot_particles_write(snap, sb_dem_time(dem), &fr);
+    PetscErrorCode err = sb_snapshot_particles_write(snap, t, &fr);
     if (err) view_free(&w);
     PetscCall(err);
   }
@@ -310,7 +313,7 @@ PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, PetscBool restart,
                 mx, all, 100.0 * mx * size / (double)all);
     }
     PetscCall(monitor_row(mon, dem, mp));
-    if (every_snap > 0) PetscCall(sb_run_dem_snapshot(snap, dem, mp, &nsnap));
+    if (every_snap > 0) PetscCall(sb_run_dem_snapshot(snap, dem, mp, done * dt, &nsnap));
   }
   PetscCall(sb_progress_create("dem", t_end, "s simulated", &pg));
   if (rc.serial) sb_run_signals_catch();
@@ -335,9 +338,9 @@ PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, PetscBool restart,
     if (ierr) break;
     if (done % every_mon == 0 || done == total) ierr = monitor_row(mon, dem, mp);
     if (!ierr && every_snap > 0 && done % every_snap == 0)
-      ierr = sb_run_dem_snapshot(snap, dem, mp, &nsnap);
+      ierr = sb_run_dem_snapshot(snap, dem, mp, done * dt, &nsnap);
     if (!ierr && done == total && (every_snap == 0 || total % every_snap != 0))
-      ierr = sb_run_dem_snapshot(snap, dem, mp, &nsnap);
+      ierr = sb_run_dem_snapshot(snap, dem, mp, done * dt, &nsnap);
     int due = sb_run_control_due(&rc, done);
     if (!ierr && rc.serial && (due || done == total)) ierr = dem_checkpoint(&rc, dem, snap, done);
     if (!ierr) ierr = sb_progress_update(pg, sb_dem_time(dem));

@@ -35,9 +35,11 @@ PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, PetscBool restart,
                           SbRunDemResult *res);
 /* One particle snapshot at time t: positions, velocities, spins, radii, ids and the
  * per-particle temperature, surface water and deposited solids (both run loops). */
-/* A particle snapshot at the DEM's time: this rank's parcels (mp NULL), or every parcel
- * gathered on rank 0 and sorted by id, written by rank 0 (collective); *count + 1. */
-PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, SbDemMpi mp, int *count);
+/* A particle snapshot at time t (the step count times the step, the time the gas snapshot
+ * of that step carries): this rank's parcels (mp NULL), or every parcel gathered on rank 0
+ * and sorted by id, written by rank 0 (collective); *count + 1. */
+PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, SbDemMpi mp, double t,
+                                   int *count);
 /* The guards of sb_run_guard_dem (sb_run_checkpoint.h), on every rank together with mp. */
 PetscErrorCode sb_run_dem_guard(const SbRunControl *rc, SbDem dem, SbDemMpi mp, long long n);
 /* Twice the mean parcel height, m (bed height of a uniform bed). */

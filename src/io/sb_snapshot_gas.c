@@ -2,8 +2,11 @@
 #include "core/sb_error.h"
 #include "io/sb_checkpoint.h"
 #include "io/sb_h5files.h"
+#include <math.h>
+#include <petscdmda.h>
 #include <petscviewerhdf5.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -19,6 +22,8 @@ struct SbGasSnapshot_ {
   int nf; /* fields of the first snapshot (the collection repeats them) */
   char names[SB_SNAP_MAXF][64];
   int ncomp[SB_SNAP_MAXF];
+  char units[SB_SNAP_MAXF][32], desc[SB_SNAP_MAXF][160]; /* of the last snapshot */
+  Vec type; /* the refined cell types (sb_snapshot_gas_set_cells), or NULL */
 };
 
 PetscErrorCode sb_snapshot_gas_create(MPI_Comm comm, const char *dir, const char *stem,
@@ -41,15 +46,82 @@ PetscErrorCode sb_snapshot_gas_destroy(SbGasSnapshot *s) {
   PetscFunctionBegin;
   if (!*s) PetscFunctionReturn(0);
   PetscCall(PetscFree((*s)->times));
+  PetscCall(VecDestroy(&(*s)->type));
   PetscCall(PetscFree(*s));
   PetscFunctionReturn(0);
 }
+
+/* t in the shortest of %.15g, %.16g, %.17g that reads back as t. */
+static void sb_snap_time_text(double t, char *buf, size_t n) {
+  for (int p = 15; p <= 17; p++) {
+    snprintf(buf, n, "%.*g", p, t);
+    if (strtod(buf, NULL) == t) return;
+  }
+}
+
+/* s with the XML specials replaced, into f. */
+static void sb_snap_xml(FILE *f, const char *s) {
+  for (; *s; s++)
+    switch (*s) {
+    case '<':
+      fputs("&lt;", f);
+      break;
+    case '>':
+      fputs("&gt;", f);
+      break;
+    case '&':
+      fputs("&amp;", f);
+      break;
+    case '"':
+      fputs("&quot;", f);
+      break;
+    default:
+      fputc(*s, f);
+    }
+}
+
+static void sb_snap_info(FILE *f, const char *indent, const char *name, const char *value) {
+  if (!value || !*value) return;
+  fprintf(f, "%s<Information Name=\"%s\" Value=\"", indent, name);
+  sb_snap_xml(f, value);
+  fprintf(f, "\"/>\n");
+}
+
+/* One cell attribute of snapshot q. */
+static void sb_snap_attr(SbGasSnapshot s, FILE *f, PetscInt q, const char *indent, const char *name,
+                         int ncomp, const char *units, const char *desc) {
+  const PetscInt *n = s->n;
+  char in2[64];
+  snprintf(in2, sizeof in2, "%s    ", indent);
+  fprintf(f, "%s  <Attribute Name=\"%s\" AttributeType=\"%s\" Center=\"Cell\">\n", indent, name,
+          ncomp == 3 ? "Vector" : "Scalar");
+  sb_snap_info(f, in2, "units", units);
+  sb_snap_info(f, in2, "description", desc);
+  if (ncomp == 3)
+    fprintf(f, "%s    <DataItem Dimensions=\"%d %d %d 3\"", indent, (int)n[2], (int)n[1],
+            (int)n[0]);
+  else
+    fprintf(f, "%s    <DataItem Dimensions=\"%d %d %d\"", indent, (int)n[2], (int)n[1], (int)n[0]);
+  fprintf(f, " NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s_%06d.h5:/%s</DataItem>\n",
+          s->stem, (int)q, name);
+  fprintf(f, "%s  </Attribute>\n", indent);
+}
+
+static const char sb_snap_cell_desc[] =
+    "0 solid, 1 fluid, 2 outlet row, 3 wall (solid next to fluid), 4 inlet (fluid cell above the "
+    "distributor); the fields are NaN where no gas is (0, 2, 3)";
 
 /* The <Grid> element of snapshot q. */
 static void sb_snap_grid(SbGasSnapshot s, FILE *f, PetscInt q, const char *indent) {
   const PetscInt *n = s->n;
   fprintf(f, "%s<Grid Name=\"%s\" GridType=\"Uniform\">\n", indent, s->stem);
-  fprintf(f, "%s  <Time Value=\"%.10g\"/>\n", indent, s->times[q]);
+  char tv[32];
+  sb_snap_time_text(s->times[q], tv, sizeof tv);
+  fprintf(f, "%s  <Time Value=\"%s\"/>\n", indent, tv);
+  char in2[64];
+  snprintf(in2, sizeof in2, "%s  ", indent);
+  sb_snap_info(f, in2, "time_units", "s");
+  sb_snap_info(f, in2, "length_units", "m");
   fprintf(f, "%s  <Topology TopologyType=\"3DCoRectMesh\" Dimensions=\"%d %d %d\"/>\n", indent,
           (int)n[2] + 1, (int)n[1] + 1, (int)n[0] + 1);
   fprintf(f, "%s  <Geometry GeometryType=\"ORIGIN_DXDYDZ\">\n", indent);
@@ -62,19 +134,9 @@ static void sb_snap_grid(SbGasSnapshot s, FILE *f, PetscInt q, const char *inden
           "Format=\"XML\">%.12g %.12g %.12g</DataItem>\n",
           indent, s->h, s->h, s->h);
   fprintf(f, "%s  </Geometry>\n", indent);
-  for (int k = 0; k < s->nf; k++) {
-    fprintf(f, "%s  <Attribute Name=\"%s\" AttributeType=\"%s\" Center=\"Cell\">\n", indent,
-            s->names[k], s->ncomp[k] == 3 ? "Vector" : "Scalar");
-    if (s->ncomp[k] == 3)
-      fprintf(f, "%s    <DataItem Dimensions=\"%d %d %d 3\"", indent, (int)n[2], (int)n[1],
-              (int)n[0]);
-    else
-      fprintf(f, "%s    <DataItem Dimensions=\"%d %d %d\"", indent, (int)n[2], (int)n[1],
-              (int)n[0]);
-    fprintf(f, " NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s_%06d.h5:/%s</DataItem>\n",
-            s->stem, (int)q, s->names[k]);
-    fprintf(f, "%s  </Attribute>\n", indent);
-  }
+  for (int k = 0; k < s->nf; k++)
+    sb_snap_attr(s, f, q, indent, s->names[k], s->ncomp[k], s->units[k], s->desc[k]);
+  if (s->type) sb_snap_attr(s, f, q, indent, "cell_type", 1, "1", sb_snap_cell_desc);
   fprintf(f, "%s</Grid>\n", indent);
 }
 
@@ -106,19 +168,128 @@ static PetscErrorCode sb_snap_xmf(SbGasSnapshot s, PetscInt q) {
   PetscFunctionReturn(0);
 }
 
-/* The fields (under their snapshot names) and the time into an open viewer. */
-static PetscErrorCode sb_snap_fields(PetscViewer v, int nf, const SbSnapshotField *fl, double t) {
+PetscErrorCode sb_snapshot_gas_set_cells(SbGasSnapshot s, Vec types) {
+  DM da;
+  Vec loc;
+  const PetscScalar ***T;
+  PetscScalar ***R;
+  PetscInt xs, ys, zs, xm, ym, zm, M, N, P;
   PetscFunctionBegin;
-  for (int k = 0; k < nf; k++) {
-    const char *old;
-    char keep[128] = "";
-    PetscCall(PetscObjectGetName((PetscObject)fl[k].v, &old));
-    if (old) PetscCall(PetscStrncpy(keep, old, sizeof keep));
-    PetscCall(PetscObjectSetName((PetscObject)fl[k].v, fl[k].name));
-    PetscCall(VecView(fl[k].v, v));
-    PetscCall(PetscObjectSetName((PetscObject)fl[k].v, keep));
+  PetscCall(VecGetDM(types, &da));
+  PetscCheck(da, s->comm, PETSC_ERR_ARG_WRONG, "the cell types are not a vector of the grid");
+  PetscCall(
+      DMDAGetInfo(da, NULL, &M, &N, &P, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL));
+  PetscCheck(M == s->n[0] && N == s->n[1] && P == s->n[2], s->comm, PETSC_ERR_ARG_SIZ,
+             "the cell types are of another grid");
+  if (!s->type) PetscCall(DMCreateGlobalVector(da, &s->type));
+  PetscCall(DMGetLocalVector(da, &loc));
+  PetscCall(DMGlobalToLocalBegin(da, types, INSERT_VALUES, loc));
+  PetscCall(DMGlobalToLocalEnd(da, types, INSERT_VALUES, loc));
+  PetscCall(DMDAVecGetArrayRead(da, loc, &T));
+  PetscCall(DMDAVecGetArray(da, s->type, &R));
+  PetscCall(DMDAGetCorners(da, &xs, &ys, &zs, &xm, &ym, &zm));
+  for (PetscInt k = zs; k < zs + zm; k++)
+    for (PetscInt j = ys; j < ys + ym; j++)
+      for (PetscInt i = xs; i < xs + xm; i++) {
+        double t = PetscRealPart(T[k][j][i]);
+        if (t == SB_SNAP_CELL_SOLID) {
+          int wall = (i > 0 && T[k][j][i - 1] == SB_SNAP_CELL_FLUID) ||
+                     (i + 1 < M && T[k][j][i + 1] == SB_SNAP_CELL_FLUID) ||
+                     (j > 0 && T[k][j - 1][i] == SB_SNAP_CELL_FLUID) ||
+                     (j + 1 < N && T[k][j + 1][i] == SB_SNAP_CELL_FLUID) ||
+                     (k > 0 && T[k - 1][j][i] == SB_SNAP_CELL_FLUID) ||
+                     (k + 1 < P && T[k + 1][j][i] == SB_SNAP_CELL_FLUID);
+          if (wall) t = SB_SNAP_CELL_WALL;
+        } else if (t == SB_SNAP_CELL_FLUID && j == 0)
+          t = SB_SNAP_CELL_INLET;
+        R[k][j][i] = t;
+      }
+  PetscCall(DMDAVecRestoreArray(da, s->type, &R));
+  PetscCall(DMDAVecRestoreArrayRead(da, loc, &T));
+  PetscCall(DMRestoreLocalVector(da, &loc));
+  PetscFunctionReturn(0);
+}
+
+/* Attribute `name` of the root group: n values of HDF5 type `type` (collective: every
+ * rank writes the same). */
+static PetscErrorCode sb_snap_root_attr(PetscViewer v, const char *name, hid_t type, int n,
+                                        const void *val) {
+  hid_t fid;
+  hsize_t dims = (hsize_t)n;
+  PetscFunctionBegin;
+  PetscCall(PetscViewerHDF5GetFileId(v, &fid));
+  hid_t sp = H5Screate_simple(1, &dims, NULL);
+  PetscCheck(sp >= 0, PETSC_COMM_SELF, PETSC_ERR_LIB, "HDF5: cannot create a dataspace");
+  hid_t a = H5Acreate2(fid, name, type, sp, H5P_DEFAULT, H5P_DEFAULT);
+  herr_t st = a >= 0 ? H5Awrite(a, type, val) : -1;
+  if (a >= 0) H5Aclose(a);
+  H5Sclose(sp);
+  PetscCheck(st >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write attribute %s", name);
+  PetscFunctionReturn(0);
+}
+
+/* Vector w (of fl's DMDA) named `name` into the viewer, with its units and description. */
+static PetscErrorCode sb_snap_view(PetscViewer v, Vec w, const char *name, const char *units,
+                                   const char *desc) {
+  char path[80];
+  PetscFunctionBegin;
+  PetscCall(PetscObjectSetName((PetscObject)w, name));
+  PetscCall(VecView(w, v));
+  snprintf(path, sizeof path, "/%s", name);
+  if (units && *units)
+    PetscCall(PetscViewerHDF5WriteAttribute(v, path, "units", PETSC_STRING, units));
+  if (desc && *desc)
+    PetscCall(PetscViewerHDF5WriteAttribute(v, path, "description", PETSC_STRING, desc));
+  PetscFunctionReturn(0);
+}
+
+/* The fields (under their snapshot names, blanked outside the gas when the cell types are
+ * known), the cell types, the time and the grid into an open viewer. */
+static PetscErrorCode sb_snap_fields(SbGasSnapshot s, PetscViewer v, int nf,
+                                     const SbSnapshotField *fl, double t) {
+  PetscFunctionBegin;
+  const PetscScalar *ty = NULL;
+  PetscInt nty = 0;
+  if (s->type) {
+    PetscCall(VecGetLocalSize(s->type, &nty));
+    PetscCall(VecGetArrayRead(s->type, &ty));
   }
+  for (int k = 0; k < nf; k++) {
+    DM dm;
+    Vec w;
+    PetscScalar *a;
+    PetscInt nl;
+    PetscCall(VecGetDM(fl[k].v, &dm));
+    PetscCheck(dm, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "field %s is not a vector of a DMDA",
+               fl[k].name);
+    PetscCall(DMGetGlobalVector(dm, &w));
+    PetscCall(VecCopy(fl[k].v, w));
+    if (ty) {
+      PetscCall(VecGetLocalSize(w, &nl));
+      PetscCheck(nl == nty * fl[k].ncomp, PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
+                 "field %s: another layout than the cell types", fl[k].name);
+      PetscCall(VecGetArray(w, &a));
+      for (PetscInt c = 0; c < nty; c++)
+        if (!sb_snapshot_cell_is_gas(PetscRealPart(ty[c])))
+          for (int d = 0; d < fl[k].ncomp; d++)
+            a[c * fl[k].ncomp + d] = NAN;
+      PetscCall(VecRestoreArray(w, &a));
+    }
+    PetscErrorCode ierr = sb_snap_view(v, w, fl[k].name, fl[k].units, fl[k].description);
+    PetscCall(DMRestoreGlobalVector(dm, &w));
+    PetscCall(ierr);
+  }
+  if (s->type) {
+    PetscCall(VecRestoreArrayRead(s->type, &ty));
+    PetscCall(sb_snap_view(v, s->type, "cell_type", "1", sb_snap_cell_desc));
+  }
+  int cells[3] = {(int)s->n[0], (int)s->n[1], (int)s->n[2]};
   PetscCall(PetscViewerHDF5WriteAttribute(v, "/", "time", PETSC_DOUBLE, &t));
+  PetscCall(PetscViewerHDF5WriteAttribute(v, "/", "time_units", PETSC_STRING, "s"));
+  PetscCall(sb_snap_root_attr(v, "grid_cells", H5T_NATIVE_INT, 3, cells));
+  PetscCall(sb_snap_root_attr(v, "grid_origin", H5T_NATIVE_DOUBLE, 3, s->origin));
+  PetscCall(sb_snap_root_attr(v, "grid_cell_size", H5T_NATIVE_DOUBLE, 1, &s->h));
+  PetscCall(PetscViewerHDF5WriteAttribute(v, "/", "length_units", PETSC_STRING, "m"));
   PetscFunctionReturn(0);
 }
 
@@ -140,6 +311,11 @@ PetscErrorCode sb_snapshot_gas_write(SbGasSnapshot s, double t, int nf, const Sb
     PetscCheck(nf == s->nf, s->comm, PETSC_ERR_ARG_WRONG,
                "every snapshot of a series has the same fields");
   }
+  for (int k = 0; k < nf; k++) {
+    PetscCall(PetscStrncpy(s->units[k], fl[k].units ? fl[k].units : "", sizeof s->units[k]));
+    PetscCall(
+        PetscStrncpy(s->desc[k], fl[k].description ? fl[k].description : "", sizeof s->desc[k]));
+  }
   if (s->count == s->cap) {
     double *n;
     s->cap = s->cap ? 2 * s->cap : 16;
@@ -152,7 +328,7 @@ PetscErrorCode sb_snapshot_gas_write(SbGasSnapshot s, double t, int nf, const Sb
   s->times[q] = t;
   snprintf(path, sizeof path, "%s/%s_%06d.h5", s->dir, s->stem, (int)q);
   PetscCall(PetscViewerHDF5Open(s->comm, path, FILE_MODE_WRITE, &v));
-  PetscErrorCode ierr = sb_snap_fields(v, nf, fl, t);
+  PetscErrorCode ierr = sb_snap_fields(s, v, nf, fl, t);
   if (ierr) {
     /* a failed write (disk full): HDF5 cannot close that file again, so the viewer is
      * left open, its file marked lost; the partial snapshot goes */
@@ -208,4 +384,51 @@ PetscErrorCode sb_snapshot_gas_checkpoint_read(SbGasSnapshot s, SbCheckpoint ck,
   PetscCall(sb_checkpoint_read_bytes(ck, name, sizeof s->names, s->names));
   if (s->count > 0) PetscCall(sb_snap_xmf(s, -1));
   PetscFunctionReturn(0);
+}
+
+/* ---- reading back ---- */
+
+static int sb_snap_read_attr(hid_t file, const char *name, hid_t type, int n, void *v) {
+  if (H5Aexists(file, name) <= 0) return -1;
+  hid_t a = H5Aopen(file, name, H5P_DEFAULT);
+  if (a < 0) return -1;
+  hid_t sp = H5Aget_space(a);
+  int ok = sp >= 0 && H5Sget_simple_extent_npoints(sp) == n && H5Aread(a, type, v) >= 0;
+  if (sp >= 0) H5Sclose(sp);
+  H5Aclose(a);
+  return ok ? 0 : -1;
+}
+
+int sb_snapshot_gas_info(hid_t file, SbGasSnapInfo *g) {
+  memset(g, 0, sizeof *g);
+  if (sb_snap_read_attr(file, "grid_cells", H5T_NATIVE_INT, 3, g->n) ||
+      sb_snap_read_attr(file, "grid_origin", H5T_NATIVE_DOUBLE, 3, g->origin) ||
+      sb_snap_read_attr(file, "grid_cell_size", H5T_NATIVE_DOUBLE, 1, &g->h) ||
+      sb_snap_read_attr(file, "time", H5T_NATIVE_DOUBLE, 1, &g->t))
+    return -1;
+  return g->n[0] > 0 && g->n[1] > 0 && g->n[2] > 0 && g->h > 0 && isfinite(g->t) ? 0 : -1;
+}
+
+int sb_snapshot_gas_read_layer(hid_t f, const char *name, const SbGasSnapInfo *g, int k, int ncomp,
+                               double *v) {
+  if (H5Lexists(f, name, H5P_DEFAULT) <= 0) return 1;
+  hid_t ds = H5Dopen2(f, name, H5P_DEFAULT);
+  if (ds < 0) return -1;
+  hid_t sp = H5Dget_space(ds);
+  hsize_t dims[4] = {0, 0, 0, 1};
+  int rank = H5Sget_simple_extent_ndims(sp);
+  int ok = (rank == 3 || rank == 4) && H5Sget_simple_extent_dims(sp, dims, NULL) == rank &&
+           dims[0] == (hsize_t)g->n[2] && dims[1] == (hsize_t)g->n[1] &&
+           dims[2] == (hsize_t)g->n[0] && dims[3] == (hsize_t)ncomp && (rank == 4 || ncomp == 1) &&
+           k >= 0 && k < g->n[2];
+  if (ok) {
+    hsize_t start[4] = {(hsize_t)k, 0, 0, 0}, count[4] = {1, dims[1], dims[2], dims[3]};
+    hid_t mem = H5Screate_simple(rank, count, NULL);
+    ok = mem >= 0 && H5Sselect_hyperslab(sp, H5S_SELECT_SET, start, NULL, count, NULL) >= 0 &&
+         H5Dread(ds, H5T_NATIVE_DOUBLE, mem, sp, H5P_DEFAULT, v) >= 0;
+    if (mem >= 0) H5Sclose(mem);
+  }
+  H5Sclose(sp);
+  H5Dclose(ds);
+  return ok ? 0 : -1;
 }

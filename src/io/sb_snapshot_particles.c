@@ -3,6 +3,7 @@
 #include "io/sb_checkpoint.h"
 #include "io/sb_h5files.h"
 #include <hdf5.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -10,6 +11,7 @@
 
 #define SB_SNAP_MAX_SCALARS 16
 
+/* A snapshot of the series (stored as bytes in checkpoints: keep the layout). */
 typedef struct {
   double t;
   int n;
@@ -21,7 +23,61 @@ struct SbParticleSnapshot_ {
   char dir[4096], stem[256];
   SbSnapEntry *e;
   int n, cap;
+  /* the scalars' units and descriptions, by name (of the last snapshot) */
+  int nmeta;
+  char meta_name[SB_SNAP_MAX_SCALARS][64], meta_units[SB_SNAP_MAX_SCALARS][32],
+      meta_desc[SB_SNAP_MAX_SCALARS][160];
 };
+
+/* The units and description of the fixed datasets. */
+static const struct {
+  const char *name, *units, *desc;
+} sb_part_fixed[] = {{"position", "m", "parcel centre"},
+                     {"velocity", "m/s", "parcel velocity"},
+                     {"omega", "rad/s", "parcel angular velocity"},
+                     {"diameter", "m", "parcel diameter"},
+                     {"id", "1", "parcel id (stable over the run)"},
+                     {"vertices", "1", "connectivity of the vertex cells (0 ... n-1)"}};
+
+static void sb_part_meta(SbParticleSnapshot s, const char *name, const char **units,
+                         const char **desc) {
+  *units = *desc = "";
+  for (size_t k = 0; k < sizeof sb_part_fixed / sizeof *sb_part_fixed; k++)
+    if (!strcmp(sb_part_fixed[k].name, name)) {
+      *units = sb_part_fixed[k].units;
+      *desc = sb_part_fixed[k].desc;
+      return;
+    }
+  for (int k = 0; k < s->nmeta; k++)
+    if (!strcmp(s->meta_name[k], name)) {
+      *units = s->meta_units[k];
+      *desc = s->meta_desc[k];
+      return;
+    }
+}
+
+/* String attribute `name` = v on object obj; 0 on success. */
+static int sb_part_str_attr(hid_t obj, const char *name, const char *v) {
+  hid_t type = H5Tcopy(H5T_C_S1);
+  if (type < 0) return -1;
+  H5Tset_size(type, strlen(v) + 1);
+  hid_t sp = H5Screate(H5S_SCALAR);
+  hid_t a = sp >= 0 ? H5Acreate2(obj, name, type, sp, H5P_DEFAULT, H5P_DEFAULT) : -1;
+  int st = a >= 0 && H5Awrite(a, type, v) >= 0 ? 0 : -1;
+  if (a >= 0) H5Aclose(a);
+  if (sp >= 0) H5Sclose(sp);
+  H5Tclose(type);
+  return st;
+}
+
+static int sb_part_num_attr(hid_t obj, const char *name, hid_t type, const void *v) {
+  hid_t sp = H5Screate(H5S_SCALAR);
+  hid_t a = sp >= 0 ? H5Acreate2(obj, name, type, sp, H5P_DEFAULT, H5P_DEFAULT) : -1;
+  int st = a >= 0 && H5Awrite(a, type, v) >= 0 ? 0 : -1;
+  if (a >= 0) H5Aclose(a);
+  if (sp >= 0) H5Sclose(sp);
+  return st;
+}
 
 PetscErrorCode sb_snapshot_particles_create(const char *dir, const char *stem,
                                             SbParticleSnapshot *s) {
@@ -32,8 +88,8 @@ PetscErrorCode sb_snapshot_particles_create(const char *dir, const char *stem,
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode write_dataset(hid_t file, const char *name, hid_t type, int n, int ncomp,
-                                    const void *data) {
+static PetscErrorCode write_dataset(SbParticleSnapshot s, hid_t file, const char *name, hid_t type,
+                                    int n, int ncomp, const void *data) {
   hsize_t dims[2] = {(hsize_t)n, (hsize_t)ncomp};
   PetscFunctionBegin;
   hid_t space = H5Screate_simple(ncomp > 1 ? 2 : 1, dims, NULL);
@@ -41,19 +97,64 @@ static PetscErrorCode write_dataset(hid_t file, const char *name, hid_t type, in
   hid_t ds = H5Dcreate2(file, name, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   PetscCheck(ds >= 0, PETSC_COMM_SELF, PETSC_ERR_LIB, "HDF5: cannot create dataset %s", name);
   herr_t st = n > 0 ? H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) : 0;
+  const char *units, *desc;
+  sb_part_meta(s, name, &units, &desc);
+  if (st >= 0 && *units) st = sb_part_str_attr(ds, "units", units);
+  if (st >= 0 && *desc) st = sb_part_str_attr(ds, "description", desc);
   H5Dclose(ds);
   H5Sclose(space);
   PetscCheck(st >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write dataset %s", name);
   PetscFunctionReturn(0);
 }
 
-static void attribute(FILE *f, const char *h5, const char *name, int n, int ncomp) {
+/* t in the shortest of %.15g, %.16g, %.17g that reads back as t. */
+static void time_text(double t, char *buf, size_t n) {
+  for (int p = 15; p <= 17; p++) {
+    snprintf(buf, n, "%.*g", p, t);
+    if (strtod(buf, NULL) == t) return;
+  }
+}
+
+static void xml_text(FILE *f, const char *s) {
+  for (; *s; s++)
+    switch (*s) {
+    case '<':
+      fputs("&lt;", f);
+      break;
+    case '>':
+      fputs("&gt;", f);
+      break;
+    case '&':
+      fputs("&amp;", f);
+      break;
+    case '"':
+      fputs("&quot;", f);
+      break;
+    default:
+      fputc(*s, f);
+    }
+}
+
+static void information(FILE *f, const char *name, const char *value) {
+  if (!*value) return;
+  fprintf(f, "        <Information Name=\"%s\" Value=\"", name);
+  xml_text(f, value);
+  fprintf(f, "\"/>\n");
+}
+
+static void attribute(SbParticleSnapshot s, FILE *f, const char *h5, const char *name, int n,
+                      int ncomp, int integer) {
+  const char *units, *desc;
+  sb_part_meta(s, name, &units, &desc);
+  fprintf(f, "      <Attribute Name=\"%s\" AttributeType=\"%s\" Center=\"Node\">\n", name,
+          ncomp == 3 ? "Vector" : "Scalar");
+  information(f, "units", units);
+  information(f, "description", desc);
   fprintf(f,
-          "      <Attribute Name=\"%s\" AttributeType=\"%s\" Center=\"Node\">\n"
-          "        <DataItem Dimensions=\"%d%s\" NumberType=\"Float\" Precision=\"8\" "
+          "        <DataItem Dimensions=\"%d%s\" NumberType=\"%s\" Precision=\"8\" "
           "Format=\"HDF\">%s:/%s</DataItem>\n"
           "      </Attribute>\n",
-          name, ncomp == 3 ? "Vector" : "Scalar", n, ncomp == 3 ? " 3" : "", h5, name);
+          n, ncomp == 3 ? " 3" : "", integer ? "Int" : "Float", h5, name);
 }
 
 static PetscErrorCode write_xdmf(SbParticleSnapshot s) {
@@ -69,25 +170,30 @@ static PetscErrorCode write_xdmf(SbParticleSnapshot s) {
     const SbSnapEntry *e = &s->e[k];
     char h5[300];
     snprintf(h5, sizeof h5, "%s_%05d.h5", s->stem, k);
+    char tv[32];
+    time_text(e->t, tv, sizeof tv);
     fprintf(f,
             "    <Grid Name=\"t%d\" GridType=\"Uniform\">\n"
-            "      <Time Value=\"%.17g\"/>\n"
-            "      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%d\"/>\n"
+            "      <Time Value=\"%s\"/>\n"
+            "      <Information Name=\"time_units\" Value=\"s\"/>\n"
+            "      <Information Name=\"length_units\" Value=\"m\"/>\n"
+            "      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%d\" "
+            "NodesPerElement=\"1\">\n"
+            "        <DataItem Dimensions=\"%d 1\" NumberType=\"Int\" Precision=\"4\" "
+            "Format=\"HDF\">%s:/vertices</DataItem>\n"
+            "      </Topology>\n"
             "      <Geometry GeometryType=\"XYZ\">\n"
             "        <DataItem Dimensions=\"%d 3\" NumberType=\"Float\" Precision=\"8\" "
             "Format=\"HDF\">%s:/position</DataItem>\n"
             "      </Geometry>\n",
-            k, e->t, e->n, e->n, h5);
-    attribute(f, h5, "velocity", e->n, 3);
-    attribute(f, h5, "omega", e->n, 3);
-    attribute(f, h5, "diameter", e->n, 1);
+            k, tv, e->n, e->n, h5, e->n, h5);
+    attribute(s, f, h5, "velocity", e->n, 3, 0);
+    attribute(s, f, h5, "omega", e->n, 3, 0);
+    attribute(s, f, h5, "diameter", e->n, 1, 0);
     for (int q = 0; q < e->nscalar; q++)
-      attribute(f, h5, e->scalar[q], e->n, 1);
-    fprintf(f,
-            "      <Attribute Name=\"id\" AttributeType=\"Scalar\" Center=\"Node\">\n"
-            "        <DataItem Dimensions=\"%d\" NumberType=\"Int\" Precision=\"8\" "
-            "Format=\"HDF\">%s:/id</DataItem>\n      </Attribute>\n    </Grid>\n",
-            e->n, h5);
+      attribute(s, f, h5, e->scalar[q], e->n, 1, 0);
+    attribute(s, f, h5, "id", e->n, 1, 1);
+    fprintf(f, "    </Grid>\n");
   }
   fprintf(f, "  </Grid>\n  </Domain>\n</Xdmf>\n");
   int bad = ferror(f);
@@ -107,18 +213,39 @@ PetscErrorCode sb_snapshot_particles_write(SbParticleSnapshot s, double t,
   snprintf(path, sizeof path, "%s/%s_%05d.h5", s->dir, s->stem, s->n);
   hid_t file = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   PetscCheck(file >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "HDF5: cannot create %s", path);
+  for (int q = 0; q < fr->nscalar; q++) {
+    snprintf(s->meta_name[q], sizeof s->meta_name[q], "%s", fr->scalar[q].name);
+    snprintf(s->meta_units[q], sizeof s->meta_units[q], "%s",
+             fr->scalar[q].units ? fr->scalar[q].units : "");
+    snprintf(s->meta_desc[q], sizeof s->meta_desc[q], "%s",
+             fr->scalar[q].description ? fr->scalar[q].description : "");
+  }
+  s->nmeta = fr->nscalar;
   double *diam = malloc((size_t)(fr->n > 0 ? fr->n : 1) * sizeof(double));
-  PetscCheck(diam, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  int *vert = malloc((size_t)(fr->n > 0 ? fr->n : 1) * sizeof(int));
+  if (!diam || !vert) {
+    free(diam);
+    free(vert);
+    H5Fclose(file);
+    SETERRQ(PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  }
   for (int i = 0; i < fr->n; i++)
-    diam[i] = 2 * fr->radius[i];
-  PetscErrorCode err = write_dataset(file, "position", H5T_NATIVE_DOUBLE, fr->n, 3, fr->x);
-  if (!err) err = write_dataset(file, "velocity", H5T_NATIVE_DOUBLE, fr->n, 3, fr->v);
-  if (!err) err = write_dataset(file, "omega", H5T_NATIVE_DOUBLE, fr->n, 3, fr->omega);
-  if (!err) err = write_dataset(file, "diameter", H5T_NATIVE_DOUBLE, fr->n, 1, diam);
-  if (!err) err = write_dataset(file, "id", H5T_NATIVE_INT64, fr->n, 1, fr->id);
+    diam[i] = 2 * fr->radius[i], vert[i] = i;
+  PetscErrorCode err = write_dataset(s, file, "position", H5T_NATIVE_DOUBLE, fr->n, 3, fr->x);
+  if (!err) err = write_dataset(s, file, "velocity", H5T_NATIVE_DOUBLE, fr->n, 3, fr->v);
+  if (!err) err = write_dataset(s, file, "omega", H5T_NATIVE_DOUBLE, fr->n, 3, fr->omega);
+  if (!err) err = write_dataset(s, file, "diameter", H5T_NATIVE_DOUBLE, fr->n, 1, diam);
+  if (!err) err = write_dataset(s, file, "id", H5T_NATIVE_INT64, fr->n, 1, fr->id);
+  if (!err) err = write_dataset(s, file, "vertices", H5T_NATIVE_INT, fr->n, 1, vert);
   for (int q = 0; q < fr->nscalar && !err; q++)
-    err = write_dataset(file, fr->scalar[q].name, H5T_NATIVE_DOUBLE, fr->n, 1, fr->scalar[q].v);
+    err = write_dataset(s, file, fr->scalar[q].name, H5T_NATIVE_DOUBLE, fr->n, 1, fr->scalar[q].v);
+  long long np = fr->n;
+  if (!err && (sb_part_num_attr(file, "time", H5T_NATIVE_DOUBLE, &t) ||
+               sb_part_str_attr(file, "time_units", "s") ||
+               sb_part_num_attr(file, "particles", H5T_NATIVE_LLONG, &np)))
+    err = PETSC_ERR_FILE_WRITE;
   free(diam);
+  free(vert);
   if (err) { /* HDF5 cannot close a file whose write failed; the partial file goes */
     sb_h5_lost(file);
     unlink(path);
@@ -196,4 +323,13 @@ PetscErrorCode sb_snapshot_particles_checkpoint_read(SbParticleSnapshot s, SbChe
   s->n = n;
   if (n > 0) PetscCall(write_xdmf(s));
   PetscFunctionReturn(0);
+}
+
+int sb_snapshot_particles_time(hid_t file, double *t) {
+  if (H5Aexists(file, "time") <= 0) return -1;
+  hid_t a = H5Aopen(file, "time", H5P_DEFAULT);
+  if (a < 0) return -1;
+  int ok = H5Aread(a, H5T_NATIVE_DOUBLE, t) >= 0;
+  H5Aclose(a);
+  return ok && isfinite(*t) ? 0 : -1;
 }

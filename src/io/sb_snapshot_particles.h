@@ -1,18 +1,27 @@
 /* Particle snapshots for ParaView: one HDF5 file per snapshot and XDMF descriptions.
  *
  * DIR/<stem>_<index>.h5 holds the datasets /position (n x 3, m), /velocity (n x 3, m/s),
- * /omega (n x 3, rad/s), /diameter (n, m), /id (n, int64) and any extra per-particle
- * scalars (n).  DIR/<stem>.xmf is a temporal collection of all snapshots written so far,
- * each a Polyvertex grid: open it in ParaView (Xdmf3 reader), glyph by diameter.  Knows
- * nothing of the DEM: the caller passes plain arrays.  Serial (rank 0) for now.
+ * /omega (n x 3, rad/s), /diameter (n, m), /id (n, int64), any extra per-particle
+ * scalars (n) and /vertices (n, int32: 0 ... n-1, the connectivity of the XDMF topology).
+ * Every dataset carries the string attributes "units" (udunits spelling, "1" when
+ * dimensionless) and "description"; the root carries "time" (s: the time the caller gives,
+ * computed from the step count, the same number as the gas snapshot of that step),
+ * "time_units" ("s") and "particles" (n).  DIR/<stem>.xmf is a temporal collection of all
+ * snapshots written so far, each a grid of n vertex cells (Polyvertex, one node per
+ * element, with its connectivity), so every ParaView reader (Xdmf3, Xdmf3 top level
+ * partitioned, legacy Xdmf) draws the particles as points in the default view; glyph by
+ * diameter for spheres.  The XDMF repeats the units as <Information>.  Knows nothing of
+ * the DEM: the caller passes plain arrays.  Serial (rank 0) for now.
  */
 #pragma once
 #include <petscsys.h>
 #include <stdint.h>
 
 typedef struct {
-  const char *name; /* dataset name, e.g. "temperature" */
-  const double *v;  /* n values */
+  const char *name;        /* dataset name, e.g. "temperature" */
+  const double *v;         /* n values */
+  const char *units;       /* udunits spelling, "1" when dimensionless; NULL: none given */
+  const char *description; /* one line; NULL: none */
 } SbParticleScalar;
 
 typedef struct {
@@ -28,6 +37,7 @@ typedef struct SbParticleSnapshot_ *SbParticleSnapshot;
 
 PetscErrorCode sb_snapshot_particles_create(const char *dir, const char *stem,
                                             SbParticleSnapshot *s);
+/* The snapshot at time t (s). */
 PetscErrorCode sb_snapshot_particles_write(SbParticleSnapshot s, double t,
                                            const SbParticleFrame *f);
 int sb_snapshot_particles_count(SbParticleSnapshot s);
@@ -40,3 +50,8 @@ PetscErrorCode sb_snapshot_particles_checkpoint_write(SbParticleSnapshot s, SbCh
                                                       const char *prefix);
 PetscErrorCode sb_snapshot_particles_checkpoint_read(SbParticleSnapshot s, SbCheckpoint ck,
                                                      const char *prefix);
+
+/* Reading back (plain HDF5): the time of an open snapshot file (its root attribute
+ * "time"); 0 when found. */
+#include <hdf5.h>
+int sb_snapshot_particles_time(hid_t file, double *t);

@@ -163,9 +163,10 @@ for k in c12:
         assert math.isclose(c12[k][q], 0.5 * (c1[k][q] + c2[k][q]), rel_tol=1e-12, abs_tol=1e-15), (k, q)
 print(f"     {len(cells)} gas cells in 2 runs, {len(set(fills))} colours; window means = means of the snapshots")
 PY
-  # what a run cannot give is listed with the reason: a snapshot without its grid file, a
-  # window without a gas snapshot; the figure's CSV is linked from index.html
-  cp -r "$tmp/gas" "$tmp/nogrid" && rm "$tmp/nogrid/gas_000002.xmf"
+  # what a run cannot give is listed with the reason: a snapshot without its grid attributes,
+  # a window without a gas snapshot; the figure's CSV is linked from index.html
+  # (an HDF5 file without them: a particle snapshot in the place of gas_000002.h5)
+  cp -r "$tmp/gas" "$tmp/nogrid" && cp "$tmp/gas/particles_00000.h5" "$tmp/nogrid/gas_000002.h5"
   "$SPRAYBED" report "$tmp/nogrid" -o "$tmp/g-nogrid" >/dev/null 2>&1
   "$SPRAYBED" report "$tmp/gas" -o "$tmp/g-late" --window "5 s:6 s" >/dev/null 2>&1
   python3 - "$tmp" <<'PY' && pass "gas-midplane: missing grid file and empty window named; CSV linked" || bad "gas-midplane reasons"
@@ -176,7 +177,7 @@ def why(o, run):
     assert "gas-midplane" not in {f["name"] for f in doc["figures"]}, o
     return [m["reason"] for m in doc["missing"] if m["figure"] == "gas-midplane" and m["run"] == run]
 r = why("g-nogrid", "nogrid")
-assert len(r) == 1 and "gas_000002.h5" in r[0] and ".xmf" in r[0], r
+assert len(r) == 1 and "gas_000002.h5" in r[0] and "grid_cells" in r[0], r
 r = why("g-late", "gas")
 assert r == ["no gas snapshot in the window 5:6 s"], r
 assert '<a href="gas-midplane.csv">CSV</a>' in open(f"{d}/g-all/index.html").read()

@@ -18,7 +18,7 @@ check "bed pressure drop positive and finite" "awk -F, 'NR>2 {if (!(\$2 > 0 && \
 check "exchange conserves energy (1e-6)" "awk -F, 'NR>2 {e=\$11; if (e<0) e=-e; if (e > 1e-6) bad=1} END {exit bad}' '$tmp/r/monitors.csv'"
 check "timings.json split" "grep -q '\"per_step_s\": {\"dem\"' '$tmp/r/timings.json'"
 check "final particle snapshot" "[ -s '$tmp/r/particles_00000.h5' ]"
-check "final gas snapshot (HDF5 + XDMF series)" "[ -s '$tmp/r/gas_000000.h5' ] && grep -q 'gas_000000.h5:/T' '$tmp/r/gas.xmf' && grep -q 'gas_000000.h5:/velocity' '$tmp/r/gas.xmf'"
+check "final gas snapshot (HDF5 + XDMF series)" "[ -s '$tmp/r/gas_000000.h5' ] && grep -q 'gas_000000.h5:/temperature' '$tmp/r/gas.xmf' && grep -q 'gas_000000.h5:/velocity' '$tmp/r/gas.xmf'"
 "$SPRAYBED" run "$case" -o "$tmp/d" "${sets[@]}" --set 'dem.timestep=1.5e-4 s' 2>"$tmp/err3"; rc=$?
 check "CFD step not a multiple of the DEM step: user error" "[ $rc -eq 2 ] && grep -q 'whole multiple of dem.timestep' '$tmp/err3'"
 "$SPRAYBED" run "$case" -o "$tmp/h" "${sets[@]}" --set 'apparatus.height=0.23 m' 2>"$tmp/err4"; rc=$?

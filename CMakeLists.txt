@@ -140,7 +140,7 @@ foreach(src ${cli_tests})
   get_filename_component(name ${src} NAME_WE)
   add_test(NAME cli/${name} COMMAND bash ${src} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/mpi-tmp/cli_${name})
-  set_tests_properties(cli/${name} PROPERTIES LABELS cli TIMEOUT 600
+  set_tests_properties(cli/${name} PROPERTIES LABELS cli TIMEOUT 600 SKIP_RETURN_CODE 77
     ENVIRONMENT "${SB_TEST_ENV};OMPI_MCA_orte_tmpdir_base=${CMAKE_BINARY_DIR}/mpi-tmp/cli_${name}")
 endforeach()
 

@@ -3,7 +3,10 @@
 # Idempotent and quiet when everything is present.  Run as root (or with sudo).
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config petsc-dev libhdf5-openmpi-dev libconfig-dev
-      libudunits2-dev libgsl-dev libplplot-dev libcmocka-dev openmpi-bin zlib1g-dev python3)
+      libudunits2-dev libgsl-dev libplplot-dev libcmocka-dev openmpi-bin zlib1g-dev python3
+      plplot-driver-cairo
+      # the tests that open the outputs where users look (tests/cli/paraview.sh, report_browser.sh)
+      paraview python3-paraview chromium)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

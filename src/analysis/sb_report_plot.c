@@ -405,6 +405,19 @@ PetscErrorCode sb_png_write(const char *path, int w, int h, const unsigned char 
   PetscFunctionReturn(0);
 }
 
+/* 1 when PLplot has the output device `name` (its drivers are loaded at run time). */
+static int sb_plot_has_device(const char *name) {
+  static int known = -1;
+  if (known >= 0) return known;
+  const char *menu[128], *dev[128], **pm = menu, **pd = dev;
+  int n = 128;
+  plgDevs(&pm, &pd, &n);
+  known = 0;
+  for (int i = 0; i < n; i++)
+    if (dev[i] && !strcmp(dev[i], name)) known = 1;
+  return known;
+}
+
 PetscErrorCode sb_figure_render(const SbFigure *f, const char *dir) {
   PetscFunctionBegin;
   char path[4200];
@@ -420,9 +433,12 @@ PetscErrorCode sb_figure_render(const SbFigure *f, const char *dir) {
   unsigned char *rgb = malloc((size_t)f->width * (size_t)f->height * 3);
   PetscCheck(rgb, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
   memset(rgb, 255, (size_t)f->width * (size_t)f->height * 3);
-  plsdev("mem");
+  /* Cairo's memory driver (Debian's plplot-driver-cairo): antialiased, a system font,
+   * solid fills; else PLplot's own memory driver (Hershey font, fills drawn as lines) */
+  int cairo = sb_plot_has_device("memcairo");
+  plsdev(cairo ? "memcairo" : "mem");
   plsmem(f->width, f->height, rgb);
-  draw(f, 1);
+  draw(f, !cairo);
   snprintf(path, sizeof path, "%s/%s.png", dir, f->name);
   PetscErrorCode ierr = sb_png_write(path, f->width, f->height, rgb);
   free(rgb);

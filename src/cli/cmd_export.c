@@ -1,4 +1,7 @@
-/* spraybed export DIR: a run's raw events as CSV (track/sb_track_read.h). */
+/* spraybed export DIR: a run's raw events as CSV (track/sb_track_read.h).  Headers give
+ * each column's unit ("name [unit]", [-] for counts, ids and flags); integer columns hold
+ * integers on every row.  A closed output (a pipe whose reader left: `| head`) stops the
+ * export at the next batch of records (main() then ends quietly). */
 #include "cli/sb_cli.h"
 #include "cli/sb_commands.h"
 #include "core/sb_csv.h"
@@ -10,6 +13,7 @@
 
 typedef struct {
   FILE *f;
+  const char *name; /* of the output, for messages */
   PetscBool one;
   int64_t id;
   /* --particle: the particle's events, sorted before printing */
@@ -45,9 +49,18 @@ static void print_dryout(FILE *f, const SbDryout *e) {
           e->t_evap, e->water, (long long)e->impacts);
 }
 
+/* Stop when the output failed (disk full, a closed pipe): no point formatting the rest. */
+static PetscErrorCode check_output(SbExport *x) {
+  PetscFunctionBegin;
+  PetscCheck(!ferror(x->f), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE,
+             "%s: write failed; check the disk space", x->name);
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode on_impacts(void *ctx, const SbImpact *e, size_t n) {
   PetscFunctionBegin;
   SbExport *x = ctx;
+  PetscCall(check_output(x));
   for (size_t i = 0; i < n; i++) {
     if (!x->one)
       print_impact(x->f, &e[i]);
@@ -60,6 +73,7 @@ static PetscErrorCode on_impacts(void *ctx, const SbImpact *e, size_t n) {
 static PetscErrorCode on_dryouts(void *ctx, const SbDryout *e, size_t n) {
   PetscFunctionBegin;
   SbExport *x = ctx;
+  PetscCall(check_output(x));
   for (size_t i = 0; i < n; i++) {
     if (!x->one)
       print_dryout(x->f, &e[i]);
@@ -78,11 +92,12 @@ static int cmp_ev(const void *pa, const void *pb) {
 
 static void print_particle(SbExport *x) {
   qsort(x->ev, x->n, sizeof *x->ev, cmp_ev);
-  fprintf(x->f, "t,event,x_s,v,mass,x,y,z,t_wet,t_evap,water,impacts\n");
+  fprintf(x->f, "t [s],event,x_s [kg/kg],v [m/s],mass [kg],x [m],y [m],z [m],t_wet [s],"
+                "t_evap [s],water [kg],impacts [-]\n");
   for (size_t i = 0; i < x->n; i++) {
     const struct SbEv *e = &x->ev[i];
     if (e->kind == 0)
-      fprintf(x->f, "%.17g,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,,,,\n", e->t,
+      fprintf(x->f, "%.17g,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,,,,1\n", e->t,
               e->imp.wetting ? "wetting" : "impact", e->imp.x_s, e->imp.v, e->imp.mass, e->imp.x[0],
               e->imp.x[1], e->imp.x[2]);
     else
@@ -101,10 +116,11 @@ static PetscErrorCode export_run(const char *dir, const char *events, SbExport *
     if (!ierr) ierr = sb_track_run_dryouts(run, on_dryouts, x);
     if (!ierr) print_particle(x);
   } else if (!strcmp(events, "impacts")) {
-    fprintf(x->f, "t,particle,x_s,v,mass,x,y,z,wetting\n");
+    fprintf(x->f, "t [s],particle [-],x_s [kg/kg],v [m/s],mass [kg],x [m],y [m],z [m],"
+                  "wetting [-]\n");
     ierr = sb_track_run_impacts(run, on_impacts, x);
   } else {
-    fprintf(x->f, "particle,t_wet,t_dry,t_evap,water,impacts\n");
+    fprintf(x->f, "particle [-],t_wet [s],t_dry [s],t_evap [s],water [kg],impacts [-]\n");
     ierr = sb_track_run_dryouts(run, on_dryouts, x);
   }
   PetscCall(sb_track_run_close(&run));
@@ -115,7 +131,7 @@ static PetscErrorCode export_run(const char *dir, const char *events, SbExport *
 PetscErrorCode sb_cmd_export(int argc, char **argv) {
   PetscFunctionBegin;
   const char *dir = NULL, *events = "impacts", *out = NULL, *v;
-  SbExport x = {.f = stdout};
+  SbExport x = {.f = stdout, .name = "standard output"};
   for (int i = 1; i < argc; i++) {
     if (sb_arg_flag(argv, i, "--csv"))
       continue; /* the only format */
@@ -146,6 +162,7 @@ PetscErrorCode sb_cmd_export(int argc, char **argv) {
   SB_USER_CHECK(dir, "'export' needs a run directory; see 'spraybed help export'");
   if (out) {
     x.f = fopen(out, "w");
+    x.name = out;
     SB_USER_CHECK(x.f, "%s: cannot write; check the path given with -o", out);
   }
   PetscErrorCode ierr = export_run(dir, events, &x);

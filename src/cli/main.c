@@ -22,7 +22,8 @@ static void sb_usage(FILE *f) {
   fprintf(f, "  %-10s %s\n\n", "help", "help COMMAND prints the options of a command");
   fprintf(f,
           "Options common to all: --help.  PETSc options go in PETSC_OPTIONS or --petsc \"...\".\n"
-          "Exit status: 0 success, 2 user error (one line), 1 internal failure.\n");
+          "Exit status: 0 success, 2 user error (one line), 1 internal failure.  A closed\n"
+          "standard output (`| head`) ends a command quietly with status 0.\n");
 }
 
 static int sb_remove_entry(const char *p, const struct stat *sb, int flag, struct FTW *ftw) {
@@ -91,6 +92,7 @@ int main(int argc, char **argv) {
     return 1;
   }
   sb_error_install();
+  sb_error_pipe_quiet(); /* after PETSc's signal handlers: a closed pipe is no crash */
   /* Results are printed once: ranks other than 0 write no standard output. */
   int rank = 0;
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
@@ -104,8 +106,16 @@ int main(int argc, char **argv) {
       i--;
     }
   if (!ierr) ierr = sb_main(argc, argv);
-  int status = sb_error_report(ierr);
-  if ((fflush(stdout) || ferror(stdout)) && !status) {
+  int out_bad = fflush(stdout) || ferror(stdout);
+  int status;
+  if (out_bad && sb_error_stdout_closed()) {
+    /* the reader of the pipe left (`| head`): what it read is what it wanted; the command
+     * stopped at its next write check or ran to its end: no message, status 0 */
+    status = 0;
+    out_bad = 0;
+  } else
+    status = sb_error_report(ierr);
+  if (out_bad && !status) {
     /* results that did not reach their file are a failure, whatever the command */
     fprintf(stderr, "spraybed: error: standard output: write failed (%s); check the disk space\n",
             strerror(errno));

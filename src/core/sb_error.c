@@ -1,6 +1,9 @@
 #include "core/sb_error.h"
+#include <poll.h>
+#include <signal.h>
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
 
 static char sb_err_msg[2048];
 static char sb_err_where[512];
@@ -55,4 +58,15 @@ int sb_error_report(PetscErrorCode ierr) {
           what ? what : "unknown", sb_err_msg[0] ? ": " : "", sb_err_msg,
           sb_err_where[0] ? sb_err_where : "?");
   return 1;
+}
+
+void sb_error_pipe_quiet(void) {
+  signal(SIGPIPE, SIG_IGN);
+}
+
+int sb_error_stdout_closed(void) {
+  struct pollfd p = {.fd = STDOUT_FILENO, .events = POLLOUT};
+  /* the write end of a pipe without readers polls POLLERR; a socket closed by its peer
+   * POLLERR or POLLHUP */
+  return poll(&p, 1, 0) == 1 && (p.revents & (POLLERR | POLLHUP));
 }

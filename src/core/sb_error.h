@@ -26,3 +26,11 @@ const char *sb_error_message(void);
 int sb_error_report(PetscErrorCode ierr);
 /* Forget a recorded error (tests that expect a failure call this). */
 void sb_error_clear(void);
+/* A closed standard output (the reader of a pipe left: `spraybed export DIR | head -1`).
+ * sb_error_pipe_quiet ignores SIGPIPE (replacing PETSc's handler, which would print a
+ * "Caught signal number 13 Broken Pipe" block and abort MPI), so writes fail with EPIPE
+ * instead; sb_error_stdout_closed then tells (1) that the standard output is a pipe or
+ * socket nobody reads any more.  main() ends such a command quietly with status 0: the
+ * reader took what it wanted. */
+void sb_error_pipe_quiet(void);
+int sb_error_stdout_closed(void);

@@ -63,7 +63,7 @@ grep -q '"overflow": 0' <<<"$out" && grep -q '"source": "summary"' <<<"$out" || 
 [ "$("$S" export "$T/runA" --csv | wc -l)" = 7 ] || bad "export: not header + 6 impacts"
 [ "$("$S" export "$T/runA" --events dryouts | wc -l)" = 6 ] || bad "export dryouts: not header + 5"
 seq=$("$S" export "$T/runA" --particle 1 | cut -d, -f1,2 | tr '\n' ' ')
-[ "$seq" = "t,event 1,wetting 2,dryout 7,dryout 9,impact " ] || bad "particle 1 sequence: $seq"
+[ "$seq" = "t [s],event 1,wetting 2,dryout 7,dryout 9,impact " ] || bad "particle 1 sequence: $seq"
 "$S" export "$T/runA" --events dryouts -o "$T/d.csv" && [ "$(wc -l < "$T/d.csv")" = 6 ] || bad "export -o"
 
 # three ranks, three files, one set of moments (tests/unit/test_track_mpi.c)

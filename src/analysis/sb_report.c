@@ -11,6 +11,7 @@
 #include "track/sb_track_h5.h"
 #include <hdf5.h>
 #include <ctype.h>
+#include <float.h>
 #include <stdarg.h>
 #include <strings.h>
 #include <dirent.h>
@@ -30,7 +31,8 @@ typedef struct {
 typedef struct {
   char name[64], title[256], series[SB_REPORT_MAX_SERIES * 2][128];
   int nseries;
-  char data[96]; /* the figure's numbers as CSV, if any */
+  char data[96];  /* the figure's numbers as CSV, if any */
+  char note[512]; /* what was averaged over which window (index.html, figures.json) */
 } Made;
 
 typedef struct {
@@ -68,6 +70,32 @@ static PetscErrorCode emit(Report *R, SbFigure *f) {
   for (int s = 0; s < m->nseries; s++)
     snprintf(m->series[s], sizeof m->series[s], "%s", nm[s]);
   PetscFunctionReturn(0);
+}
+
+/* A line under the figure last emitted, in index.html and figures.json ("note"). */
+static void note(Report *R, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void note(Report *R, const char *fmt, ...) {
+  if (!R->nmade) return;
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(R->made[R->nmade - 1].note, sizeof R->made[0].note, fmt, ap);
+  va_end(ap);
+}
+
+/* The snapshots used: --window, or by default every snapshot after t = 0 (the start-up
+ * state, an initial lattice with the bed's initial temperature, left out). */
+static void snap_window(const Report *R, double w[2]) {
+  if (R->in->window_set)
+    w[0] = R->in->window[0], w[1] = R->in->window[1];
+  else
+    w[0] = DBL_TRUE_MIN, w[1] = INFINITY;
+}
+
+static void window_text(const Report *R, char *buf, size_t n) {
+  if (R->in->window_set)
+    snprintf(buf, n, "window %g:%g s", R->in->window[0], R->in->window[1]);
+  else
+    snprintf(buf, n, "default window: after t = 0, the start-up left out");
 }
 
 /* ---- monitors ---- */
@@ -383,7 +411,7 @@ static int snapshot_time(const char *h5, double *t) {
 /* Time average over the run's particle snapshots of surface water and temperature in
  * NPROF slices of x between the smallest and largest particle x of all snapshots. */
 static int profile_run(const char *dir, const double *window, double *xc, double *ms, double *tp,
-                       char *why, size_t nwhy) {
+                       int *nsnap, double *t0, double *t1, char *why, size_t nwhy) {
   char **files;
   int nf = list_snapshots(dir, "particles", &files);
   if (nf == 0) {
@@ -391,26 +419,33 @@ static int profile_run(const char *dir, const double *window, double *xc, double
     free(files);
     return -1;
   }
-  if (window) { /* keep the snapshots timed inside the window */
+  *t0 = INFINITY, *t1 = -INFINITY;
+  { /* keep the snapshots timed inside the window */
     int k = 0, untimed = 0;
     for (int i = 0; i < nf; i++) {
       double t;
       int timed = !snapshot_time(files[i], &t);
       untimed += !timed;
-      if (timed && t >= window[0] && t <= window[1])
+      if (timed && sb_report_in_window(t, window)) {
         files[k++] = files[i];
-      else
+        *t0 = fmin(*t0, t), *t1 = fmax(*t1, t);
+      } else
         free(files[i]);
     }
     if (k == 0) {
       if (untimed)
-        snprintf(why, nwhy, "the particle snapshots have no times (attribute time) for the window");
+        snprintf(why, nwhy,
+                 "the particle snapshots have no times (attribute time: snapshots of spraybed "
+                 "0.9 or later)");
+      else if (window[0] <= DBL_MIN && isinf(window[1]))
+        snprintf(why, nwhy, "no particle snapshot after t = 0 (only the start-up state)");
       else
         snprintf(why, nwhy, "no particle snapshot in the window %g:%g s", window[0], window[1]);
       free(files);
       return -1;
     }
     nf = k;
+    *nsnap = k;
   }
   double lo = INFINITY, hi = -INFINITY, sm[NPROF] = {0}, st[NPROF] = {0}, cnt[NPROF] = {0};
   int rc = 0;
@@ -471,10 +506,13 @@ static PetscErrorCode gas_midplane(Report *R) {
   SbGasMidplane *g = calloc((size_t)(nrun ? nrun : 1), sizeof *g);
   int *ok = calloc((size_t)(nrun ? nrun : 1), sizeof *ok);
   PetscCheck(g && ok, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  double w[2];
+  snap_window(R, w);
+  char wt[80];
+  window_text(R, wt, sizeof wt);
   for (int r = 0; r < nrun; r++) {
     char why[600];
-    if (sb_report_gas_midplane(R->in->runs[r], R->in->window_set ? R->in->window : NULL, &g[r], why,
-                               sizeof why))
+    if (sb_report_gas_midplane(R->in->runs[r], w, &g[r], why, sizeof why))
       missing(R, "gas-midplane", R->names[r], "%s", why);
     else
       ok[r] = 1, nok++;
@@ -509,11 +547,12 @@ static PetscErrorCode gas_midplane(Report *R) {
         ierr = PETSC_ERR_MEM;
         break;
       }
-      char when[96], where[64];
+      char when[192], where[64];
       if (m->nsnap == 1)
-        snprintf(when, sizeof when, "instantaneous, t = %g s", m->t0);
+        snprintf(when, sizeof when, "instantaneous, t = %g s (%s)", m->t0, wt);
       else
-        snprintf(when, sizeof when, "mean of %d snapshots %g-%g s", m->nsnap, m->t0, m->t1);
+        snprintf(when, sizeof when, "mean of %d snapshots %g-%g s (%s)", m->nsnap, m->t0, m->t1,
+                 wt);
       if (m->nlayer == 2)
         snprintf(where, sizeof where, "z = 0 m (mean of 2 layers)");
       else
@@ -544,6 +583,10 @@ static PetscErrorCode gas_midplane(Report *R) {
     if (f) f->height = 420 * nok + 60;
     if (!ierr) ierr = emit(R, f);
     if (!ierr) snprintf(R->made[R->nmade - 1].data, sizeof R->made[0].data, "gas-midplane.csv");
+    if (!ierr)
+      note(R,
+           "%s: the mean of the gas snapshots in it, cell by cell, in the cell layer nearest z = 0",
+           wt);
     if (f) PetscCall(sb_figure_destroy(&f));
     int bad = fclose(csv);
     if (!ierr && bad) ierr = PETSC_ERR_FILE_WRITE;
@@ -571,18 +614,33 @@ static PetscErrorCode snapshots(Report *R) {
   snprintf(f->panel[1].ylabel, sizeof f->panel[1].ylabel, "particle temperature [#uo#dC]");
   for (int p = 0; p < 2; p++)
     snprintf(f->panel[p].xlabel, sizeof f->panel[p].xlabel, "x (apparatus length) [m]");
+  double w[2];
+  snap_window(R, w);
+  char used[160] = "";
   for (int r = 0; r < R->in->nrun; r++) {
-    double xc[NPROF], ms[NPROF], tp[NPROF];
+    double xc[NPROF], ms[NPROF], tp[NPROF], t0, t1;
+    int ns = 0;
     char why[600];
-    if (profile_run(R->in->runs[r], R->in->window_set ? R->in->window : NULL, xc, ms, tp, why,
-                    sizeof why)) {
+    if (profile_run(R->in->runs[r], w, xc, ms, tp, &ns, &t0, &t1, why, sizeof why)) {
       missing(R, "profiles", R->names[r], "%s", why);
       continue;
     }
+    size_t l = strlen(used);
+    if (ns == 1)
+      snprintf(used + l, sizeof used - l, "%s%s: t = %g s", l ? "; " : "", R->names[r], t0);
+    else
+      snprintf(used + l, sizeof used - l, "%s%s: mean of %d snapshots %g-%g s", l ? "; " : "",
+               R->names[r], ns, t0, t1);
     PetscCall(sb_figure_add(f, 0, R->names[r], SB_SERIES_LINE, NPROF, xc, ms));
     PetscCall(sb_figure_add(f, 1, R->names[r], SB_SERIES_LINE, NPROF, xc, tp));
   }
-  if (f->panel[0].nseries) PetscCall(emit(R, f));
+  if (f->panel[0].nseries) {
+    char wt[80];
+    window_text(R, wt, sizeof wt);
+    snprintf(f->panel[0].title, sizeof f->panel[0].title, "%s (%s)", used, wt);
+    PetscCall(emit(R, f));
+    note(R, "%s: the snapshots of %s, every particle in each of 40 slices of x", wt, used);
+  }
   PetscCall(sb_figure_destroy(&f));
   PetscCall(gas_midplane(R));
   PetscFunctionReturn(0);

@@ -1,6 +1,7 @@
 #include "analysis/sb_report_gas.h"
 #include "io/sb_snapshot_gas.h"
 #include <dirent.h>
+#include <float.h>
 #include <hdf5.h>
 #include <math.h>
 #include <stdio.h>
@@ -121,7 +122,7 @@ int sb_report_gas_midplane(const char *dir, const double *window, SbGasMidplane 
       H5Fclose(f);
       break;
     }
-    int in = !window || (g.t >= window[0] && g.t <= window[1]);
+    int in = sb_report_in_window(g.t, window);
     for (int l = 0; l < nl && !rc; l++) {
       unsigned char *G = gas + l * nc;
       int e = read_layer(f, "cell_type", &g, k[l], 1, buf);
@@ -160,7 +161,10 @@ int sb_report_gas_midplane(const char *dir, const double *window, SbGasMidplane 
     }
   }
   if (!rc && m->nsnap == 0) {
-    snprintf(why, nwhy, "no gas snapshot in the window %g:%g s", window[0], window[1]);
+    if (window[0] <= DBL_MIN && isinf(window[1]))
+      snprintf(why, nwhy, "no gas snapshot after t = 0 (only the start-up state)");
+    else
+      snprintf(why, nwhy, "no gas snapshot in the window %g:%g s", window[0], window[1]);
     rc = -1;
   }
   /* the bounding box of the gas cells of the layer(s), the outlet row left out */

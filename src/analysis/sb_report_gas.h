@@ -18,7 +18,18 @@
  * is not written to the snapshots, so it is not used.
  */
 #pragma once
+#include <math.h>
 #include <stddef.h>
+
+/* 1 when time t lies in window w ([t0, t1], s; an end may be infinite) or w is NULL.  The
+ * ends are widened by 1e-9 of their size: a snapshot time n dt that rounding put a few
+ * ulps past "5 s" still belongs to --window 4.5:5. */
+static inline int sb_report_in_window(double t, const double *w) {
+  if (!w) return 1;
+  double a = isfinite(w[0]) ? fabs(w[0]) : 0, b = isfinite(w[1]) ? fabs(w[1]) : 0;
+  double eps = 1e-9 * (a > b ? a : b);
+  return t >= w[0] - eps && t <= w[1] + eps;
+}
 
 typedef struct {
   int nx, ny;       /* cells of the drawn rectangle (the bounding box of the gas cells) */

@@ -107,7 +107,7 @@ gas=(--set 'spray.rate=0 g/min' --set 'bed.mass=0.01 kg' --set 'time.end=0.02 s'
 if "$SPRAYBED" run "$SRC/cases/demo/demo.cfg" -o "$tmp/gas" "${gas[@]}" >/dev/null 2>&1 &&
    "$SPRAYBED" run "$SRC/cases/demo/demo.cfg" -o "$tmp/even" "${gas[@]}" --set 'apparatus.base_diameter=0.062 m' \
      --set 'time.end=0.01 s' --set 'time.snapshot_interval=0 s' >/dev/null 2>&1; then
-  for w in all 0.004:0.006 0.009:0.011 0.004:0.011; do
+  for w in all 0.004:0.006 0.009:0.011 0.004:0.011 0.0175:0.02; do
     opt=(); [ $w = all ] || opt=(--window $w)
     "$SPRAYBED" report "$tmp/gas" "$tmp/even" "$tmp/lab" -o "$tmp/g-$w" "${opt[@]}" >/dev/null 2>&1 || bad "report of gas snapshots ($w)"
   done
@@ -138,8 +138,9 @@ assert struct.unpack(">II", png[16:24]) == (1200, 900), struct.unpack(">II", png
 svg = open(f"{d}/g-all/gas-midplane.svg").read()
 fills = re.findall(r'fill="(#[0-9A-Fa-f]{6})"', svg)
 assert len(fills) > 2 * (220 + 160) and len(set(fills)) > 40, (len(fills), len(set(fills)))
-for t in ("gas: gas temperature, z = 0 m", "gas: vapour mass fraction, z = 0 m", "mean of 5 snapshots 0-0.02 s",
-          "even: gas temperature, z = 0 m (mean of 2 layers)", "instantaneous, t = 0.01 s", "x [m]", "y (height) [m]"):
+dflt = "(default window: after t = 0, the start-up left out)"
+for t in ("gas: gas temperature, z = 0 m", "gas: vapour mass fraction, z = 0 m", "mean of 4 snapshots 0.005-0.02 s " + dflt,
+          "even: gas temperature, z = 0 m (mean of 2 layers)", "instantaneous, t = 0.01 s " + dflt, "x [m]", "y (height) [m]"):
     assert t in texts, (t, texts)
 assert any(t.startswith("T") and "C]" in t for t in texts) and "vapour y [g/kg]" in texts, texts
 # the gas cells of the mid-plane and only those: centres inside the container (R = 0.04 m at z = 0;
@@ -152,16 +153,23 @@ for run, n, R, z in (("gas", 13, 0.04, 0.0), ("even", 10, 0.031, h / 2)):
     assert got == want, (run, sorted(got ^ want)[:5], len(got), len(want))
 for k, (zc, ns, t0, t1, T, Y) in cells.items():
     assert zc == 0 and 333.15 - 1e-9 <= T <= 358.15 + 1e-9 and -1e-12 <= Y <= 0.01 + 1e-12, (k, T, Y)
-    assert (ns, t0, t1) == ((5, 0, 0.02) if k[0] == "gas" else (1, 0.01, 0.01)), (k, ns, t0, t1)
+    assert (ns, t0, t1) == ((4, 0.005, 0.02) if k[0] == "gas" else (1, 0.01, 0.01)), (k, ns, t0, t1)
 assert max(v[5] for v in cells.values()) > 0.005 and min(v[4] for v in cells.values()) < 350, "the fields vary"
 # one snapshot: instantaneous; two: their mean, cell by cell
 _, c1, t1x, _ = load("0.004:0.006"); _, c2, _, _ = load("0.009:0.011"); _, c12, t12, _ = load("0.004:0.011")
-assert "instantaneous, t = 0.005 s" in t1x and "mean of 2 snapshots 0.005-0.01 s" in t12, (t1x, t12)
+assert "instantaneous, t = 0.005 s (window 0.004:0.006 s)" in t1x, t1x
+assert "mean of 2 snapshots 0.005-0.01 s (window 0.004:0.011 s)" in t12, t12
 for k in c12:
     if k[0] != "gas": continue
     for q in (4, 5):
         assert math.isclose(c12[k][q], 0.5 * (c1[k][q] + c2[k][q]), rel_tol=1e-12, abs_tol=1e-15), (k, q)
 print(f"     {len(cells)} gas cells in 2 runs, {len(set(fills))} colours; window means = means of the snapshots")
+# a window ending on the last snapshot (0.02 s = 40 steps) finds it, gas and particles alike
+_, _, tl, docl = load("0.0175:0.02")
+assert "instantaneous, t = 0.02 s (window 0.0175:0.02 s)" in tl, tl
+pt = ["".join(e.itertext()) for e in ET.parse(f"{d}/g-0.0175:0.02/profiles.svg").getroot().iter() if e.tag.endswith("text")]
+assert any("gas: t = 0.02 s" in t for t in pt), pt
+assert not any(m["figure"] == "profiles" and m["run"] == "gas" for m in docl["missing"]), docl["missing"]
 PY
   # what a run cannot give is listed with the reason: a snapshot without its grid attributes,
   # a window without a gas snapshot; the figure's CSV is linked from index.html

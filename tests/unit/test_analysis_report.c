@@ -103,7 +103,7 @@ static void dataset(hid_t f, const char *name, int n, int ncomp, const double *v
 }
 
 /* Particle snapshots as src/io/sb_snapshot_particles.h writes them: x uniform on [0, 1] m,
- * temperature 330 K + 10 K x (k + 1), surface water (1 + k) (1 + x) ug. */
+ * temperature 330 K + 10 K x (k + 1), surface water (1 + k) (1 + x) ug, at t = 1 ... 4 s. */
 static void make_snapshots(int k) {
   enum { N = 2000 };
   static double pos[3 * N], T[N], M[N];
@@ -121,6 +121,12 @@ static void make_snapshots(int k) {
     dataset(f, "position", N, 3, pos);
     dataset(f, "temperature", N, 1, T);
     dataset(f, "m_surface", N, 1, M);
+    double t = s + 1; /* s: the root attribute "time" (after the start-up at t = 0) */
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(f, "time", H5T_NATIVE_DOUBLE, sp, H5P_DEFAULT, H5P_DEFAULT);
+    assert_true(H5Awrite(a, H5T_NATIVE_DOUBLE, &t) >= 0);
+    H5Aclose(a);
+    H5Sclose(sp);
     H5Fclose(f);
   }
 }

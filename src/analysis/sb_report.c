@@ -43,6 +43,11 @@ typedef struct {
   int nmiss;
   Made made[MAX_FIGS];
   int nmade;
+  /* the tracked quantities of each run, for the page's table (n = -1: none) */
+  struct {
+    long long n;
+    double window[2], mu[3];
+  } (*stat)[SB_TRACK_NQ];
 } Report;
 
 static void missing(Report *R, const char *fig, const char *run, const char *fmt, ...)
@@ -246,6 +251,23 @@ static void power_unit(int q, int k, char *buf, size_t n) {
     snprintf(buf, n, "m#u%d#d/s#u%d#d", k, k);
 }
 
+/* The note of a figure of tracked quantity q (-1: all): events and window of each run. */
+static void tracked_note(Report *R, int q) {
+  char buf[512] = "";
+  size_t l = 0;
+  for (int r = 0; r < R->in->nrun && l < sizeof buf - 1; r++)
+    for (int k = q < 0 ? 0 : q; k < (q < 0 ? SB_TRACK_NQ : q + 1) && l < sizeof buf - 1; k++) {
+      if (R->stat[r][k].n < 0) continue;
+      snprintf(buf + l, sizeof buf - l, "%s%s%s%s: %lld events in %g-%g s", l ? "; " : "",
+               R->names[r], q < 0 ? " " : "", q < 0 ? sb_track_quantity_name(k) : "",
+               R->stat[r][k].n, R->stat[r][k].window[0], R->stat[r][k].window[1]);
+      l = strlen(buf);
+    }
+  note(R, "%s (%s)", buf,
+       R->in->window_set ? "the --window given"
+                         : "each run's recording window, track.*_window of its case");
+}
+
 static PetscErrorCode tracked(Report *R) {
   PetscFunctionBegin;
   int nrun = R->in->nrun;
@@ -267,6 +289,17 @@ static PetscErrorCode tracked(Report *R) {
       sb_error_clear();
     } else
       ok[r] = 1;
+    for (int q = 0; q < SB_TRACK_NQ; q++) {
+      R->stat[r][q].n = -1;
+      if (!ok[r]) continue;
+      const SbQuantityStats *Q = &s[r].q[q];
+      R->stat[r][q].n = (long long)Q->m.n;
+      R->stat[r][q].window[0] = Q->window[0];
+      R->stat[r][q].window[1] = Q->window[1];
+      R->stat[r][q].mu[0] = sb_moments_mu0(&Q->m);
+      R->stat[r][q].mu[1] = sb_moments_mu1(&Q->m);
+      R->stat[r][q].mu[2] = sb_moments_mu2(&Q->m);
+    }
   }
   for (int q = 0; q < SB_TRACK_NQ; q++) {
     char name[64], title[256];
@@ -302,9 +335,10 @@ static PetscErrorCode tracked(Report *R) {
       free(x);
       free(y);
     }
-    if (P->nseries)
+    if (P->nseries) {
       PetscCall(emit(R, f));
-    else
+      tracked_note(R, q);
+    } else
       missing(R, name, NULL, "no run has %s events", sb_track_quantity_name(q));
     PetscCall(sb_figure_destroy(&f));
   }
@@ -330,9 +364,10 @@ static PetscErrorCode tracked(Report *R) {
         any = 1;
       }
     }
-  if (any)
+  if (any) {
     PetscCall(emit(R, f));
-  else
+    tracked_note(R, -1);
+  } else
     missing(R, "moments", NULL, "no run has tracked events");
   PetscCall(sb_figure_destroy(&f));
   for (int r = 0; r < nrun; r++)
@@ -793,6 +828,150 @@ static const char *run_status(const char *dir, char *buf, size_t n) {
   return buf;
 }
 
+/* The key parameters of a run's case, from DIR/resolved.cfg ("# key = value" lines: every
+ * key with the value used, SI units). */
+static const char *const key_param[][2] = {
+    {"apparatus.shape", "apparatus"},
+    {"apparatus.base_diameter", "base diameter"},
+    {"apparatus.height", "height"},
+    {"bed.mass", "bed mass"},
+    {"bed.particle_diameter", "particle diameter"},
+    {"bed.coarse_graining", "coarse-graining factor"},
+    {"bed.initial_temperature", "initial bed temperature"},
+    {"gas.enabled", "gas phase (CFD)"},
+    {"gas.flow_rate", "gas mass flow"},
+    {"gas.inlet_temperature", "inlet gas temperature"},
+    {"gas.inlet_humidity", "inlet humidity [kg/kg]"},
+    {"gas.cell_size", "CFD cell size"},
+    {"gas.timestep", "CFD step"},
+    {"dem.timestep", "DEM step"},
+    {"spray.rate", "spray rate"},
+    {"spray.solids_fraction", "solids fraction of the liquid"},
+    {"track.t_evap_window", "t_evap recording window (last)"},
+    {"track.impact_window", "impact recording window (last)"},
+    {"time.end", "simulated time"},
+    {"time.snapshot_interval", "snapshot interval"},
+};
+#define NKEY ((int)(sizeof key_param / sizeof key_param[0]))
+
+static int case_value(const char *dir, const char *key, char *v, size_t n) {
+  char path[4200], line[512], k[256], val[256];
+  snprintf(path, sizeof path, "%s/resolved.cfg", dir);
+  FILE *f = fopen(path, "r");
+  if (!f) return -1;
+  int found = 0;
+  while (!found && fgets(line, sizeof line, f))
+    if (sscanf(line, "# %255s = %255[^\n]", k, val) == 2 && !strcmp(k, key)) {
+      size_t l = strlen(val);
+      while (l && val[l - 1] == ' ')
+        val[--l] = 0;
+      if (l >= 2 && val[0] == '"' && val[l - 1] == '"') val[l - 1] = 0, memmove(val, val + 1, l);
+      double x;
+      char unit[16];
+      if (sscanf(val, "%lf %15s", &x, unit) == 2 && !strcmp(unit, "K"))
+        snprintf(v, n, "%s (%.4g \u00b0C)", val, x - 273.15);
+      else
+        snprintf(v, n, "%s", val);
+      found = 1;
+    }
+  fclose(f);
+  return found ? 0 : -1;
+}
+
+/* HTML unit of moment k (1, 2, 3) of tracked quantity q. */
+static void html_unit(int q, int k, char *buf, size_t n) {
+  const char *u = q == SB_TRACK_T_EVAP ? "s" : q == SB_TRACK_V_IMP ? "m/s" : NULL;
+  if (!u)
+    snprintf(buf, n, "-");
+  else if (k == 1)
+    snprintf(buf, n, "%s", u);
+  else if (q == SB_TRACK_T_EVAP)
+    snprintf(buf, n, "s<sup>%d</sup>", k);
+  else
+    snprintf(buf, n, "m<sup>%d</sup>/s<sup>%d</sup>", k, k);
+}
+
+static void write_params(Report *R, FILE *f) {
+  int any = 0;
+  char v[300];
+  for (int r = 0; r < R->in->nrun; r++)
+    any |= !case_value(R->in->runs[r], "time.end", v, sizeof v);
+  if (!any) return;
+  fputs("<h2>Case parameters</h2>\n<p>The values each run used (its <code>resolved.cfg</code>, "
+        "SI units).</p>\n<table>\n<tr><th>parameter</th>",
+        f);
+  for (int r = 0; r < R->in->nrun; r++) {
+    fputs("<th>", f);
+    html(f, R->names[r]);
+    fputs("</th>", f);
+  }
+  fputs("</tr>\n", f);
+  for (int k = 0; k < NKEY; k++) {
+    fputs("<tr><td>", f);
+    html(f, key_param[k][1]);
+    fprintf(f, " <small>(<code>%s</code>)</small></td>", key_param[k][0]);
+    for (int r = 0; r < R->in->nrun; r++) {
+      fputs("<td>", f);
+      html(f, case_value(R->in->runs[r], key_param[k][0], v, sizeof v) ? "-" : v);
+      fputs("</td>", f);
+    }
+    fputs("</tr>\n", f);
+  }
+  fputs("</table>\n", f);
+}
+
+static void write_stats(Report *R, FILE *f) {
+  int any = 0;
+  for (int r = 0; r < R->in->nrun; r++)
+    for (int q = 0; q < SB_TRACK_NQ; q++)
+      any |= R->stat[r][q].n > 0;
+  if (!any) return;
+  fputs("<h2 id=\"statistics\">Statistics of the tracked quantities</h2>\n<table>\n"
+        "<tr><th>run</th><th>quantity</th><th>events</th><th>window [s]</th>"
+        "<th>&mu;<sub>0</sub>: mean</th><th>&mu;<sub>1</sub>: population variance</th>"
+        "<th>&mu;<sub>2</sub>: third central moment</th><th>standard deviation "
+        "&radic;&mu;<sub>1</sub></th></tr>\n",
+        f);
+  for (int r = 0; r < R->in->nrun; r++)
+    for (int q = 0; q < SB_TRACK_NQ; q++) {
+      if (R->stat[r][q].n < 0) continue;
+      char u[3][48];
+      for (int k = 0; k < 3; k++)
+        html_unit(q, k + 1, u[k], sizeof u[k]);
+      fputs("<tr><td>", f);
+      html(f, R->names[r]);
+      fprintf(f, "</td><td>%s</td><td>%lld</td><td>%g-%g</td>", sb_track_quantity_name(q),
+              R->stat[r][q].n, R->stat[r][q].window[0], R->stat[r][q].window[1]);
+      if (R->stat[r][q].n == 0) {
+        fputs("<td colspan=\"4\">no events in the window</td></tr>\n", f);
+        continue;
+      }
+      for (int k = 0; k < 3; k++)
+        fprintf(f, "<td>%.5g %s</td>", R->stat[r][q].mu[k], u[k]);
+      fprintf(f, "<td>%.5g %s</td></tr>\n", sqrt(fmax(R->stat[r][q].mu[1], 0)), u[0]);
+    }
+  fputs("</table>\n", f);
+}
+
+static const char explain_html[] =
+    "<h2 id=\"reading\">Reading this page</h2>\n"
+    "<p><b>Tracked quantities</b> (paper section 2.3): <i>t</i><sub>evap</sub> is the time a "
+    "particle's surface stays wet from the deposit that wets it to its dry-out [s]; "
+    "<i>x</i><sub>s,imp</sub> the solids mass fraction of a droplet when it hits a particle "
+    "[kg/kg]; <i>v</i><sub>imp</sub> its speed relative to the particle at impact [m/s].</p>\n"
+    "<p><b>Moments</b> (paper eqs. 22-24), over the events in the window: &mu;<sub>0</sub> is "
+    "the mean (unit of the quantity); &mu;<sub>1</sub> the population variance, the mean "
+    "squared deviation from the mean, divided by <i>n</i> (unit squared; pandas' "
+    "<code>var()</code> divides by <i>n</i> - 1: use <code>var(ddof=0)</code>); "
+    "&mu;<sub>2</sub> the third central moment, the mean cubed deviation (unit cubed; the "
+    "skewness is &mu;<sub>2</sub> / &mu;<sub>1</sub><sup>1.5</sup>).</p>\n"
+    "<p><b>Windows.</b> Tracked events count in each run's recording window (the last "
+    "<code>track.t_evap_window</code> or <code>track.impact_window</code> of the run), or in "
+    "<code>--window t0:t1</code> when given. Snapshot figures (profiles, gas mid-plane) "
+    "average the snapshots in <code>--window</code>; without it every snapshot after t = 0, "
+    "so the start-up state (the initial lattice at the bed's initial temperature) is left "
+    "out. Each figure says what it averaged.</p>\n";
+
 static PetscErrorCode write_index(Report *R) {
   PetscFunctionBegin;
   char path[4200];
@@ -801,8 +980,10 @@ static PetscErrorCode write_index(Report *R) {
   SB_USER_CHECK(f, "%s: cannot write; check the output directory", path);
   fputs("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
         "<title>spraybed report</title>\n<style>body{font-family:sans-serif;max-width:80em;"
-        "margin:auto}img{max-width:100%;border:1px solid #ccc}td,th{padding:0 1em;text-align:"
-        "left}</style>\n</head>\n<body>\n<h1>spraybed report</h1>\n",
+        "margin:auto;line-height:1.4}img{max-width:100%;border:1px solid #ccc}td,th{padding:0 "
+        "1em;text-align:left}table{border-collapse:collapse}tr:nth-child(even){background:"
+        "#f4f4f4}.note{color:#444;font-size:90%}</style>\n</head>\n<body>\n<h1>spraybed "
+        "report</h1>\n",
         f);
   if (R->in->nrun) {
     fputs("<h2>Runs</h2>\n<table>\n<tr><th>name</th><th>directory</th><th>status</th></tr>\n", f);
@@ -817,7 +998,10 @@ static PetscErrorCode write_index(Report *R) {
       fputs("</td></tr>\n", f);
     }
     fputs("</table>\n", f);
+    write_params(R, f);
+    write_stats(R, f);
   }
+  fputs(explain_html, f);
   fputs("<h2>Figures</h2>\n", f);
   for (int i = 0; i < R->nmade; i++) {
     Made *m = &R->made[i];
@@ -831,10 +1015,25 @@ static PetscErrorCode write_index(Report *R) {
             "<a href=\"%s.svg\">SVG</a> | <a href=\"%s.png\">PNG</a> | ",
             m->name, m->name, m->name, m->name, m->name);
     if (m->data[0]) fprintf(f, "<a href=\"%s\">CSV</a> | ", m->data);
-    fputs("series: ", f);
+    int runs = 1; /* are the curves the runs? */
+    for (int s = 0; s < m->nseries; s++) {
+      int is = 0;
+      for (int r = 0; r < R->in->nrun; r++)
+        is |= !strcmp(m->series[s], R->names[r]);
+      runs &= is;
+    }
+    fputs(runs && R->in->nrun ? (m->nseries > 1 ? "runs: " : "run: ") : "shown: ", f);
     for (int s = 0; s < m->nseries; s++) {
       fputs(s ? ", " : "", f);
       html(f, m->series[s]);
+    }
+    if (m->note[0]) {
+      char t[512];
+      snprintf(t, sizeof t, "%s", m->note);
+      plain(t);
+      fputs("<br><span class=\"note\">", f);
+      html(f, t);
+      fputs("</span>", f);
     }
     fputs("</p>\n", f);
   }
@@ -877,6 +1076,7 @@ static PetscErrorCode write_index(Report *R) {
     snprintf(file, sizeof file, "%s.png", m->name);
     sb_json_string(j, "png", file);
     if (m->data[0]) sb_json_string(j, "data", m->data);
+    if (m->note[0]) sb_json_string(j, "note", m->note);
     sb_json_begin_array(j, "series");
     for (int s = 0; s < m->nseries; s++)
       sb_json_string(j, NULL, m->series[s]);
@@ -934,7 +1134,8 @@ PetscErrorCode sb_report_make(const SbReportInput *in, const char *out) {
   R->in = in;
   R->out = out;
   R->names = calloc((size_t)(in->nrun ? in->nrun : 1), sizeof *R->names);
-  PetscErrorCode ierr = R->names ? 0 : PETSC_ERR_MEM;
+  R->stat = calloc((size_t)(in->nrun ? in->nrun : 1), sizeof *R->stat);
+  PetscErrorCode ierr = R->names && R->stat ? 0 : PETSC_ERR_MEM;
   if (!ierr) run_names(in, R->names);
   if (!ierr && in->nrun) ierr = monitors(R);
   if (!ierr && in->nrun) ierr = tracked(R);
@@ -943,6 +1144,7 @@ PetscErrorCode sb_report_make(const SbReportInput *in, const char *out) {
     ierr = parity(R, k);
   if (!ierr) ierr = write_index(R);
   free(R->names);
+  free(R->stat);
   free(R);
   PetscCheck(ierr != PETSC_ERR_MEM, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
   PetscCall(ierr);

@@ -295,6 +295,14 @@ static void draw_panel(const SbPanel *P, int legend) {
   }
   plcol0(1);
   plvsta();
+  { /* room on the left for the y label beside tick numbers of up to 6 characters */
+    PLFLT x0, x1, y0, y1, s0, s1, t0, t1;
+    plgvpd(&x0, &x1, &y0, &y1); /* the standard viewport, page coordinates */
+    plvpor(0, 1, 0, 1);
+    plgvpd(&s0, &s1, &t0, &t1); /* the subpage, page coordinates */
+    plvpor((x0 - s0) / (s1 - s0) + 0.03, (x1 - s0) / (s1 - s0), (y0 - t0) / (t1 - t0),
+           (y1 - t0) / (t1 - t0));
+  }
   plwind(r[0], r[1], r[2], r[3]);
   plwidth(1.0);
   plbox(P->no_xticks ? "bc" : "bcnst", 0.0, 0, "bcnstv", 0.0, 0);

@@ -226,9 +226,11 @@ static PetscErrorCode monitors(Report *R) {
     PetscCall(sb_csv_destroy(&c));
   }
   for (int k = 0; k < 2; k++) {
-    if (f[k]->panel[0].nseries)
+    if (f[k]->panel[0].nseries) {
       PetscCall(emit(R, f[k]));
-    else
+      note(R, "a time series: every row of each run's monitors.csv, the whole run (no window "
+              "applies)");
+    } else
       missing(R, fig[k], NULL, "no run has the monitor column");
     PetscCall(sb_figure_destroy(&f[k]));
   }
@@ -759,6 +761,8 @@ static PetscErrorCode parity(Report *R, int k) {
       ierr = sb_figure_add(f, 0, "measurements", SB_SERIES_POINTS, c->nrow, meas, pred);
       if (!ierr) ierr = sb_figure_add(f, 0, "median of each id", SB_SERIES_POINTS, nmed, mx, my);
       if (!ierr) ierr = emit(R, f);
+      if (!ierr)
+        note(R, "every row of the table and the median of each id's replicates (no time window)");
     }
   }
   if (f) PetscCall(sb_figure_destroy(&f));
@@ -1011,7 +1015,7 @@ static PetscErrorCode write_index(Report *R) {
     fprintf(f, "<h3 id=\"%s\">", m->name);
     html(f, t);
     fprintf(f,
-            "</h3>\n<p><a href=\"%s.svg\"><img src=\"%s.svg\" alt=\"%s\"></a><br>"
+            "</h3>\n<p><a href=\"%s.png\"><img src=\"%s.png\" alt=\"%s\"></a><br>"
             "<a href=\"%s.svg\">SVG</a> | <a href=\"%s.png\">PNG</a> | ",
             m->name, m->name, m->name, m->name, m->name);
     if (m->data[0]) fprintf(f, "<a href=\"%s\">CSV</a> | ", m->data);

@@ -300,13 +300,14 @@ static void draw_panel(const SbPanel *P, int legend) {
     plgvpd(&x0, &x1, &y0, &y1); /* the standard viewport, page coordinates */
     plvpor(0, 1, 0, 1);
     plgvpd(&s0, &s1, &t0, &t1); /* the subpage, page coordinates */
-    plvpor((x0 - s0) / (s1 - s0) + 0.03, (x1 - s0) / (s1 - s0), (y0 - t0) / (t1 - t0),
+    plvpor((x0 - s0) / (s1 - s0) + 0.05, (x1 - s0) / (s1 - s0), (y0 - t0) / (t1 - t0),
            (y1 - t0) / (t1 - t0));
   }
   plwind(r[0], r[1], r[2], r[3]);
   plwidth(1.0);
   plbox(P->no_xticks ? "bc" : "bcnst", 0.0, 0, "bcnstv", 0.0, 0);
-  pllab(P->xlabel, P->ylabel, P->title);
+  pllab(P->xlabel, "", P->title);
+  plmtex("l", 5.2, 0.5, 0.5, P->ylabel); /* clear of tick numbers of 5 characters */
   if (P->identity) {
     PLFLT x[2] = {r[0], r[1]};
     pllsty(2);

@@ -66,7 +66,7 @@ for q in ("dist-t_evap", "dist-x_s_imp", "dist-v_imp", "moments"):
 html = open(f"{out}/index.html").read()
 assert html.count('class="missing"') == len(doc["missing"]), "index.html lists every missing figure"
 for f in figs.values():
-    assert f'src="{f["svg"]}"' in html
+    assert f'src="{f["png"]}"' in html and f'href="{f["svg"]}"' in html
 print(f"     {len(doc['missing'])} missing entries, all in index.html")
 PY
 python3 - "$tmp/out" <<'PY' && pass "axis labels with units" || bad "axis labels"

@@ -275,7 +275,7 @@ static void test_report(void **state) {
   sb_jsonread_destroy(&doc);
   snprintf(path, sizeof path, "grep -c 'class=\"missing\"' %s/index.html | grep -qx 6", out);
   assert_int_equal(system(path), 0);
-  snprintf(path, sizeof path, "grep -q 'img src=\"moments.svg\"' %s/index.html", out);
+  snprintf(path, sizeof path, "grep -q 'img src=\"moments.png\"' %s/index.html", out);
   assert_int_equal(system(path), 0);
   if (!getenv("SB_KEEP")) {
     snprintf(path, sizeof path, "rm -rf %s", root);

@@ -24,10 +24,12 @@
  * M_s, M_s_mean, m_surface, m_surface_mean, surface_water, or a name with "water" or
  * "liquid" and with "surface", "parcel" or "particle".  K is drawn in degC, kg in ug.
  * Profiles: DIR/particles_*.h5 (src/io/sb_snapshot_particles.h: position n x 3, and
- * temperature, m_surface of n), every snapshot (or those whose time in DIR/particles.xmf
- * lies in the window), 40 slices of x between the smallest and largest particle x; the
- * mean of the particles in each slice over those snapshots.  Gas: DIR/gas_*.h5 with their
- * .xmf files (src/io/sb_snapshot_gas.h), timed by the .xmf.
+ * temperature, m_surface of n), the snapshots whose time (the file's attribute) lies in
+ * the window (default: every one after t = 0, the start-up left out), 40 slices of x
+ * between the smallest and largest particle x; the mean of the particles in each slice
+ * over those snapshots.  Gas: DIR/gas_*.h5 (src/io/sb_snapshot_gas.h), timed by their
+ * attributes, the same window.  index.html also holds each run's key case parameters
+ * (DIR/resolved.cfg), a table of the tracked statistics and an explanation of them.
  * A figure a run cannot give is listed as missing with the reason (in index.html and in
  * figures.json), never dropped silently.  Reads files only.
  */
@@ -43,8 +45,8 @@ typedef struct {
   const char *id_col; /* id column of the tables (default "id") */
   int nbins;          /* histogram bins (default 40) */
   int window_set;     /* simulated-time window [t0, t1] (s) for the tracked quantities and */
-  double window[2];   /* the snapshots (timed by particles.xmf); default: the run's windows,
-                       * every snapshot */
+  double window[2];   /* the snapshots; default: the run's windows, every snapshot after
+                       * t = 0 */
 } SbReportInput;
 
 /* Writes OUT/<figure>.svg, OUT/<figure>.png, OUT/index.html and OUT/figures.json

@@ -173,7 +173,7 @@ PetscErrorCode sb_cmd_report(int argc, char **argv);
   "                      model's feature columns, its target and an id column --id) (Fig.\n"       \
   "                      18, 19)\n"                                                                \
   "--window t0:t1 (simulated time, units allowed) restricts the tracked events and the\n"          \
-  "snapshots (default: the windows each run recorded, every snapshot).\n"                          \
+  "snapshots (default: the windows each run recorded, every snapshot after t = 0).\n"             \
   "Every figure a run cannot give is listed under 'Missing figures' with the reason;\n"            \
   "OUT/figures.json lists figures, their series and what is missing.  See docs/report.md.\n"
 

@@ -4,7 +4,10 @@
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config petsc-dev libhdf5-openmpi-dev libconfig-dev
       libudunits2-dev libgsl-dev libplplot-dev libcmocka-dev openmpi-bin zlib1g-dev python3
-      python3-pandas python3-h5py)  # python3-pandas, python3-h5py: tests/cli/track_pandas.sh
+      plplot-driver-cairo
+      # the tests that open the outputs where users look: tests/cli/track_pandas.sh
+      # (pandas, h5py), tests/cli/paraview.sh, report_browser.sh
+      python3-pandas python3-h5py paraview python3-paraview chromium)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -6,9 +6,10 @@
 # impact) and the moments pandas computes over the recorded windows with `spraybed stats`
 # (the summaries, 1e-12).  A second run records the windows only and every 3rd impact:
 # the file says so (recorded, stride), pandas reads it the same way and stats refuses a
-# window reaching before what the files hold.  Skips (exit 77) without pandas or h5py.
+# window reaching before what the files hold.  Skips (exit 77, ctest: "Skipped") when the
+# python (SB_PYTHON, default /usr/bin/python3) lacks pandas or h5py.
 source "$(dirname "$0")/lib/prelude.bash"
-PY=/usr/bin/python3
+PY=${SB_PYTHON:-/usr/bin/python3} # Debian's, where python3-pandas and python3-h5py install
 if ! "$PY" -c "import pandas, h5py" 2>/dev/null; then
   echo "SKIP: $PY cannot import pandas and h5py (apt-get install python3-pandas python3-h5py, or scripts/install-deps.sh)"
   exit 77

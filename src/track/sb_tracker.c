@@ -487,7 +487,7 @@ static PetscErrorCode tracker_resume(SbTracker tr, const SbTrackerSetup *s, SbCh
   PetscFunctionBegin;
   const SbTrackOptions *o = s->options;
   double top[SB_TRACK_NQ] = {o->hist_t_evap_max, 1, o->hist_v_imp_max};
-  long long format = 0;
+  long long format = 1; /* checkpoints of format 1 did not say */
   if (sb_checkpoint_has(ck, "track/format"))
     PetscCall(sb_checkpoint_read_long(ck, "track/format", &format));
   SB_USER_CHECK(format == SB_TRACK_VERSION,

@@ -4,7 +4,7 @@
 # (default 0.1 s), wall time per coupled step split into DEM, coupling and gas
 # (timings.json), then extrapolated by counts to the GF3 lab case (Table 2, ID 4) and the
 # GF25 pilot case at delta_CG = 4: DEM and coupling scale with parcels, gas with cells
-# (AMG-preconditioned CG: about linear), hours for the paper's 60 s.  The machine and its
+# (PFMG-preconditioned CG: about linear), hours for the paper's 60 s.  The machine and its
 # load go into the output: numbers from a shared machine are upper bounds.
 # With FULL_T=S (e.g. 0.01) the GF3 case (cases/validation/couple_gf3.cfg) and the GF25
 # 4-nozzle case without spray are then run themselves for S simulated seconds on NP ranks

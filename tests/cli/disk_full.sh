@@ -21,8 +21,10 @@ check "snapshot: exit 2, one line naming the file" "[ $rc -eq 2 ] && [ \$(errors
 check "snapshot: run.json failed with the reason" "grep -q '\"status\": \"failed\"' '$tmp/snap/run.json' && grep -q 'particles_00000.h5 (disk full' '$tmp/snap/run.json'"
 check "snapshot: the partial snapshot removed" "[ ! -e '$tmp/snap/particles_00000.h5' ] && clean '$tmp/snap'"
 
-# a small bed (776 parcels: a 90 kB particle snapshot) under the 314 kB gas snapshot
-run 200 "$tmp/gsnap" --set 'bed.mass=0.01 kg' --set 'time.snapshot_interval=0.01 s' --set 'time.checkpoint_interval=0 s'; rc=$?
+# a small bed (776 parcels: a 96 kB particle snapshot) under the 355 kB gas snapshot
+# (260 kB: the write that crosses the limit is a data write, which fails quietly; a lower
+# limit makes HDF5's metadata write past it and Open MPI print a line of its own)
+run 260 "$tmp/gsnap" --set 'bed.mass=0.01 kg' --set 'time.snapshot_interval=0.01 s' --set 'time.checkpoint_interval=0 s'; rc=$?
 check "gas snapshot: exit 2, one line naming the file" "[ $rc -eq 2 ] && [ \$(errors '$tmp/gsnap.err' | wc -l) -eq 1 ] && errors '$tmp/gsnap.err' | grep -q '^spraybed: error: cannot write .*gsnap/gas_000000.h5 (disk full?)'"
 check "gas snapshot: run.json failed, the partial snapshot removed" "grep -q '\"status\": \"failed\"' '$tmp/gsnap/run.json' && [ ! -e '$tmp/gsnap/gas_000000.h5' ] && clean '$tmp/gsnap'"
 

@@ -243,46 +243,46 @@ static PetscErrorCode sb_snap_view(PetscViewer v, Vec w, const char *name, const
   PetscFunctionReturn(0);
 }
 
+/* w = NaN in the cells that hold no gas (s->type known), for a field of ncomp components. */
+static PetscErrorCode sb_snap_blank(SbGasSnapshot s, Vec w, int ncomp, const char *name) {
+  const PetscScalar *ty;
+  PetscScalar *a;
+  PetscInt nty, nl;
+  PetscFunctionBegin;
+  PetscCall(VecGetLocalSize(s->type, &nty));
+  PetscCall(VecGetLocalSize(w, &nl));
+  PetscCheck(nl == nty * ncomp, PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
+             "field %s: another layout than the cell types", name);
+  PetscCall(VecGetArrayRead(s->type, &ty));
+  PetscCall(VecGetArray(w, &a));
+  for (PetscInt c = 0; c < nty; c++)
+    if (!sb_snapshot_cell_is_gas(PetscRealPart(ty[c])))
+      for (int d = 0; d < ncomp; d++)
+        a[c * ncomp + d] = NAN;
+  PetscCall(VecRestoreArray(w, &a));
+  PetscCall(VecRestoreArrayRead(s->type, &ty));
+  PetscFunctionReturn(0);
+}
+
 /* The fields (under their snapshot names, blanked outside the gas when the cell types are
  * known), the cell types, the time and the grid into an open viewer. */
 static PetscErrorCode sb_snap_fields(SbGasSnapshot s, PetscViewer v, int nf,
                                      const SbSnapshotField *fl, double t) {
   PetscFunctionBegin;
-  const PetscScalar *ty = NULL;
-  PetscInt nty = 0;
-  if (s->type) {
-    PetscCall(VecGetLocalSize(s->type, &nty));
-    PetscCall(VecGetArrayRead(s->type, &ty));
-  }
   for (int k = 0; k < nf; k++) {
     DM dm;
     Vec w;
-    PetscScalar *a;
-    PetscInt nl;
     PetscCall(VecGetDM(fl[k].v, &dm));
     PetscCheck(dm, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "field %s is not a vector of a DMDA",
                fl[k].name);
     PetscCall(DMGetGlobalVector(dm, &w));
-    PetscCall(VecCopy(fl[k].v, w));
-    if (ty) {
-      PetscCall(VecGetLocalSize(w, &nl));
-      PetscCheck(nl == nty * fl[k].ncomp, PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
-                 "field %s: another layout than the cell types", fl[k].name);
-      PetscCall(VecGetArray(w, &a));
-      for (PetscInt c = 0; c < nty; c++)
-        if (!sb_snapshot_cell_is_gas(PetscRealPart(ty[c])))
-          for (int d = 0; d < fl[k].ncomp; d++)
-            a[c * fl[k].ncomp + d] = NAN;
-      PetscCall(VecRestoreArray(w, &a));
-    }
-    PetscErrorCode ierr = sb_snap_view(v, w, fl[k].name, fl[k].units, fl[k].description);
+    PetscErrorCode ierr = VecCopy(fl[k].v, w);
+    if (!ierr && s->type) ierr = sb_snap_blank(s, w, fl[k].ncomp, fl[k].name);
+    if (!ierr) ierr = sb_snap_view(v, w, fl[k].name, fl[k].units, fl[k].description);
     PetscCall(DMRestoreGlobalVector(dm, &w));
     PetscCall(ierr);
   }
-  if (s->type) {
-    PetscCall(VecRestoreArrayRead(s->type, &ty));
-    PetscCall(sb_snap_view(v, s->type, "cell_type", "1", sb_snap_cell_desc));
-  }
+  if (s->type) PetscCall(sb_snap_view(v, s->type, "cell_type", "1", sb_snap_cell_desc));
   int cells[3] = {(int)s->n[0], (int)s->n[1], (int)s->n[2]};
   PetscCall(PetscViewerHDF5WriteAttribute(v, "/", "time", PETSC_DOUBLE, &t));
   PetscCall(PetscViewerHDF5WriteAttribute(v, "/", "time_units", PETSC_STRING, "s"));

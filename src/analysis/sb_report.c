@@ -103,6 +103,14 @@ static void window_text(const Report *R, char *buf, size_t n) {
     snprintf(buf, n, "default window: after t = 0, the start-up left out");
 }
 
+/* The same for a narrow panel. */
+static void window_text_short(const Report *R, char *buf, size_t n) {
+  if (R->in->window_set)
+    snprintf(buf, n, "window %g:%g s", R->in->window[0], R->in->window[1]);
+  else
+    snprintf(buf, n, "default window t > 0");
+}
+
 /* ---- monitors ---- */
 
 static int has(const char *hay, const char *needle) {
@@ -584,12 +592,13 @@ static PetscErrorCode gas_midplane(Report *R) {
         ierr = PETSC_ERR_MEM;
         break;
       }
-      char when[192], where[64];
+      char when[192], where[64], ws[80];
+      window_text_short(R, ws, sizeof ws);
       if (m->nsnap == 1)
-        snprintf(when, sizeof when, "instantaneous, t = %g s (%s)", m->t0, wt);
+        snprintf(when, sizeof when, "instantaneous, t = %g s (%s)", m->t0, ws);
       else
         snprintf(when, sizeof when, "mean of %d snapshots %g-%g s (%s)", m->nsnap, m->t0, m->t1,
-                 wt);
+                 ws);
       if (m->nlayer == 2)
         snprintf(where, sizeof where, "z = 0 m (mean of 2 layers)");
       else

@@ -138,7 +138,7 @@ assert struct.unpack(">II", png[16:24]) == (1200, 900), struct.unpack(">II", png
 svg = open(f"{d}/g-all/gas-midplane.svg").read()
 fills = re.findall(r'fill="(#[0-9A-Fa-f]{6})"', svg)
 assert len(fills) > 2 * (220 + 160) and len(set(fills)) > 40, (len(fills), len(set(fills)))
-dflt = "(default window: after t = 0, the start-up left out)"
+dflt = "(default window t > 0)"
 for t in ("gas: gas temperature, z = 0 m", "gas: vapour mass fraction, z = 0 m", "mean of 4 snapshots 0.005-0.02 s " + dflt,
           "even: gas temperature, z = 0 m (mean of 2 layers)", "instantaneous, t = 0.01 s " + dflt, "x [m]", "y (height) [m]"):
     assert t in texts, (t, texts)

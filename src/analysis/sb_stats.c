@@ -343,8 +343,8 @@ static int cmp_dry(const void *a, const void *b) {
 static PetscErrorCode finish_films(SbTrackRun run, SbRunStats *s, SbCollect *c, double t1) {
   PetscFunctionBegin;
   PetscCall(sb_track_run_films(run, &(long long){0}, &s->open_films, &s->open_known));
-  qsort(c->wet, c->nwet, sizeof *c->wet, cmp_wet);
-  qsort(c->dry, c->ndry, sizeof *c->dry, cmp_dry);
+  if (c->nwet) qsort(c->wet, c->nwet, sizeof *c->wet, cmp_wet);
+  if (c->ndry) qsort(c->dry, c->ndry, sizeof *c->dry, cmp_dry);
   size_t cap = c->nwet + c->ndry, n = 0, i = 0, j = 0;
   double *t = malloc(sizeof *t * (cap ? cap : 1));
   int *e = malloc(sizeof *e * (cap ? cap : 1));

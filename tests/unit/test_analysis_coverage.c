@@ -22,10 +22,10 @@
  * 93-97 % for 1000 trials, +-2.9 binomial SDs; the same 2.9 SDs for T trials:
  * 0.95 +- 2.9 sqrt(0.95 0.05 / T) (200 trials: 90.5-99.5 %).
  *
- * Usage: test_analysis_coverage [TRIALS] (default 200; scripts/validate-uncertainty.sh
- * runs 1000); test_analysis_coverage --write DIR N T M S SEED writes one such run, with
- * films (every 4th impact wets a particle that dries after an exponential lifetime of
- * mean 0.3 T, or is still wet at T), for tests/cli/fit_predict.sh.
+ * Usage: test_analysis_coverage [TRIALS] (default 200, 40 in the AddressSanitizer build;
+ * scripts/validate-uncertainty.sh runs 1000); test_analysis_coverage --write DIR N T M S SEED
+ * writes one such run, with films (every 4th impact wets a particle that dries after an exponential
+ * lifetime of mean 0.3 T, or is still wet at T), for tests/cli/fit_predict.sh.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -220,6 +220,12 @@ int main(int argc, char **argv) {
     return 0;
   }
   if (argc > 1) trials = atoi(argv[1]);
+#ifdef __SANITIZE_ADDRESS__
+  /* the sanitizer build checks the same code for memory errors on fewer trials (its band
+   * is wider accordingly); the 200-trial study runs in the plain build */
+  else
+    trials = 40;
+#endif
   if (trials < 1) trials = 200;
   PetscInitializeNoArguments();
   sb_error_install();

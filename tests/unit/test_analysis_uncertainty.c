@@ -1,7 +1,8 @@
 /* Uncertainty numerics (analysis/sb_uncertainty.h): the blocking standard error of the
  * mean of an AR(1) series against the analytic sigma^2 (1 + phi) / (n (1 - phi)); of
  * independent values against sigma^2 / n; Kaplan-Meier against a hand-computed example;
- * the restricted mean of censored exponential lifetimes against the truth. */
+ * the restricted mean of censored exponential lifetimes against the truth; the parts of
+ * a prediction interval combined (Welch-Satterthwaite) against hand values. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -10,7 +11,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "analysis/sb_model.h"
 #include "analysis/sb_uncertainty.h"
+#include <gsl/gsl_cdf.h>
 #include "core/sb_error.h"
 
 static unsigned long long rng_state;
@@ -186,14 +189,53 @@ static void test_km_exponential(void **state) {
   assert_true(fabs(f - p) < 3.29 * sd);
 }
 
+/* The interval's parts (sb_model.h): Welch-Satterthwaite by hand.
+ *   model 4 (dof 10) + run 1 (normal): V = 5, nu = 25 / (16 / 10) = 15.625;
+ *   with seeds 2 (k = 3, dof 2) > run 1: the seeds stand for the sampling,
+ *   V = 6, nu = 36 / (16 / 10 + 4 / 2) = 10;  seeds 0.5 < run 1: the run's part. */
+static void test_interval_combine(void **state) {
+  (void)state;
+  SbIntervalParts ip = {.level = 0.95,
+                        .value = 10,
+                        .has_model = 1,
+                        .var_model = 4,
+                        .dof_model = 10,
+                        .has_run = 1,
+                        .var_run = 1};
+  sb_interval_combine(&ip);
+  assert_true(fabs(ip.dof - 15.625) < 1e-12);
+  assert_true(fabs(ip.half - gsl_cdf_tdist_Pinv(0.975, 15.625) * sqrt(5)) < 1e-12);
+  assert_true(fabs(ip.half_model - gsl_cdf_tdist_Pinv(0.975, 10) * 2) < 1e-12);
+  assert_true(fabs(ip.half_run - gsl_cdf_ugaussian_Pinv(0.975)) < 1e-12);
+  assert_true(fabs(ip.lower - (10 - ip.half)) < 1e-12 && fabs(ip.upper - (10 + ip.half)) < 1e-12);
+  ip.has_seeds = 1;
+  ip.nseeds = 3;
+  ip.var_seeds = 2;
+  sb_interval_combine(&ip);
+  assert_true(ip.seeds_used && fabs(ip.dof - 10) < 1e-12);
+  assert_true(fabs(ip.half - gsl_cdf_tdist_Pinv(0.975, 10) * sqrt(6)) < 1e-12);
+  assert_true(fabs(ip.half_seeds - gsl_cdf_tdist_Pinv(0.975, 2) * sqrt(2)) < 1e-12);
+  ip.var_seeds = 0.5;
+  sb_interval_combine(&ip);
+  assert_true(!ip.seeds_used && fabs(ip.dof - 15.625) < 1e-12);
+  /* the run's part alone (a published model), with the blocking's degrees of freedom */
+  SbIntervalParts ir = {.level = 0.9, .value = 1, .has_run = 1, .var_run = 0.25, .dof_run = 30};
+  sb_interval_combine(&ir);
+  assert_true(fabs(ir.half - gsl_cdf_tdist_Pinv(0.95, 30) * 0.5) < 1e-12 &&
+              fabs(ir.dof - 30) < 1e-9);
+  /* nothing known: no interval */
+  SbIntervalParts none = {.level = 0.95, .value = 1};
+  sb_interval_combine(&none);
+  assert_true(isnan(none.half) && isnan(none.lower));
+}
+
 int main(void) {
   if (PetscInitializeNoArguments()) return 1;
   if (sb_error_install()) return 1;
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_blocking_ar1),
-      cmocka_unit_test(test_blocking_iid),
-      cmocka_unit_test(test_km_hand),
-      cmocka_unit_test(test_km_exponential),
+      cmocka_unit_test(test_blocking_ar1),     cmocka_unit_test(test_blocking_iid),
+      cmocka_unit_test(test_km_hand),          cmocka_unit_test(test_km_exponential),
+      cmocka_unit_test(test_interval_combine),
   };
   int rc = cmocka_run_group_tests(tests, NULL, NULL);
   PetscFinalize();

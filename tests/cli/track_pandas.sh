@@ -68,7 +68,10 @@ for q, col, frame, tcol in (("x_s_imp", "x_s", df, "t"), ("v_imp", "v", df, "t")
     print(f"  {q}: n {len(x)} mean {x.mean():.17g} (stats {st['mu0']:.17g}) var {mu1:.6g} (stats {st['mu1']:.6g})")
     check(f"{q}: pandas' n, mean, variance, third moment equal stats' ({st['source']})", ok)
 # rows against export (17 digits): t, x_s, v exact; the single-precision columns as float32
-rows = list(csv.DictReader(open(imp_csv)))
+# export's headers carry units ("t [s]"): the column names without them
+def plain(path):
+    return [{k.split(" [")[0]: v for k, v in r.items()} for r in csv.DictReader(open(path))]
+rows = plain(imp_csv)
 check("export has the same rows", len(rows) == len(df))
 for i in (0, len(df) - 1):
     r, d = rows[i], df.iloc[i]
@@ -76,7 +79,7 @@ for i in (0, len(df) - 1):
         and float(r["v"]) == d.v and int(r["wetting"]) == d.wetting \
         and all(np.float32(float(r[c])) == np.float32(d[c]) for c in ("mass", "x", "y", "z"))
     check(f"impact {i}: pandas row equals export's", same)
-drows = list(csv.DictReader(open(dry_csv)))
+drows = plain(dry_csv)
 if len(dry):
     r, d = drows[0], dry.iloc[0]
     check("dry-out 0: t_evap = t_dry - t_wet as export writes it",

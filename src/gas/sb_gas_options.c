@@ -112,7 +112,8 @@ PetscErrorCode sb_gas_read_options(SbCase c, SbGasOptions *o) {
                                   .min = 0,
                                   .max = 1,
                                   .help = "relative tolerance of the pressure solve (CG + "
-                                          "PFMG; -gas_ksp_* and -gas_pc_* options override)"},
+                                          "BoomerAMG; -gas_ksp_* and -gas_pc_* options, e.g. "
+                                          "-gas_pc_type pfmg, override)"},
                          &o->ksp_rtol));
   PetscInt every;
   PetscCall(sb_case_int(c,

@@ -115,13 +115,5 @@ PetscErrorCode sb_gas_read_options(SbCase c, SbGasOptions *o) {
                                           "BoomerAMG; -gas_ksp_* and -gas_pc_* options, e.g. "
                                           "-gas_pc_type pfmg, override)"},
                          &o->ksp_rtol));
-  PetscInt every;
-  PetscCall(sb_case_int(c,
-                        &(SbKey){.key = "gas.snapshot_every",
-                                 .def = "0",
-                                 .range = SB_NONNEG,
-                                 .help = "CFD steps between gas snapshots (HDF5 + XDMF); 0: none"},
-                        &every));
-  o->snapshot_every = (int)every;
   PetscFunctionReturn(0);
 }

@@ -21,7 +21,6 @@ typedef struct {
   char turbulence[16]; /* laminar | smagorinsky */
   double smagorinsky_cs;
   double ksp_rtol;    /* relative tolerance of the pressure solve */
-  int snapshot_every; /* CFD steps between gas snapshots (0: none) */
 } SbGasOptions;
 
 PetscErrorCode sb_gas_read_options(SbCase c, SbGasOptions *o);

@@ -11,6 +11,25 @@
 #include <stdio.h>
 #include <unistd.h>
 
+PetscErrorCode sb_cmd_parse_walltime(const char *v, double *sec) {
+  int h = 0, m = 0, n = 0;
+  double sx = 0;
+  PetscFunctionBegin;
+  /* HH:MM:SS (Slurm's form; also D-HH:MM:SS), or MM:SS */
+  int d = 0;
+  if (sscanf(v, "%d-%d:%d:%lf%n", &d, &h, &m, &sx, &n) == 4 && !v[n])
+    *sec = ((d * 24.0 + h) * 60 + m) * 60 + sx;
+  else if (sscanf(v, "%d:%d:%lf%n", &h, &m, &sx, &n) == 3 && !v[n])
+    *sec = (h * 60.0 + m) * 60 + sx;
+  else if (sscanf(v, "%d:%lf%n", &m, &sx, &n) == 2 && !v[n])
+    *sec = m * 60.0 + sx;
+  else
+    *sec = -1;
+  SB_USER_CHECK(*sec > 0 && h >= 0 && m >= 0 && sx >= 0 && d >= 0,
+                "--walltime %s: give the wall-clock limit as HH:MM:SS (e.g. 23:50:00)", v);
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode sb_cmd_run(int argc, char **argv) {
   const char *path = NULL, *out = NULL, *restart = NULL;
   char rpath[PETSC_MAX_PATH_LEN + 16];
@@ -20,8 +39,9 @@ PetscErrorCode sb_cmd_run(int argc, char **argv) {
   SbSetup s;
   SbRunDir rd;
   PetscErrorCode err;
-  char dflt[256];
+  char dflt[256], wt[64];
   PetscFunctionBegin;
+  sb_run_walltime_start(); /* the limit counts from here */
   for (int i = 1; i < argc; i++) {
     const char *v;
     if (sb_arg_flag(argv, i, "--force"))
@@ -33,6 +53,13 @@ PetscErrorCode sb_cmd_run(int argc, char **argv) {
     } else if (sb_arg_value(argc, argv, &i, "--restart", &v)) {
       SB_ARG_NEED("run", "--restart", v);
       restart = v;
+    } else if (sb_arg_value(argc, argv, &i, "--walltime", &v)) {
+      SB_ARG_NEED("run", "--walltime", v);
+      double sec;
+      PetscCall(sb_cmd_parse_walltime(v, &sec));
+      SB_USER_CHECK(sets.n < SB_MAX_SETS, "too many --set options (at most %d)", SB_MAX_SETS);
+      snprintf(wt, sizeof wt, "time.walltime=%.17g s", sec);
+      sets.v[sets.n++] = wt;
     } else if (sb_arg_set(argc, argv, &i, &sets, &err))
       PetscCall(err);
     else if (argv[i][0] != '-' && !path)
@@ -44,11 +71,6 @@ PetscErrorCode sb_cmd_run(int argc, char **argv) {
     SB_USER_CHECK(!path && !out && !force,
                   "run --restart DIR continues the run in DIR with DIR/restart.cfg; give no case "
                   "file, -o or --force");
-    PetscMPIInt size;
-    PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
-    SB_USER_CHECK(size == 1,
-                  "--restart is serial for now (checkpoints are): run it without mpirun -np %d",
-                  (int)size);
     snprintf(rpath, sizeof rpath, "%s/restart.cfg", restart);
     SB_USER_CHECK(!access(rpath, R_OK), "%s is not a run directory (no restart.cfg) to restart",
                   restart);

@@ -178,6 +178,9 @@ PetscErrorCode sb_cmd_report(int argc, char **argv);
   "OUT/figures.json lists figures, their series and what is missing.  See docs/report.md.\n"
 
 PetscErrorCode sb_cmd_run(int argc, char **argv);
+/* A wall-clock limit HH:MM:SS (or D-HH:MM:SS, MM:SS) in seconds (run and campaign
+ * --walltime). */
+PetscErrorCode sb_cmd_parse_walltime(const char *v, double *sec);
 #define SB_RUN_USAGE                                                                               \
   "usage: spraybed run CASE [-o DIR] [--set KEY=VALUE]... [--force]\n"                             \
   "       spraybed run --restart DIR [--set time.end=...]\n\n"                                     \

@@ -9,7 +9,13 @@
 #include <unistd.h>
 
 static volatile sig_atomic_t sb_stop_signal;
-static struct sigaction sb_old_int, sb_old_term;
+static struct sigaction sb_old_int, sb_old_term, sb_old_usr1;
+static int sb_agreed_signal;  /* the signal every rank acts on (after sb_run_control_due) */
+static double sb_run_w0 = -1; /* wall clock at the start of the command (the wall-time limit) */
+
+void sb_run_walltime_start(void) {
+  if (sb_run_w0 < 0) sb_run_w0 = sb_wtime();
+}
 
 static void sb_on_signal(int sig) {
   sb_stop_signal = sig;
@@ -22,21 +28,28 @@ void sb_run_signals_catch(void) {
   sigemptyset(&sa.sa_mask);
   sa.sa_flags = SA_RESTART;
   sb_stop_signal = 0;
+  sb_agreed_signal = 0;
   sigaction(SIGINT, &sa, &sb_old_int);
   sigaction(SIGTERM, &sa, &sb_old_term);
+  sigaction(SIGUSR1, &sa, &sb_old_usr1);
 }
 
 void sb_run_signals_restore(void) {
   sigaction(SIGINT, &sb_old_int, NULL);
   sigaction(SIGTERM, &sb_old_term, NULL);
+  sigaction(SIGUSR1, &sb_old_usr1, NULL);
 }
 
 int sb_run_signal(void) {
-  return (int)sb_stop_signal;
+  return sb_agreed_signal ? sb_agreed_signal : (int)sb_stop_signal;
 }
 
 const char *sb_run_signal_name(int sig) {
-  return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal";
+  return sig == SIGINT            ? "SIGINT"
+         : sig == SIGTERM         ? "SIGTERM"
+         : sig == SIGUSR1         ? "SIGUSR1"
+         : sig == SB_RUN_WALLTIME ? "the wall-time limit"
+                                  : "a signal";
 }
 
 PetscErrorCode sb_run_control_setup(const SbSetup *s, const char *dir, double dt,
@@ -53,24 +66,52 @@ PetscErrorCode sb_run_control_setup(const SbSetup *s, const char *dir, double dt
   rc->last = -1;
   rc->max_overlap = s->time.max_overlap;
   rc->max_cfl = s->time.max_cfl;
+  rc->walltime = s->time.walltime;
   PetscMPIInt size;
   PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
   rc->serial = size == 1;
-  if (!rc->serial && (rc->every > 0 || rc->wall > 0))
-    sb_warn("checkpoints are serial for now: with %d ranks none is written", (int)size);
+  rc->w_step = sb_wtime();
+  sb_run_walltime_start();
   PetscFunctionReturn(0);
 }
 
-int sb_run_control_due(SbRunControl *rc, long long n) {
-  if (!rc->serial) return 0;
-  if (sb_stop_signal) return 2;
-  if (rc->every > 0 && n % rc->every == 0) return 1;
-  if (rc->wall > 0 && sb_wtime() - rc->w_last >= rc->wall) return 1;
-  return 0;
+double sb_run_walltime_margin(const SbRunControl *rc) {
+  /* twice the longest checkpoint so far (before the first: ten of the longest steps, at
+   * least 1 s), three of the longest steps, and 1 s for the files written at the end */
+  double ck = rc->ck_cost > 0 ? rc->ck_cost : PetscMax(1.0, 10 * rc->step_cost);
+  return 2 * ck + 3 * rc->step_cost + 1.0;
+}
+
+PetscErrorCode sb_run_control_due(SbRunControl *rc, long long n, int *due) {
+  PetscFunctionBegin;
+  double now = sb_wtime();
+  if (now - rc->w_step > rc->step_cost) rc->step_cost = now - rc->w_step;
+  rc->w_step = now;
+  /* what each rank saw (its signal; rank 0's clocks decide the wall-clock ones), agreed
+   * over all ranks every step: they act on the same step */
+  int rank = 0, loc[3] = {(int)sb_stop_signal, 0, 0}, all[3];
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  if (rank == 0) {
+    loc[1] = rc->wall > 0 && now - rc->w_last >= rc->wall;
+    loc[2] = rc->walltime > 0 && now - sb_run_w0 + sb_run_walltime_margin(rc) >= rc->walltime;
+  }
+  if (rc->serial)
+    memcpy(all, loc, sizeof all);
+  else
+    PetscCallMPI(MPI_Allreduce(loc, all, 3, MPI_INT, MPI_MAX, PETSC_COMM_WORLD));
+  *due = 0;
+  if (all[0])
+    sb_agreed_signal = all[0], *due = 2;
+  else if (all[2])
+    sb_agreed_signal = SB_RUN_WALLTIME, *due = 2;
+  else if ((rc->every > 0 && n % rc->every == 0) || all[1])
+    *due = 1;
+  PetscFunctionReturn(0);
 }
 
 PetscErrorCode sb_run_checkpoint_begin(SbRunControl *rc, long long n, double t, SbCheckpoint *ck) {
   PetscFunctionBegin;
+  rc->w_ck = sb_wtime();
   PetscCall(sb_checkpoint_open_write(rc->dir, n, ck));
   PetscErrorCode ierr = sb_checkpoint_write_long(*ck, "run/step", n);
   if (!ierr) ierr = sb_checkpoint_write_double(*ck, "run/time", t);
@@ -86,6 +127,8 @@ PetscErrorCode sb_run_checkpoint_end(SbRunControl *rc, SbCheckpoint *ck) {
   PetscCall(sb_checkpoint_prune(rc->dir, rc->keep));
   rc->last = n;
   rc->w_last = sb_wtime();
+  if (rc->w_last - rc->w_ck > rc->ck_cost) rc->ck_cost = rc->w_last - rc->w_ck;
+  rc->w_step = rc->w_last; /* the checkpoint is not a step's cost */
   PetscFunctionReturn(0);
 }
 
@@ -98,7 +141,19 @@ PetscErrorCode sb_run_checkpoint_open(const char *dir, SbCheckpoint *ck, long lo
   PetscFunctionReturn(0);
 }
 
+static PetscErrorCode sb_run_monitors_resume_0(const char *path, double t, double dt, FILE **out);
+
 PetscErrorCode sb_run_monitors_resume(const char *path, double t, double dt, FILE **out) {
+  int rank;
+  PetscFunctionBegin;
+  *out = NULL;
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  PetscErrorCode ierr = rank == 0 ? sb_run_monitors_resume_0(path, t, dt, out) : 0;
+  PetscCall(sb_checkpoint_agree(PETSC_COMM_WORLD, ierr));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode sb_run_monitors_resume_0(const char *path, double t, double dt, FILE **out) {
   PetscFunctionBegin;
   FILE *f = fopen(path, "r");
   SB_USER_CHECK(f, "cannot read %s to continue it; a restart needs the run's monitors.csv", path);
@@ -239,5 +294,25 @@ PetscErrorCode sb_run_guard_gas(const SbRunControl *rc, SbGas gas, long long n) 
                 "time.max_cfl = %g: reduce gas.timestep (now %g s) or the gas velocities "
                 "(nozzle air, gas.flow_rate)",
                 n, n * rc->dt, cfl, rc->max_cfl, rc->dt);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_run_checkpoint_check_ranks(SbCheckpoint ck) {
+  PetscMPIInt size;
+  PetscFunctionBegin;
+  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
+  SB_USER_CHECK(sb_checkpoint_ranks(ck) == size,
+                "checkpoint %s was written on %d ranks: continue it with mpirun -np %d",
+                sb_checkpoint_path(ck), sb_checkpoint_ranks(ck), sb_checkpoint_ranks(ck));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_run_checkpoint_check_end(SbCheckpoint ck, const char *dir, long long n,
+                                           long long total, double dt) {
+  PetscFunctionBegin;
+  SB_USER_CHECK(n < total,
+                "the run in %s is finished: its checkpoint %s is at t = %g s, time.end = %g s; "
+                "to continue it, raise the end: spraybed run --restart %s --set time.end=\"T s\"",
+                dir, sb_checkpoint_path(ck), n * dt, total * dt, dir);
   PetscFunctionReturn(0);
 }

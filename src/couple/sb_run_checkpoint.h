@@ -11,8 +11,12 @@
  * particle overlap above time.max_overlap of the diameter, a non-finite gas field, the
  * gas' outflow Courant number above time.max_cfl; each stops the run with a one-line
  * user error naming the step, the particle or cell and the likely cause; the
- * checkpoints written so far stay.  Checkpoints are serial: with more ranks none is
- * written (a warning) and signals keep their default action.
+ * checkpoints written so far stay.  On several ranks every rank writes its own part
+ * (io/sb_checkpoint.h); a signal caught by any rank, and rank 0's wall clock, are agreed
+ * over all ranks after every step (one small MPI_Allreduce), so all act on the same step.
+ * SIGINT, SIGTERM and SIGUSR1 (which mpirun forwards) stop the run with a checkpoint, and
+ * so does time.walltime (run --walltime) before the limit, with a margin from the measured
+ * cost of a checkpoint and of a step.
  */
 #pragma once
 #include "couple/sb_setup.h"
@@ -30,12 +34,23 @@ typedef struct {
   long long last; /* step of the last checkpoint, -1: none */
   double dt;
   double max_overlap, max_cfl;
-  int serial; /* one rank: checkpoints and signals handled (else neither, with a warning) */
+  int serial;               /* one rank: no agreement needed */
+  double walltime;          /* s of wall clock for the command (0: none) */
+  double w_step, step_cost; /* wall clock of the last step's end; the longest step so far */
+  double w_ck, ck_cost;     /* start of the checkpoint being written; the longest so far */
 } SbRunControl;
 
+/* The "signal" of a run stopped by its wall-time limit (sb_run_signal, sb_run_signal_name). */
+#define SB_RUN_WALLTIME 1000
+
 PetscErrorCode sb_run_control_setup(const SbSetup *s, const char *dir, double dt, SbRunControl *rc);
-/* Why a checkpoint is due after step n: 0 none, 1 schedule or wall clock, 2 a signal. */
-int sb_run_control_due(SbRunControl *rc, long long n);
+/* Why a checkpoint is due after step n: 0 none, 1 schedule or wall clock, 2 a signal or
+ * the wall-time limit (then the run stops).  Collective: the same on every rank. */
+PetscErrorCode sb_run_control_due(SbRunControl *rc, long long n, int *due);
+/* The margin kept before the wall-time limit, s. */
+double sb_run_walltime_margin(const SbRunControl *rc);
+/* Start the wall clock of the wall-time limit (the first call counts). */
+void sb_run_walltime_start(void);
 /* Open checkpoint n (run/step, run/time written) and, after the modules wrote theirs,
  * commit it and drop the old ones. */
 PetscErrorCode sb_run_checkpoint_begin(SbRunControl *rc, long long n, double t, SbCheckpoint *ck);
@@ -43,14 +58,22 @@ PetscErrorCode sb_run_checkpoint_end(SbRunControl *rc, SbCheckpoint *ck);
 /* The latest complete checkpoint of dir, its step and time. */
 PetscErrorCode sb_run_checkpoint_open(const char *dir, SbCheckpoint *ck, long long *n, double *t);
 
+/* A user error unless ck was written on as many ranks as run now. */
+PetscErrorCode sb_run_checkpoint_check_ranks(SbCheckpoint ck);
+/* A user error when checkpoint step n is the end of the run (total steps): a restart of a
+ * finished run names time.end. */
+PetscErrorCode sb_run_checkpoint_check_end(SbCheckpoint ck, const char *dir, long long n,
+                                           long long total, double dt);
+
 /* monitors.csv opened for writing by rank 0 (*f NULL on the others); a failure to open it
  * stops every rank.  Collective. */
 PetscErrorCode sb_run_monitors_create(const char *path, FILE **f);
 /* monitors.csv of a restart: drop the rows after time t (+ half a step), open to append. */
 PetscErrorCode sb_run_monitors_resume(const char *path, double t, double dt, FILE **f);
 
-/* SIGINT/SIGTERM set a flag (sb_run_signal: the signal, 0 none) instead of ending the
- * process; restore puts the previous handlers back. */
+/* SIGINT/SIGTERM/SIGUSR1 set a flag (sb_run_signal: the signal every rank agreed on, or
+ * SB_RUN_WALLTIME; 0 none) instead of ending the process; restore puts the previous
+ * handlers back. */
 void sb_run_signals_catch(void);
 void sb_run_signals_restore(void);
 int sb_run_signal(void);

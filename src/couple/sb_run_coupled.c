@@ -165,11 +165,12 @@ static PetscErrorCode sb_run_print_balance(SbSpray spray, const char *dir) {
 }
 
 /* Checkpoint after step n: DEM, coupling, gas, the snapshot series, spray and tracker. */
-static PetscErrorCode sb_run_coupled_checkpoint_fill(SbCheckpoint ck, SbCouple cpl, SbSpray spray,
-                                                     SbTracker tracker, SbParticleSnapshot snap,
-                                                     SbGasOut *gout) {
+static PetscErrorCode sb_run_coupled_checkpoint_fill(SbCheckpoint ck, SbCouple cpl, SbDemMpi mp,
+                                                     SbSpray spray, SbTracker tracker,
+                                                     SbParticleSnapshot snap, SbGasOut *gout) {
   PetscFunctionBegin;
   PetscCall(sb_dem_checkpoint_write(sb_couple_dem(cpl), ck));
+  if (mp) PetscCall(sb_dem_mpi_checkpoint_write(mp, ck));
   PetscCall(sb_couple_checkpoint_write(cpl, ck));
   PetscCall(sb_gas_checkpoint_write(sb_couple_gas(cpl), ck));
   PetscCall(sb_snapshot_particles_checkpoint_write(snap, ck, "snapshots/particles"));
@@ -179,14 +180,16 @@ static PetscErrorCode sb_run_coupled_checkpoint_fill(SbCheckpoint ck, SbCouple c
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode sb_run_coupled_checkpoint(SbRunControl *rc, SbCouple cpl, SbSpray spray,
-                                                SbTracker tracker, SbParticleSnapshot snap,
-                                                SbGasOut *gout, long long n) {
+static PetscErrorCode sb_run_coupled_checkpoint(SbRunControl *rc, SbCouple cpl, SbDemMpi mp,
+                                                SbSpray spray, SbTracker tracker,
+                                                SbParticleSnapshot snap, SbGasOut *gout,
+                                                long long n) {
   SbCheckpoint ck;
   PetscFunctionBegin;
   PetscCall(sb_run_checkpoint_begin(rc, n, n * rc->dt, &ck));
-  PetscErrorCode ierr = sb_run_coupled_checkpoint_fill(ck, cpl, spray, tracker, snap, gout);
-  if (ierr) sb_checkpoint_abandon(&ck); /* no .tmp left, no open file at exit */
+  PetscErrorCode ierr = sb_run_coupled_checkpoint_fill(ck, cpl, mp, spray, tracker, snap, gout);
+  ierr = sb_checkpoint_agree(PETSC_COMM_WORLD, ierr); /* a rank that failed fails them all */
+  if (ierr) sb_checkpoint_abandon(&ck);               /* no .tmp left, no open file at exit */
   PetscCall(ierr);
   if (spray) PetscCall(sb_run_write_balance(spray, rc->dir, n * rc->dt));
   PetscCall(sb_run_checkpoint_end(rc, &ck));
@@ -195,10 +198,12 @@ static PetscErrorCode sb_run_coupled_checkpoint(SbRunControl *rc, SbCouple cpl, 
 
 /* The state of checkpoint ck into the freshly built run (DEM first: the coupling
  * recomputes the void fraction from its particles, then the gas takes its own). */
-static PetscErrorCode sb_run_coupled_restore(SbCheckpoint ck, SbCouple cpl, SbSpray spray,
-                                             SbParticleSnapshot snap, SbGasOut *gout) {
+static PetscErrorCode sb_run_coupled_restore(SbCheckpoint ck, SbCouple cpl, SbDemMpi mp,
+                                             SbSpray spray, SbParticleSnapshot snap,
+                                             SbGasOut *gout) {
   PetscFunctionBegin;
   PetscCall(sb_dem_checkpoint_read(sb_couple_dem(cpl), ck));
+  if (mp) PetscCall(sb_dem_mpi_checkpoint_read(mp, ck));
   PetscCall(sb_couple_checkpoint_read(cpl, ck));
   PetscCall(sb_gas_checkpoint_read(sb_couple_gas(cpl), ck));
   PetscCall(sb_snapshot_particles_checkpoint_read(snap, ck, "snapshots/particles"));
@@ -223,9 +228,6 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
   PetscFunctionBegin;
   PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
   PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
-  SB_USER_CHECK(!restart || size == 1,
-                "--restart is serial for now (checkpoints are): run it without mpirun -np %d",
-                size);
   const double dt = s->gas.timestep, dt_dem = s->dem.timestep;
   long long sub = llround(dt / dt_dem);
   SB_USER_CHECK(sub >= 1 && fabs(sub * dt_dem - dt) <= 1e-9 * dt,
@@ -316,11 +318,15 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
     SbCheckpoint ck;
     double t_ck;
     PetscCall(sb_run_checkpoint_open(dir, &ck, &n0, &t_ck));
+    PetscCall(sb_run_checkpoint_check_ranks(ck));
+    PetscCall(sb_run_checkpoint_check_end(ck, dir, n0, total, dt));
     PetscCall(sb_run_spray_create(s, dir, gas, dem, mp, ck, &tracker, &spray));
     if (spray) sb_couple_set_source_hook(cpl, sb_run_spray_hook, spray);
-    PetscCall(sb_run_coupled_restore(ck, cpl, spray, snap, &gout));
+    PetscCall(sb_run_coupled_restore(ck, cpl, mp, spray, snap, &gout));
     PetscCall(sb_checkpoint_close(&ck));
     PetscCall(sb_run_monitors_resume(path, t_ck, dt, &mon));
+    nsnap = sb_snapshot_particles_count(snap); /* rank 0 keeps the series */
+    PetscCallMPI(MPI_Bcast(&nsnap, 1, MPI_INT, 0, PETSC_COMM_WORLD));
     rc.last = n0;
   } else {
     PetscCall(sb_run_spray_create(s, dir, gas, dem, mp, NULL, &tracker, &spray));
@@ -340,7 +346,7 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
     }
   }
   PetscCall(sb_progress_create("cfd-dem", total * dt, "s simulated", &pg));
-  if (rc.serial) sb_run_signals_catch();
+  sb_run_signals_catch();
   PetscErrorCode ierr = 0;
   double t_after = 0;
   res->interrupted = 0;
@@ -359,16 +365,17 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
       ierr = sb_run_dem_snapshot(snap, dem, mp, &nsnap);
       if (!ierr) ierr = sb_gas_out_write(&gout, gas, n * dt);
     }
-    int due = sb_run_control_due(&rc, n);
-    if (!ierr && rc.serial && (due || n == total))
-      ierr = sb_run_coupled_checkpoint(&rc, cpl, spray, tracker, snap, &gout, n);
+    int due = 0;
+    if (!ierr) ierr = sb_run_control_due(&rc, n, &due); /* the same on every rank */
+    if (!ierr && (due || n == total))
+      ierr = sb_run_coupled_checkpoint(&rc, cpl, mp, spray, tracker, snap, &gout, n);
     if (!ierr) ierr = sb_progress_update(pg, n * dt);
     if (due == 2 && n < total) { /* a signal after the last step: the run is finished */
       res->interrupted = sb_run_signal();
       break;
     }
   }
-  if (rc.serial) sb_run_signals_restore();
+  sb_run_signals_restore();
   if (mon) fclose(mon);
   PetscCall(ierr);
   PetscCall(sb_progress_destroy(&pg));
@@ -398,11 +405,14 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
         res->parcels, res->cells, res->steps, sub, res->t_end, res->wall, tot.t_dem / ns,
         res->t_couple / ns, tot.t_gas / ns);
   if (tj) fclose(tj);
-  if (spray) {
+  /* interrupted: the checkpoint wrote balance.json; the events are checked at the end
+   * of the continued run (a scheduler gives little time after its signal) */
+  if (spray && !res->interrupted) {
     PetscCall(sb_run_write_balance(spray, dir, total * dt));
     PetscCall(sb_run_print_balance(spray, dir));
     if (tracker) sb_tracker_set_open_films(tracker, sb_spray_open_films(spray));
   }
+  if (tracker && res->interrupted) PetscCall(sb_tracker_destroy(&tracker));
   if (tracker) {
     /* the recorded events account for every deposit (the acceptance of issue 6) */
     SbSprayTotals st;

@@ -186,13 +186,15 @@ static PetscErrorCode monitor_row(FILE *f, SbDem dem, SbDemMpi mp) {
 }
 
 /* Checkpoint after step n: the DEM and the snapshot series (sb_run_checkpoint.h). */
-static PetscErrorCode dem_checkpoint(SbRunControl *rc, SbDem dem, SbParticleSnapshot snap,
-                                     long long n) {
+static PetscErrorCode dem_checkpoint(SbRunControl *rc, SbDem dem, SbDemMpi mp,
+                                     SbParticleSnapshot snap, long long n) {
   SbCheckpoint ck;
   PetscFunctionBegin;
   PetscCall(sb_run_checkpoint_begin(rc, n, sb_dem_time(dem), &ck));
   PetscErrorCode ierr = sb_dem_checkpoint_write(dem, ck);
+  if (!ierr && mp) ierr = sb_dem_mpi_checkpoint_write(mp, ck);
   if (!ierr) ierr = sb_snapshot_particles_checkpoint_write(snap, ck, "snapshots/particles");
+  ierr = sb_checkpoint_agree(PETSC_COMM_WORLD, ierr);
   if (ierr) sb_checkpoint_abandon(&ck); /* no .tmp left, no open file at exit */
   PetscCall(ierr);
   PetscCall(sb_run_checkpoint_end(rc, &ck));
@@ -259,9 +261,6 @@ PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, PetscBool restart,
   memset(res, 0, sizeof *res);
   PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
   PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
-  SB_USER_CHECK(!restart || size == 1,
-                "--restart is serial for now (checkpoints are): run it without mpirun -np %d",
-                size);
   PetscCall(sb_run_dem_build(s, &dem));
   double dt = s->dem.timestep, t_end = s->time.end;
   double dt_r = sb_dem_rayleigh_dt(dem);
@@ -279,14 +278,20 @@ PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, PetscBool restart,
       s->time.snapshot_interval > 0 ? llround(s->time.snapshot_interval / dt) : 0;
   if (every_mon < 1) every_mon = total > 0 ? total : 1;
   long long done = 0;
-  if (restart) { /* serial (above) */
+  if (restart) {
     SbCheckpoint ck;
     double t_ck;
     PetscCall(sb_run_checkpoint_open(dir, &ck, &done, &t_ck));
+    PetscCall(sb_run_checkpoint_check_ranks(ck));
+    PetscCall(sb_run_checkpoint_check_end(ck, dir, done, total, dt));
+    if (mp) PetscCall(sb_dem_mpi_distribute(mp)); /* then replaced by the checkpoint's */
     PetscCall(sb_dem_checkpoint_read(dem, ck));
+    if (mp) PetscCall(sb_dem_mpi_checkpoint_read(mp, ck));
     PetscCall(sb_snapshot_particles_checkpoint_read(snap, ck, "snapshots/particles"));
     PetscCall(sb_checkpoint_close(&ck));
     PetscCall(sb_run_monitors_resume(path, t_ck, dt, &mon));
+    nsnap = sb_snapshot_particles_count(snap); /* rank 0 keeps the series */
+    PetscCallMPI(MPI_Bcast(&nsnap, 1, MPI_INT, 0, PETSC_COMM_WORLD));
     rc.last = done;
   } else {
     PetscCall(sb_run_monitors_create(path, &mon));
@@ -313,21 +318,13 @@ PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, PetscBool restart,
     if (every_snap > 0) PetscCall(sb_run_dem_snapshot(snap, dem, mp, &nsnap));
   }
   PetscCall(sb_progress_create("dem", t_end, "s simulated", &pg));
-  if (rc.serial) sb_run_signals_catch();
-  /* Serial: one step at a time, the guards and a signal act after the step they concern.
-   * Several ranks (no checkpoints, no signal handling): stretches up to the next monitor
-   * row or snapshot, each sb_dem_run costing a synchronisation; the guards after each. */
+  sb_run_signals_catch();
+  /* One step at a time: the guards, a signal and the wall-time limit act after the step
+   * they concern (on several ranks each step already synchronises the halos; the guards
+   * and the signal add two small reductions). */
   PetscErrorCode ierr = 0;
   while (!ierr && done < total) {
     long long next = done + 1;
-    if (mp) {
-      next = (done / every_mon + 1) * every_mon;
-      if (every_snap > 0) {
-        long long ns = (done / every_snap + 1) * every_snap;
-        if (ns < next) next = ns;
-      }
-      if (next > total) next = total;
-    }
     ierr = sb_dem_run(dem, next - done);
     if (ierr) break;
     done = next;
@@ -338,15 +335,16 @@ PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, PetscBool restart,
       ierr = sb_run_dem_snapshot(snap, dem, mp, &nsnap);
     if (!ierr && done == total && (every_snap == 0 || total % every_snap != 0))
       ierr = sb_run_dem_snapshot(snap, dem, mp, &nsnap);
-    int due = sb_run_control_due(&rc, done);
-    if (!ierr && rc.serial && (due || done == total)) ierr = dem_checkpoint(&rc, dem, snap, done);
+    int due = 0;
+    if (!ierr) ierr = sb_run_control_due(&rc, done, &due); /* the same on every rank */
+    if (!ierr && (due || done == total)) ierr = dem_checkpoint(&rc, dem, mp, snap, done);
     if (!ierr) ierr = sb_progress_update(pg, sb_dem_time(dem));
     if (due == 2 && done < total) { /* a signal after the last step: the run is finished */
       res->interrupted = sb_run_signal();
       break;
     }
   }
-  if (rc.serial) sb_run_signals_restore();
+  sb_run_signals_restore();
   if (mon) fclose(mon);
   PetscCall(ierr);
   PetscCall(sb_progress_destroy(&pg));

@@ -46,6 +46,14 @@ static PetscErrorCode sb_setup_read_time(SbCase c, SbTimeOptions *t) {
                                  .help = "checkpoints kept in the run directory (the newest)"},
                         &t->checkpoint_keep));
   PetscCall(sb_case_real(c,
+                         &(SbKey){.key = "time.walltime",
+                                  .unit = "s",
+                                  .def = "0 s",
+                                  .range = SB_NONNEG,
+                                  .help = "wall-clock limit of the command: checkpoint and stop "
+                                          "before it (run --walltime HH:MM:SS); 0: none"},
+                         &t->walltime));
+  PetscCall(sb_case_real(c,
                          &(SbKey){.key = "time.max_overlap",
                                   .def = "0.1",
                                   .range = SB_POSITIVE,

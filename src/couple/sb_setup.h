@@ -18,6 +18,7 @@ typedef struct {
   double checkpoint_interval; /* s simulated, 0: none */
   double checkpoint_wall;     /* s wall clock, 0: none */
   PetscInt checkpoint_keep;   /* newest checkpoints kept */
+  double walltime;            /* s wall clock of the command, 0: no limit */
   double max_overlap;         /* guard: overlap / diameter */
   double max_cfl;             /* guard: gas outflow Courant number */
 } SbTimeOptions;

@@ -45,11 +45,11 @@ PetscErrorCode sb_dem_checkpoint_write(SbDem dem, SbCheckpoint ck) {
   SbParticles *p = sb_dem_particles(dem);
   SbDemState st;
   PetscFunctionBegin;
-  PetscCheck(p->n_halo == 0, PETSC_COMM_SELF, PETSC_ERR_SUP,
-             "DEM checkpoints are serial: the store holds halo entries");
   sb_dem_state_view(dem, &st);
-  const size_t n = (size_t)p->n_owned, ns = n * SB_WALL_SLOTS;
-  PetscCall(sb_checkpoint_write_long(ck, "dem/n", (long long)n));
+  /* on several ranks the halo copies too (the list refers to them), after the owned */
+  const size_t n = (size_t)(p->n_owned + p->n_halo), ns = n * SB_WALL_SLOTS;
+  PetscCall(sb_checkpoint_write_long(ck, "dem/n", (long long)p->n_owned));
+  PetscCall(sb_checkpoint_write_long(ck, "dem/n_halo", (long long)p->n_halo));
   PetscCall(sb_checkpoint_write_long(ck, "dem/next_id", (long long)p->next_id));
   PetscCall(sb_checkpoint_write_int64(ck, "dem/id", n, p->id));
   SbDemArray arr[SB_DEM_NARRAYS];
@@ -112,7 +112,7 @@ PetscErrorCode sb_dem_checkpoint_write(SbDem dem, SbCheckpoint ck) {
 
 PetscErrorCode sb_dem_checkpoint_read(SbDem dem, SbCheckpoint ck) {
   SbDemState st;
-  long long n, ln, next_id;
+  long long n, nh, ln, next_id;
   size_t np;
   double sc[NSC];
   PetscFunctionBegin;
@@ -127,11 +127,14 @@ PetscErrorCode sb_dem_checkpoint_read(SbDem dem, SbCheckpoint ck) {
                 "checkpoint %s: %g walls, the case builds %d; restart with the run's own case",
                 sb_checkpoint_path(ck), sc[7], sb_dem_n_walls(dem));
   PetscCall(sb_checkpoint_read_long(ck, "dem/n", &n));
+  PetscCall(sb_checkpoint_read_long(ck, "dem/n_halo", &nh));
   PetscCall(sb_checkpoint_read_long(ck, "dem/next_id", &next_id));
-  SB_USER_CHECK(n >= 0 && n < 2000000000LL, "checkpoint %s: bad particle count %lld",
-                sb_checkpoint_path(ck), n);
-  PetscCall(sb_dem_particles_resize(dem, (int)n));
+  SB_USER_CHECK(n >= 0 && nh >= 0 && n + nh < 2000000000LL,
+                "checkpoint %s: bad particle count %lld + %lld", sb_checkpoint_path(ck), n, nh);
   SbParticles *p = sb_dem_particles(dem);
+  p->n_halo = 0; /* the checkpoint's entries replace the store's, halo copies included */
+  PetscCall(sb_dem_particles_resize(dem, (int)(n + nh)));
+  n += nh;
   const size_t un = (size_t)n, ns = un * SB_WALL_SLOTS;
   p->next_id = next_id;
   PetscCall(sb_checkpoint_read_int64(ck, "dem/id", un, p->id));
@@ -193,5 +196,7 @@ PetscErrorCode sb_dem_checkpoint_read(SbDem dem, SbCheckpoint ck) {
   PetscCall(PetscFree3(st.nb_j, st.nb_touch, st.pairs));
   PetscCall(PetscFree2(st.x0, st.wall_mask));
   PetscCall(ierr);
+  p->n_owned = (int)(n - nh);
+  p->n_halo = (int)nh;
   PetscFunctionReturn(0);
 }

@@ -1,6 +1,7 @@
 #include "dem/sb_dem_mpi.h"
 #include "core/sb_error.h"
 #include "core/sb_log.h"
+#include "io/sb_checkpoint.h"
 #include <math.h>
 #include <stddef.h>
 #include <stdlib.h>
@@ -795,4 +796,76 @@ void sb_dem_gathered_free(SbDemGathered *g) {
   free(g->m_surface);
   free(g->m_solid);
   memset(g, 0, sizeof *g);
+}
+
+/* ---- checkpoints (docs/checkpoint.md): the halo pattern of the last rebuild ---- */
+
+PetscErrorCode sb_dem_mpi_checkpoint_write(SbDemMpi m, SbCheckpoint ck) {
+  PetscFunctionBegin;
+  const int ns = m->send_off ? m->send_off[m->nsend] : 0;
+  const int nr = m->recv_off ? m->recv_off[m->nrecv] : 0;
+  int head[6] = {m->size, m->first, m->replicated, m->nsend, m->nrecv, 0};
+  PetscCall(sb_checkpoint_write_ints(ck, "dem_mpi/head", 6, head));
+  PetscCall(sb_checkpoint_write_ints(ck, "dem_mpi/send_rank", (size_t)m->nsend, m->send_rank));
+  PetscCall(sb_checkpoint_write_ints(ck, "dem_mpi/send_off", m->send_off ? (size_t)m->nsend + 1 : 0,
+                                     m->send_off));
+  PetscCall(sb_checkpoint_write_ints(ck, "dem_mpi/send_idx", (size_t)ns, m->send_idx));
+  PetscCall(sb_checkpoint_write_int64(ck, "dem_mpi/send_id", (size_t)ns, m->send_id));
+  PetscCall(sb_checkpoint_write_ints(ck, "dem_mpi/recv_rank", (size_t)m->nrecv, m->recv_rank));
+  PetscCall(sb_checkpoint_write_ints(ck, "dem_mpi/recv_off", m->recv_off ? (size_t)m->nrecv + 1 : 0,
+                                     m->recv_off));
+  PetscCall(sb_checkpoint_write_ints(ck, "dem_mpi/recv_idx", (size_t)nr, m->recv_idx));
+  PetscCall(sb_checkpoint_write_int64(ck, "dem_mpi/recv_id", (size_t)nr, m->recv_id));
+  int64_t c[4] = {m->cnt.rebuilds, m->cnt.migrated, m->cnt.halo_sent, m->cnt.refreshes};
+  PetscCall(sb_checkpoint_write_int64(ck, "dem_mpi/counters", 4, c));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_dem_mpi_checkpoint_read(SbDemMpi m, SbCheckpoint ck) {
+  int head[6];
+  size_t n;
+  PetscFunctionBegin;
+  PetscCall(sb_checkpoint_read_ints(ck, "dem_mpi/head", 6, head));
+  SB_USER_CHECK(head[0] == m->size, "checkpoint %s was written on %d ranks, this run has %d",
+                sb_checkpoint_path(ck), head[0], m->size);
+  m->first = head[1];
+  m->replicated = head[2];
+  m->nsend = head[3];
+  m->nrecv = head[4];
+  PetscCall(sb_checkpoint_size(ck, "dem_mpi/send_off", &n));
+  GROW(m->send_rank, m->nsend);
+  GROW(m->send_off, m->nsend + 1);
+  GROW(m->recv_rank, m->nrecv);
+  GROW(m->recv_off, m->nrecv + 1);
+  m->send_off[0] = m->recv_off[0] = 0;
+  PetscCall(sb_checkpoint_read_ints(ck, "dem_mpi/send_rank", (size_t)m->nsend, m->send_rank));
+  if (n) PetscCall(sb_checkpoint_read_ints(ck, "dem_mpi/send_off", n, m->send_off));
+  PetscCall(sb_checkpoint_size(ck, "dem_mpi/recv_off", &n));
+  PetscCall(sb_checkpoint_read_ints(ck, "dem_mpi/recv_rank", (size_t)m->nrecv, m->recv_rank));
+  if (n) PetscCall(sb_checkpoint_read_ints(ck, "dem_mpi/recv_off", n, m->recv_off));
+  const int ns = m->send_off[m->nsend], nr = m->recv_off[m->nrecv];
+  SbParticles *p = sb_dem_particles(m->dem);
+  SB_USER_CHECK(ns >= 0 && nr == p->n_halo, "checkpoint %s: damaged halo pattern",
+                sb_checkpoint_path(ck));
+  GROW(m->send_idx, ns);
+  GROW(m->send_id, ns);
+  GROW(m->recv_idx, nr);
+  GROW(m->recv_id, nr);
+  PetscCall(sb_checkpoint_read_ints(ck, "dem_mpi/send_idx", (size_t)ns, m->send_idx));
+  PetscCall(sb_checkpoint_read_int64(ck, "dem_mpi/send_id", (size_t)ns, m->send_id));
+  PetscCall(sb_checkpoint_read_ints(ck, "dem_mpi/recv_idx", (size_t)nr, m->recv_idx));
+  PetscCall(sb_checkpoint_read_int64(ck, "dem_mpi/recv_id", (size_t)nr, m->recv_id));
+  for (int q = 0; q < ns; q++)
+    SB_USER_CHECK(m->send_idx[q] >= 0 && m->send_idx[q] < p->n_owned,
+                  "checkpoint %s: damaged halo pattern", sb_checkpoint_path(ck));
+  for (int q = 0; q < nr; q++)
+    SB_USER_CHECK(m->recv_idx[q] >= p->n_owned && m->recv_idx[q] < p->n_owned + p->n_halo,
+                  "checkpoint %s: damaged halo pattern", sb_checkpoint_path(ck));
+  GROW(m->sbuf, 9 * (size_t)ns);
+  GROW(m->rbuf, 9 * (size_t)nr);
+  GROW(m->req, m->nsend + m->nrecv);
+  int64_t c[4];
+  PetscCall(sb_checkpoint_read_int64(ck, "dem_mpi/counters", 4, c));
+  m->cnt.rebuilds = c[0], m->cnt.migrated = c[1], m->cnt.halo_sent = c[2], m->cnt.refreshes = c[3];
+  PetscFunctionReturn(0);
 }

@@ -84,4 +84,12 @@ typedef struct {
   double *radius, *temperature, *m_surface, *m_solid;
 } SbDemGathered;
 PetscErrorCode sb_dem_mpi_gather(SbDemMpi m, SbDemGathered *g);
+
+/* Checkpoints (docs/checkpoint.md), group "dem_mpi/": the halo pattern of the last
+ * rebuild (which owned entries are copied to which rank, which entries are copies), so
+ * that a restart on as many ranks refreshes the same halo copies and continues bit for
+ * bit.  Read after sb_dem_checkpoint_read (the entries, halo copies included). */
+typedef struct SbCheckpoint_ *SbCheckpoint;
+PetscErrorCode sb_dem_mpi_checkpoint_write(SbDemMpi m, SbCheckpoint ck);
+PetscErrorCode sb_dem_mpi_checkpoint_read(SbDemMpi m, SbCheckpoint ck);
 void sb_dem_gathered_free(SbDemGathered *g);

@@ -6,7 +6,9 @@
  * last set up from: the restored KSP sets it up from that matrix, so the lagged
  * preconditioner, and with it every later pressure solve, is the original's bit for bit.
  * Wall-clock totals (wall_step, wall_pressure) are the process' own and not stored.
- * Serial: the local (ghosted) vectors of one rank are the whole grid. */
+ * On several ranks each rank writes its own (ghosted local or owned global) arrays and
+ * its rows of the matrix, in its own file: a restart on as many ranks reads them back
+ * into the same decomposition. */
 #include "core/sb_error.h"
 #include "gas/sb_gas_private.h"
 #include "io/sb_checkpoint.h"
@@ -92,11 +94,8 @@ static int sb_gas_ck_vecs(SbGas g, SbGasCkVec out[10]) {
 #define SB_GAS_CK_NSC 14
 
 PetscErrorCode sb_gas_checkpoint_write(SbGas g, SbCheckpoint ck) {
-  PetscMPIInt size;
   SbGasCkVec v[10];
   PetscFunctionBegin;
-  PetscCallMPI(MPI_Comm_size(g->grid->comm, &size));
-  PetscCheck(size == 1, g->grid->comm, PETSC_ERR_SUP, "gas checkpoints are serial");
   int nv = sb_gas_ck_vecs(g, v);
   for (int q = 0; q < nv; q++)
     PetscCall(sb_ck_vec_write(ck, v[q].name, v[q].v));
@@ -122,17 +121,21 @@ PetscErrorCode sb_gas_checkpoint_write(SbGas g, SbCheckpoint ck) {
   PetscCall(sb_checkpoint_write_doubles(ck, "gas/monitor", SB_GAS_MONITOR_N, mon));
   PetscCall(sb_checkpoint_write_doubles(ck, "gas/point_sources", 10 * (size_t)g->nps,
                                         (const double *)g->ps));
-  /* the preconditioner's matrix, row by row (serial: all rows) */
-  PetscInt nrows = 0, nnz = 0;
+  /* the preconditioner's matrix, row by row (this rank's rows, global columns) */
+  PetscInt nrows = 0, nnz = 0, r0 = 0, r1 = 0, M = 0;
   if (g->Apc) {
-    PetscCall(MatGetSize(g->Apc, &nrows, NULL));
-    for (PetscInt r = 0; r < nrows; r++) {
+    PetscCall(MatGetSize(g->Apc, &M, NULL));
+    PetscCall(MatGetOwnershipRange(g->Apc, &r0, &r1));
+    nrows = r1 - r0;
+    for (PetscInt r = r0; r < r1; r++) {
       PetscInt nc;
       PetscCall(MatGetRow(g->Apc, r, &nc, NULL, NULL));
       nnz += nc;
       PetscCall(MatRestoreRow(g->Apc, r, &nc, NULL, NULL));
     }
   }
+  int64_t range[3] = {(int64_t)r0, (int64_t)r1, (int64_t)M};
+  PetscCall(sb_checkpoint_write_int64(ck, "gas/pc_matrix_range", 3, range));
   int *cnt, *col;
   double *val;
   PetscCall(PetscMalloc3(nrows + 1, &cnt, nnz + 1, &col, nnz + 1, &val));
@@ -141,13 +144,13 @@ PetscErrorCode sb_gas_checkpoint_write(SbGas g, SbCheckpoint ck) {
     PetscInt nc;
     const PetscInt *c;
     const PetscScalar *a;
-    PetscCall(MatGetRow(g->Apc, r, &nc, &c, &a));
+    PetscCall(MatGetRow(g->Apc, r0 + r, &nc, &c, &a));
     cnt[r] = (int)nc;
     for (PetscInt q = 0; q < nc; q++, o++) {
       col[o] = (int)c[q];
       val[o] = a[q];
     }
-    PetscCall(MatRestoreRow(g->Apc, r, &nc, &c, &a));
+    PetscCall(MatRestoreRow(g->Apc, r0 + r, &nc, &c, &a));
   }
   PetscErrorCode ierr = sb_checkpoint_write_ints(ck, "gas/pc_matrix_rows", (size_t)nrows, cnt);
   if (!ierr) ierr = sb_checkpoint_write_ints(ck, "gas/pc_matrix_cols", (size_t)nnz, col);
@@ -158,12 +161,9 @@ PetscErrorCode sb_gas_checkpoint_write(SbGas g, SbCheckpoint ck) {
 }
 
 PetscErrorCode sb_gas_checkpoint_read(SbGas g, SbCheckpoint ck) {
-  PetscMPIInt size;
   SbGasCkVec v[10];
   double sc[SB_GAS_CK_NSC], mon[SB_GAS_MONITOR_N];
   PetscFunctionBegin;
-  PetscCallMPI(MPI_Comm_size(g->grid->comm, &size));
-  SB_USER_CHECK(size == 1, "a restart is serial for now; run it without mpirun -np %d", (int)size);
   int nv = sb_gas_ck_vecs(g, v);
   for (int q = 0; q < nv; q++)
     PetscCall(sb_ck_vec_read(ck, v[q].name, v[q].v));
@@ -203,13 +203,22 @@ PetscErrorCode sb_gas_checkpoint_read(SbGas g, SbCheckpoint ck) {
   size_t nrows, nnz;
   PetscCall(sb_checkpoint_size(ck, "gas/pc_matrix_rows", &nrows));
   PetscCall(sb_checkpoint_size(ck, "gas/pc_matrix_cols", &nnz));
+  int64_t range[3];
+  PetscCall(sb_checkpoint_read_int64(ck, "gas/pc_matrix_range", 3, range));
   PetscCall(MatDestroy(&g->Apc));
-  if (nrows == 0) PetscFunctionReturn(0);
-  PetscInt M;
+  /* every rank has its rows, or none has (no preconditioner set up yet) */
+  int any = nrows > 0 || range[2] > 0, all;
+  PetscCallMPI(MPI_Allreduce(&any, &all, 1, MPI_INT, MPI_MAX, g->grid->comm));
+  if (!all) PetscFunctionReturn(0);
+  PetscInt M, r0, r1;
   PetscCall(MatGetSize(g->A, &M, NULL));
-  SB_USER_CHECK((size_t)M == nrows,
-                "checkpoint %s: pressure matrix of %zu rows, the grid has %" PetscInt_FMT,
-                sb_checkpoint_path(ck), nrows, M);
+  PetscCall(MatGetOwnershipRange(g->A, &r0, &r1));
+  SB_USER_CHECK(
+      range[2] == M && range[0] == r0 && range[1] == r1 && (size_t)(r1 - r0) == nrows,
+      "checkpoint %s: pressure matrix rows %lld to %lld of %lld, this run has %" PetscInt_FMT
+      " to %" PetscInt_FMT " of %" PetscInt_FMT "; restart with the run's own case",
+      sb_checkpoint_path(ck), (long long)range[0], (long long)range[1], (long long)range[2], r0, r1,
+      M);
   int *cnt, *col;
   double *val;
   PetscCall(PetscMalloc3(nrows, &cnt, nnz + 1, &col, nnz + 1, &val));
@@ -218,7 +227,7 @@ PetscErrorCode sb_gas_checkpoint_read(SbGas g, SbCheckpoint ck) {
   if (!ierr) ierr = sb_checkpoint_read_doubles(ck, "gas/pc_matrix_vals", nnz, val);
   size_t o = 0;
   for (size_t r = 0; !ierr && r < nrows; r++) {
-    PetscInt row = (PetscInt)r, cols[64];
+    PetscInt row = r0 + (PetscInt)r, cols[64];
     SB_USER_CHECK(cnt[r] >= 0 && cnt[r] <= 64 && o + (size_t)cnt[r] <= nnz,
                   "checkpoint %s: damaged pressure matrix", sb_checkpoint_path(ck));
     for (int q = 0; q < cnt[r]; q++)

@@ -6,9 +6,18 @@
  * `complete` = 1 is written last.  Each module serialises its own state into named
  * datasets ("dem/x", "gas/C", ...; a '/' makes groups), one-dimensional arrays of
  * doubles, 64-bit integers, ints or bytes, written exactly (no conversion), so that
- * reading them back gives the same bits.  Scalars are arrays of length 1.
- * Serial: one rank writes and reads (the run refuses more).  docs/checkpoint.md lists
- * the datasets of each module and how a new module adds its own.
+ * reading them back gives the same bits.  Scalars are arrays of length 1.  Every
+ * dataset carries the checksum of its bytes (attribute `sum`), verified when it is read.
+ *
+ * On N ranks each rank writes its own state into its own file: rank 0 into
+ * checkpoint_<step>.h5, rank r > 0 into checkpoint_<step>.rank<r>.h5 (each .tmp, fsync,
+ * rename).  Rank 0's file is committed last, once every part is on disk, and holds the
+ * manifest: the rank count and each part's digest (a checksum of its datasets'
+ * checksums), so a checkpoint exists exactly when rank 0's file is complete, and a part
+ * left by another writing of the same step is recognised.  Opening, closing and pruning
+ * are collective on PETSC_COMM_WORLD; a failure on one rank fails every rank with that
+ * rank's message.  docs/checkpoint.md lists the datasets of each module and how a new
+ * module adds its own.
  */
 #pragma once
 #include <petscsys.h>
@@ -16,13 +25,28 @@
 
 typedef struct SbCheckpoint_ *SbCheckpoint;
 
-/* Begin checkpoint `step` in dir (as the .tmp name). */
+/* The checksum of `bytes` bytes (the datasets' `sum`). */
+uint64_t sb_checkpoint_checksum(const void *data, size_t bytes);
+/* Collective: 0 when ierr is 0 on every rank; else every rank fails with the message of
+ * the lowest rank that failed (a user error when that one was). */
+PetscErrorCode sb_checkpoint_agree(MPI_Comm comm, PetscErrorCode ierr);
+
+/* Begin checkpoint `step` in dir (as the .tmp name).  Collective. */
 PetscErrorCode sb_checkpoint_open_write(const char *dir, long long step, SbCheckpoint *ck);
-/* The latest complete checkpoint of dir (highest step whose file opens and is marked
- * complete); a user error when there is none. */
+/* The latest complete checkpoint of dir: the highest step whose manifest and parts are
+ * complete and whose every dataset matches its checksum (each skipped one is named in a
+ * warning); a user error naming the newest one's fault when there is none.  Collective.
+ * Opens this rank's part when the checkpoint was written on as many ranks as run now,
+ * else rank 0's file (sb_checkpoint_ranks says how many wrote it; the caller opens the
+ * parts it needs with sb_checkpoint_open_part). */
 PetscErrorCode sb_checkpoint_open_latest(const char *dir, SbCheckpoint *ck);
+/* The ranks that wrote checkpoint ck. */
+int sb_checkpoint_ranks(SbCheckpoint ck);
+/* Part r of the checkpoint ck was opened from (by open_latest), for reading.  Local. */
+PetscErrorCode sb_checkpoint_open_part(SbCheckpoint ck, int r, SbCheckpoint *part);
 PetscErrorCode sb_checkpoint_open_read(const char *path, SbCheckpoint *ck);
-/* Writing: mark complete, close, rename to the final name.  Reading: close. Sets NULL. */
+/* Writing: mark complete, close, rename to the final name (collective: the parts, then
+ * rank 0's file with the manifest).  Reading: close.  Sets NULL. */
 PetscErrorCode sb_checkpoint_close(SbCheckpoint *ck);
 /* Give up a checkpoint being written (after a failed write): close it, remove the .tmp
  * file; never fails.  Reading: close.  Sets NULL. */

@@ -7,6 +7,7 @@
 #include <fcntl.h>
 #include <dirent.h>
 #include <ftw.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,7 +23,70 @@ struct SbRunDir_ {
   char start[32], case_path[PETSC_MAX_PATH_LEN];
   char *cmdline;
   int reopened; /* a restart: case.cfg is the original's */
+  int locked;   /* rank 0 holds DIR/.spraybed.lock */
 };
+
+/* The marker in run.json by which --force recognises a directory spraybed wrote. */
+#define SB_RUNDIR_MARKER "\"marker\": \"spraybed run directory\""
+
+/* Whether dir/run.json is one spraybed wrote (holds the marker). */
+static int sb_rundir_is_ours(const char *dir) {
+  char rj[PETSC_MAX_PATH_LEN + 16], buf[65536];
+  snprintf(rj, sizeof rj, "%s/run.json", dir);
+  FILE *f = fopen(rj, "r");
+  if (!f) return 0;
+  size_t n = fread(buf, 1, sizeof buf - 1, f);
+  fclose(f);
+  buf[n] = 0;
+  return strstr(buf, SB_RUNDIR_MARKER) != NULL && strstr(buf, "\"program\": \"spraybed\"");
+}
+
+/* The lock of a run directory: DIR/.spraybed.lock, created exclusively, naming the
+ * process ("PID HOST").  0: taken; else msg says who holds it.  A lock whose process is
+ * gone (same host) is stale and taken over. */
+static int sb_rundir_lock(const char *dir, char *msg, size_t len) {
+  char path[PETSC_MAX_PATH_LEN + 32], host[256] = "?";
+  snprintf(path, sizeof path, "%s/.spraybed.lock", dir);
+  gethostname(host, sizeof host - 1);
+  for (int tries = 0; tries < 2; tries++) {
+    int fd = open(path, O_WRONLY | O_CREAT | O_EXCL, 0666);
+    if (fd >= 0) {
+      char txt[400];
+      int l = snprintf(txt, sizeof txt, "%ld %s\n", (long)getpid(), host);
+      ssize_t w = write(fd, txt, (size_t)l);
+      close(fd);
+      (void)w;
+      return 0;
+    }
+    if (errno != EEXIST) return 0; /* cannot lock (read-only?): the writes will say */
+    long pid = 0;
+    char who[256] = "";
+    FILE *f = fopen(path, "r");
+    if (f) {
+      if (fscanf(f, "%ld %255s", &pid, who) < 1) pid = 0;
+      fclose(f);
+    }
+    int alive = pid > 0 && (kill((pid_t)pid, 0) == 0 || errno == EPERM);
+    if (pid > 0 && !strcmp(who, host) && !alive) {
+      unlink(path); /* stale: its process is gone */
+      continue;
+    }
+    snprintf(msg, len,
+             "%s is in use by spraybed process %ld on %s (%s); wait for that run to end or stop "
+             "it (remove the lock file only if no run writes there)",
+             dir, pid, who[0] ? who : "?", path);
+    return 1;
+  }
+  return 0;
+}
+
+static void sb_rundir_unlock(SbRunDir rd) {
+  if (!rd->locked) return;
+  char path[PETSC_MAX_PATH_LEN + 32];
+  snprintf(path, sizeof path, "%s/.spraybed.lock", rd->path);
+  unlink(path);
+  rd->locked = 0;
+}
 
 static void sb_now(char *buf, size_t n) {
   time_t t = time(NULL);
@@ -74,13 +138,16 @@ PetscErrorCode sb_rundir_create(const char *dir, PetscBool force, SbRunDir *rd) 
   snprintf((*rd)->path, sizeof(*rd)->path, "%s", dir);
   MPI_Comm_rank(PETSC_COMM_WORLD, &(*rd)->rank);
   int bad = 0;
-  char msg[PETSC_MAX_PATH_LEN + 200] = "";
+  char msg[PETSC_MAX_PATH_LEN + 400] = "";
   if ((*rd)->rank == 0) {
     struct stat st;
     if (!stat(dir, &st)) {
       if (!S_ISDIR(st.st_mode)) {
         bad = 1;
         snprintf(msg, sizeof msg, "%s exists and is not a directory; choose another -o", dir);
+      } else if (!sb_dir_empty(dir) && force && sb_rundir_is_ours(dir) &&
+                 sb_rundir_lock(dir, msg, sizeof msg)) {
+        bad = 1; /* another run writes there */
       } else if (!sb_dir_empty(dir)) {
         char rj[PETSC_MAX_PATH_LEN + 16];
         snprintf(rj, sizeof rj, "%s/run.json", dir);
@@ -89,11 +156,11 @@ PetscErrorCode sb_rundir_create(const char *dir, PetscBool force, SbRunDir *rd) 
           snprintf(msg, sizeof msg,
                    "%s already holds files; choose another -o or add --force to replace the run",
                    dir);
-        } else if (access(rj, F_OK)) {
+        } else if (!sb_rundir_is_ours(dir)) {
           bad = 1;
           snprintf(msg, sizeof msg,
-                   "%s is not a spraybed run directory (no run.json); --force will not delete it",
-                   dir);
+                   "%s is not a spraybed run directory (%s); --force will not delete it", dir,
+                   access(rj, F_OK) ? "no run.json" : "its run.json was not written by spraybed");
         } else if (nftw(dir, sb_rm_entry, 16, FTW_DEPTH | FTW_PHYS)) {
           bad = 1;
           snprintf(msg, sizeof msg, "%s: cannot remove the old run (%s)", dir, strerror(errno));
@@ -105,6 +172,8 @@ PetscErrorCode sb_rundir_create(const char *dir, PetscBool force, SbRunDir *rd) 
                "cannot create run directory %s (%s); check the path and permissions", dir,
                strerror(errno));
     }
+    if (!bad && sb_rundir_lock(dir, msg, sizeof msg)) bad = 1;
+    if (!bad) (*rd)->locked = 1;
     if (!bad) {
       char probe[PETSC_MAX_PATH_LEN + 16];
       snprintf(probe, sizeof probe, "%s/.write-test", dir);
@@ -120,6 +189,10 @@ PetscErrorCode sb_rundir_create(const char *dir, PetscBool force, SbRunDir *rd) 
   }
   MPI_Bcast(&bad, 1, MPI_INT, 0, PETSC_COMM_WORLD);
   MPI_Bcast(msg, sizeof msg, MPI_CHAR, 0, PETSC_COMM_WORLD);
+  if (bad) {
+    sb_rundir_unlock(*rd);
+    PetscCall(PetscFree(*rd));
+  }
   SB_USER_CHECK(!bad, "%s", msg);
   PetscFunctionReturn(0);
 }
@@ -134,6 +207,16 @@ PetscErrorCode sb_rundir_reopen(const char *dir, SbRunDir *rd) {
   snprintf((*rd)->path, sizeof(*rd)->path, "%s", dir);
   MPI_Comm_rank(PETSC_COMM_WORLD, &(*rd)->rank);
   (*rd)->reopened = 1;
+  int bad = 0;
+  char msg[PETSC_MAX_PATH_LEN + 400] = "";
+  if ((*rd)->rank == 0) {
+    bad = sb_rundir_lock(dir, msg, sizeof msg);
+    (*rd)->locked = !bad;
+  }
+  MPI_Bcast(&bad, 1, MPI_INT, 0, PETSC_COMM_WORLD);
+  MPI_Bcast(msg, sizeof msg, MPI_CHAR, 0, PETSC_COMM_WORLD);
+  if (bad) PetscCall(PetscFree(*rd));
+  SB_USER_CHECK(!bad, "%s", msg);
   PetscFunctionReturn(0);
 }
 
@@ -194,6 +277,7 @@ static PetscErrorCode sb_rundir_write_json(SbRunDir rd, const char *status, cons
   PetscCall(sb_json_create(f, &j));
   sb_json_begin_object(j, NULL);
   sb_json_string(j, "program", "spraybed");
+  sb_json_string(j, "marker", "spraybed run directory"); /* what --force recognises */
   sb_json_string(j, "version", SB_VERSION);
   sb_json_string(j, "case", rd->case_path);
   sb_json_string(j, "command_line", rd->cmdline ? rd->cmdline : "");
@@ -274,6 +358,7 @@ PetscErrorCode sb_rundir_finish(SbRunDir rd, const char *status, const char *rea
 PetscErrorCode sb_rundir_destroy(SbRunDir *rd) {
   PetscFunctionBegin;
   if (!*rd) PetscFunctionReturn(0);
+  sb_rundir_unlock(*rd);
   PetscCall(PetscFree((*rd)->cmdline));
   PetscCall(PetscFree(*rd));
   PetscFunctionReturn(0);

@@ -84,5 +84,5 @@ mkdir -p "$tmp/empty"
 check "refused: --restart of a directory that is not a run" "[ $rc -eq 2 ] && grep -q 'no restart.cfg' '$tmp/r2'"
 rm "$tmp/d2n"/checkpoint_*.h5
 "$SPRAYBED" run --restart "$tmp/d2n" 2>"$tmp/r3"; rc=$?
-check "refused: --restart without a checkpoint" "[ $rc -eq 2 ] && grep -q 'holds no complete checkpoint' '$tmp/r3'"
+check "refused: --restart without a checkpoint" "[ $rc -eq 2 ] && grep -q 'holds no usable checkpoint' '$tmp/r3'"
 exit $fail

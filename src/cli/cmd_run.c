@@ -8,7 +8,9 @@
 #include "couple/sb_run_dem.h"
 #include "couple/sb_setup.h"
 #include "io/sb_rundir.h"
+#include <signal.h>
 #include <stdio.h>
+#include <string.h>
 #include <unistd.h>
 
 PetscErrorCode sb_cmd_parse_walltime(const char *v, double *sec) {
@@ -42,6 +44,9 @@ PetscErrorCode sb_cmd_run(int argc, char **argv) {
   char dflt[256], wt[64];
   PetscFunctionBegin;
   sb_run_walltime_start(); /* the limit counts from here */
+  /* a file-size limit (ulimit -f) makes a write fail (EFBIG) instead of killing the
+   * process: the run then stops with one line naming the file, run.json "failed" */
+  signal(SIGXFSZ, SIG_IGN);
   for (int i = 1; i < argc; i++) {
     const char *v;
     if (sb_arg_flag(argv, i, "--force"))
@@ -71,6 +76,22 @@ PetscErrorCode sb_cmd_run(int argc, char **argv) {
     SB_USER_CHECK(!path && !out && !force,
                   "run --restart DIR continues the run in DIR with DIR/restart.cfg; give no case "
                   "file, -o or --force");
+    /* only the time keys of a run can change when it continues (time.end to extend it,
+     * the output and checkpoint intervals, the limits): any other key would apply from
+     * the restart on, or not at all, while the run records it for the whole run */
+    for (int k = 0; k < sets.n; k++) {
+      const char *kv = sets.v[k], *eq = strchr(kv, '=');
+      while (*kv == ' ')
+        kv++;
+      int kl = eq ? (int)(eq - kv) : (int)strlen(kv);
+      while (kl > 0 && kv[kl - 1] == ' ')
+        kl--;
+      SB_USER_CHECK(kl > 5 && !strncmp(kv, "time.", 5),
+                    "run --restart %s --set %.*s: only time.* keys can change when a run "
+                    "continues (%.*s would hold from the restart on while the run records it "
+                    "for the whole run); start a new run with -o to change it",
+                    restart, kl, kv, kl, kv);
+    }
     snprintf(rpath, sizeof rpath, "%s/restart.cfg", restart);
     SB_USER_CHECK(!access(rpath, R_OK), "%s is not a run directory (no restart.cfg) to restart",
                   restart);

@@ -67,6 +67,7 @@ PetscErrorCode sb_run_control_setup(const SbSetup *s, const char *dir, double dt
   rc->max_overlap = s->time.max_overlap;
   rc->max_cfl = s->time.max_cfl;
   rc->walltime = s->time.walltime;
+  rc->spray_rate = s->gas.enabled && s->spray.n_active > 0 ? s->spray.rate : 0;
   PetscMPIInt size;
   PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
   rc->serial = size == 1;
@@ -289,6 +290,12 @@ PetscErrorCode sb_run_guard_gas(const SbRunControl *rc, SbGas gas, long long n) 
                 "); the gas step is unstable: reduce gas.timestep (now %g s)",
                 n, n * rc->dt, bad.field, bad.cell[0], bad.cell[1], bad.cell[2], rc->dt);
   double cfl = sb_gas_last_cfl(gas);
+  SB_USER_CHECK(cfl <= rc->max_cfl || rc->spray_rate <= 0,
+                "step %lld (t = %g s): the gas' outflow Courant number is %.3g, above "
+                "time.max_cfl = %g: the spray (spray.rate = %g g/min) evaporates into the gas and "
+                "its vapour and heat drive the outflow; reduce spray.rate or gas.timestep (now "
+                "%g s), or the nozzle air and gas.flow_rate",
+                n, n * rc->dt, cfl, rc->max_cfl, rc->spray_rate * 6e4, rc->dt);
   SB_USER_CHECK(cfl <= rc->max_cfl,
                 "step %lld (t = %g s): the gas' outflow Courant number is %.3g, above "
                 "time.max_cfl = %g: reduce gas.timestep (now %g s) or the gas velocities "

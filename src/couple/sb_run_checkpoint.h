@@ -36,6 +36,7 @@ typedef struct {
   double max_overlap, max_cfl;
   int serial;               /* one rank: no agreement needed */
   double walltime;          /* s of wall clock for the command (0: none) */
+  double spray_rate;        /* kg/s of an active spray (the Courant guard names it), 0: none */
   double w_step, step_cost; /* wall clock of the last step's end; the longest step so far */
   double w_ck, ck_cost;     /* start of the checkpoint being written; the longest so far */
 } SbRunControl;

@@ -23,6 +23,8 @@
 typedef struct {
   const char *plan, *base, *dir, *program, *mpiexec;
   int jobs, np;
+  double walltime; /* s of wall clock for the whole campaign, 0: none */
+  double w0;       /* its start */
   PetscBool dry_run;
   SbSetList sets;
 } Args;
@@ -58,6 +60,9 @@ static PetscErrorCode parse_args(int argc, char **argv, Args *a) {
     } else if (sb_arg_value(argc, argv, &i, "--np", &v)) {
       SB_ARG_NEED("campaign", "--np", v);
       PetscCall(whole_number("--np", v, 1, 100000, &a->np));
+    } else if (sb_arg_value(argc, argv, &i, "--walltime", &v)) {
+      SB_ARG_NEED("campaign", "--walltime", v);
+      PetscCall(sb_cmd_parse_walltime(v, &a->walltime));
     } else if (sb_arg_value(argc, argv, &i, "--program", &v)) {
       SB_ARG_NEED("campaign", "--program", v);
       a->program = v;
@@ -135,9 +140,9 @@ static RowMode row_mode(const char *rundir, SbRunState st) {
 
 /* The command line of row r (an argv of strings owned by the caller: free with free_argv). */
 static char **row_argv(const Args *a, const char *program, const SbPlan *p, int r,
-                       const char *rundir, RowMode mode) {
-  int n = 0, cap = 16 + 2 * (a->sets.n + p->nkey);
-  char **v = calloc((size_t)cap, sizeof *v), np[32], as[2048];
+                       const char *rundir, RowMode mode, double left) {
+  int n = 0, cap = 18 + 2 * (a->sets.n + p->nkey);
+  char **v = calloc((size_t)cap, sizeof *v), np[32], as[2048], wt[64];
   if (!v) return NULL;
 #define PUSH(s) (v[n++] = strdup(s))
   if (a->np > 0) {
@@ -148,6 +153,12 @@ static char **row_argv(const Args *a, const char *program, const SbPlan *p, int 
   }
   PUSH(program);
   PUSH("run");
+  if (left > 0) { /* the campaign's limit, what is left of it, passed on */
+    long long sec = (long long)floor(left);
+    snprintf(wt, sizeof wt, "%lld:%02lld:%02lld", sec / 3600, sec / 60 % 60, sec % 60);
+    PUSH("--walltime");
+    PUSH(wt);
+  }
   if (mode == ROW_CONTINUE) { /* the resolved case with the row's values is in restart.cfg */
     PUSH("--restart");
     PUSH(rundir);
@@ -227,13 +238,22 @@ static PetscErrorCode run_all(const Args *a, const char *program, const SbPlan *
   while (!ierr && !sb_jobs_stop_signal() && (next < ntodo || t->running > 0)) {
     for (int s = 0; !ierr && s < a->jobs && next < ntodo && !sb_jobs_stop_signal(); s++) {
       if (jobs[s].pid > 0) continue;
+      double left = a->walltime > 0 ? a->walltime - (sb_wtime() - a->w0) : 0;
+      if (a->walltime > 0 && left < 60) {
+        /* no time for another run: the rest waits for the next campaign (it resumes) */
+        sb_info("campaign: %d run(s) not started: less than a minute of --walltime left; "
+                "the next 'campaign' with the same arguments runs them",
+                ntodo - next);
+        next = ntodo;
+        break;
+      }
       int r = todo[next++];
       sb_campaign_run_dir(a->dir, p->id[r], rundir, sizeof rundir);
       SbRunState st = sb_campaign_run_state(rundir);
       if (st == SB_RUN_ABSENT) rmdir(rundir); /* an empty leftover; a full one the run refuses */
       free_argv(jobs[s].argv);
       RowMode mode = row_mode(rundir, st);
-      jobs[s].argv = row_argv(a, program, p, r, rundir, mode);
+      jobs[s].argv = row_argv(a, program, p, r, rundir, mode, left);
       jobs[s].row = r;
       snprintf(jobs[s].log, sizeof jobs[s].log, "%s/run-%s.log", logs, p->id[r]);
       if (!jobs[s].argv) ierr = PETSC_ERR_MEM;
@@ -298,7 +318,10 @@ static PetscErrorCode run_all(const Args *a, const char *program, const SbPlan *
 
 PetscErrorCode sb_cmd_campaign(int argc, char **argv) {
   PetscFunctionBegin;
-  Args a = {.jobs = 1, .np = 0, .mpiexec = getenv("MPIEXEC") ? getenv("MPIEXEC") : "mpirun"};
+  Args a = {.jobs = 1,
+            .np = 0,
+            .w0 = sb_wtime(),
+            .mpiexec = getenv("MPIEXEC") ? getenv("MPIEXEC") : "mpirun"};
   PetscCall(parse_args(argc, argv, &a));
   char self[PATH_MAX];
   const char *program = a.program;
@@ -344,7 +367,7 @@ PetscErrorCode sb_cmd_campaign(int argc, char **argv) {
     } else
       todo[ntodo++] = r;
     if (a.dry_run) {
-      char **v = row_argv(&a, program, p, r, rundir, row_mode(rundir, st));
+      char **v = row_argv(&a, program, p, r, rundir, row_mode(rundir, st), a.walltime);
       if (!v) {
         ierr = PETSC_ERR_MEM;
         break;

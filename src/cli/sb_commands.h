@@ -140,7 +140,8 @@ PetscErrorCode sb_cmd_export(int argc, char **argv);
 PetscErrorCode sb_cmd_campaign(int argc, char **argv);
 #define SB_CAMPAIGN_USAGE                                                                          \
   "usage: spraybed campaign PLAN.csv BASE_CASE -o DIR [--jobs N] [--np N] [--set KEY=VALUE]...\n"  \
-  "                         [--dry-run] [--program PATH] [--mpiexec CMD]\n\n"                      \
+  "                         [--walltime HH:MM:SS] [--dry-run] [--program PATH] [--mpiexec "        \
+  "CMD]\n\n"                                                                                       \
   "One 'spraybed run' per row of PLAN (a CSV like Table 2, cases/gf3/plan.csv): column 'id'\n"     \
   "names the run DIR/run-<id>, every other column is a case key whose values (with units)\n"       \
   "are applied to BASE_CASE like --set, after the command line's --set.  Every row's full\n"       \
@@ -152,6 +153,9 @@ PetscErrorCode sb_cmd_campaign(int argc, char **argv);
   "each run's output.  SIGINT/SIGTERM stop the runs and keep the table consistent.\n"              \
   "  --jobs N       N runs at a time (default 1)\n"                                                \
   "  --np N         each run under 'mpirun -np N' ($MPIEXEC or --mpiexec CMD)\n"                   \
+  "  --walltime T   the campaign's wall-clock limit HH:MM:SS: each run gets what is left\n"        \
+  "                 (run --walltime: it stops with a checkpoint before it); no run starts\n"       \
+  "                 in the last minute, the next campaign continues them\n"                        \
   "  --dry-run      validate and print what would run\n"                                           \
   "  --program P    the program to launch instead of this spraybed (for tests, wrappers)\n"        \
   "See docs/workflow.md.\n"
@@ -182,11 +186,11 @@ PetscErrorCode sb_cmd_run(int argc, char **argv);
  * --walltime). */
 PetscErrorCode sb_cmd_parse_walltime(const char *v, double *sec);
 #define SB_RUN_USAGE                                                                               \
-  "usage: spraybed run CASE [-o DIR] [--set KEY=VALUE]... [--force] [--walltime HH:MM:SS]\n"   \
-  "       spraybed run --restart DIR [--set time.KEY=...]... [--walltime HH:MM:SS]\n\n"        \
+  "usage: spraybed run CASE [-o DIR] [--set KEY=VALUE]... [--force] [--walltime HH:MM:SS]\n"       \
+  "       spraybed run --restart DIR [--set time.KEY=...]... [--walltime HH:MM:SS]\n\n"            \
   "Simulate CASE into the run directory DIR (default run-<name>; an existing non-empty\n"          \
-  "directory is refused unless --force and its run.json was written by spraybed; a\n"            \
-  "directory another run writes is locked).  With gas.enabled = false\n"                         \
+  "directory is refused unless --force and its run.json was written by spraybed; a\n"              \
+  "directory another run writes is locked).  With gas.enabled = false\n"                           \
   "the DEM runs alone: the bed is inserted, then settles (or starts agitated with\n"               \
   "dem.agitation) until time.end.  DIR gets run.json, case.cfg, resolved.cfg, monitors.csv\n"      \
   "(time, kinetic energy, contacts, maximum overlap, bed height) every\n"                          \
@@ -195,16 +199,16 @@ PetscErrorCode sb_cmd_parse_walltime(const char *v, double *sec);
   "true (the default) the bed is fluidised by the gas (CFD-DEM, docs/coupling.md): monitors\n"     \
   "are the bed pressure drop, bed height, particle and outlet temperatures and the energy\n"       \
   "balance; gas snapshots gas_<k>.h5 + gas.xmf (p, T, y, rho, alpha, velocity) come with\n"        \
-  "the particle ones; timings.json splits the time per step into DEM, coupling and gas.\n"       \
-  "Under mpirun -np N the run decomposes the domain (docs/parallel.md, docs/cluster.md).\n\n"    \
-  "Checkpoints checkpoint_<step>.h5 (the complete state; on N ranks one file per rank,\n"        \
-  "checkpoint_<step>.rank<r>.h5, rank 0's written last) are written every\n"                     \
+  "the particle ones; timings.json splits the time per step into DEM, coupling and gas.\n"         \
+  "Under mpirun -np N the run decomposes the domain (docs/parallel.md, docs/cluster.md).\n\n"      \
+  "Checkpoints checkpoint_<step>.h5 (the complete state; on N ranks one file per rank,\n"          \
+  "checkpoint_<step>.rank<r>.h5, rank 0's written last) are written every\n"                       \
   "time.checkpoint_interval simulated and time.checkpoint_wall wall seconds, at the end and\n"     \
-  "on SIGINT/SIGTERM/SIGUSR1 or before the --walltime limit (time.walltime; then the run\n"      \
-  "stops: run.json says \"interrupted\", exit status 2); the newest time.checkpoint_keep\n"      \
-  "stay.  --restart DIR continues DIR's run from its latest checkpoint with DIR/restart.cfg\n"   \
-  "on as many ranks as wrote it (only time.* keys may change: --set time.end extends it):\n"    \
-  "the result is bit for bit the uninterrupted run's.  Guards stop a run with a one-line\n"      \
-  "error naming the step and the particle or cell: non-finite particles or gas, overlaps\n"      \
-  "above time.max_overlap of the diameter, a gas Courant number above time.max_cfl.  See\n"     \
+  "on SIGINT/SIGTERM/SIGUSR1 or before the --walltime limit (time.walltime; then the run\n"        \
+  "stops: run.json says \"interrupted\", exit status 2); the newest time.checkpoint_keep\n"        \
+  "stay.  --restart DIR continues DIR's run from its latest checkpoint with DIR/restart.cfg\n"     \
+  "on as many ranks as wrote it (only time.* keys may change: --set time.end extends it):\n"       \
+  "the result is bit for bit the uninterrupted run's.  Guards stop a run with a one-line\n"        \
+  "error naming the step and the particle or cell: non-finite particles or gas, overlaps\n"        \
+  "above time.max_overlap of the diameter, a gas Courant number above time.max_cfl.  See\n"        \
   "docs/checkpoint.md.\n"

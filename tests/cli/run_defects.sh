@@ -78,4 +78,10 @@ check "--walltime: the next job of a chain continues from that checkpoint and st
 "$SPRAYBED" run "$gf3" -o "$tmp/w2" "${dem[@]}" --walltime 1h 2>"$tmp/ew2"; rc=$?
 check "--walltime with a bad value: one line" "[ $rc -eq 2 ] && grep -q 'walltime 1h: give the wall-clock limit as HH:MM:SS' '$tmp/ew2'"
 
+# campaign --walltime passes what is left of the limit on to each run
+printf 'id,spray.rate\na,10 g/min\nb,15 g/min\n' >"$tmp/plan.csv"
+"$SPRAYBED" campaign "$tmp/plan.csv" "$SRC/cases/demo/demo.cfg" -o "$tmp/camp" --np 2 --walltime 02:00:00 --dry-run >"$tmp/camp.out" 2>&1; rc=$?
+check "campaign --np 2 --walltime: each run under mpirun -np 2 with --walltime of what is left" \
+  "[ $rc -eq 0 ] && [ \$(grep -cE 'mpirun -np 2 .*spraybed run --walltime (1:59:5[0-9]|2:00:00) ' '$tmp/camp.out') -eq 2 ]"
+
 exit $fail

@@ -2,8 +2,64 @@
 #include "cli/sb_commands.h"
 #include "core/sb_case.h"
 #include "core/sb_error.h"
+#include "core/sb_log.h"
 #include "couple/sb_estimate.h"
+#include "thermo/sb_thermo.h"
+#include <math.h>
 #include <stdio.h>
+
+/* The range of temperatures the property correlations cover (docs/closures.md: NASA
+ * polynomials from 200/300 K to 1000 K; the saturation pressure from 255.9 K). */
+#define SB_T_MIN 255.9
+#define SB_T_MAX 1000.0
+
+static PetscErrorCode sb_check_temperature(const char *path, const char *key, double T) {
+  PetscFunctionBegin;
+  SB_USER_CHECK(T >= SB_T_MIN && T <= SB_T_MAX,
+                "%s: %s = %g K (%.4g degC) is outside the range of the gas and water "
+                "property correlations, %g to %g K; give a temperature in it",
+                path, key, T, T - 273.15, SB_T_MIN, SB_T_MAX);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_cli_case_physical(const char *path, const SbSetup *s) {
+  SbEstimate e;
+  PetscFunctionBegin;
+  sb_estimate_compute(s, &e);
+  /* a bed with parcels that fit the apparatus */
+  SB_USER_CHECK(e.n_parcels >= 1 && e.parcel_diameter < 0.5 * sqrt(e.base_area),
+                "%s: parcels of %.4g m (bed.particle_diameter %g m x delta_CG %d) %s; use smaller "
+                "particles or a smaller bed.coarse_graining",
+                path, e.parcel_diameter, s->bed.particle_diameter, (int)s->bed.coarse_graining,
+                e.n_parcels < 1 ? "give no parcel for bed.mass"
+                                : "do not fit the apparatus' base (half its width or less)");
+  PetscCall(sb_check_temperature(path, "bed.initial_temperature", s->bed.initial_temperature));
+  if (s->gas.enabled) {
+    long long nmin = e.nx < e.nz ? e.nx : e.nz;
+    if (e.ny < nmin) nmin = e.ny;
+    SB_USER_CHECK(nmin >= 3,
+                  "%s: gas.cell_size = %g m gives %lld x %lld x %lld cells: fewer than 3 across "
+                  "the apparatus; use smaller cells (a few parcel diameters, e.g. %.3g m)",
+                  path, s->gas.cell_size, e.nx, e.ny, e.nz, 3 * e.parcel_diameter);
+    PetscCall(sb_check_temperature(path, "gas.inlet_temperature", s->gas.inlet_temperature));
+    PetscCall(sb_check_temperature(path, "gas.initial_temperature", s->gas.initial_temperature));
+    /* the inlet gas can hold its vapour: at or above its dew point */
+    SbGasState g = {.T = s->gas.inlet_temperature, .p = s->gas.pressure, .y = 0};
+    SbGasProps pr;
+    sb_thermo_gas_props(&g, &pr);
+    SB_USER_CHECK(s->gas.inlet_humidity <= pr.y_sat,
+                  "%s: gas.inlet_humidity = %g kg/kg is above saturation at gas.inlet_temperature "
+                  "= %.4g degC (%.3g kg/kg): the inlet is below its dew point and water would "
+                  "condense; lower the humidity or raise the temperature",
+                  path, s->gas.inlet_humidity, s->gas.inlet_temperature - 273.15, pr.y_sat);
+    if (s->spray.rate > 0 && s->gas.inlet_temperature - fabs(e.delta_T) < 273.15)
+      sb_warn("%s: the evaporative cooling estimate (29) is %.4g K for a %.4g degC inlet: the gas "
+              "cannot evaporate the spray and the bed cannot dry (it wets out); lower spray.rate "
+              "or raise gas.flow_rate or gas.inlet_temperature",
+              path, e.delta_T, s->gas.inlet_temperature - 273.15);
+  }
+  PetscFunctionReturn(0);
+}
 
 PetscErrorCode sb_cmd_check(int argc, char **argv) {
   const char *path = NULL;
@@ -35,6 +91,7 @@ PetscErrorCode sb_cmd_check(int argc, char **argv) {
   SB_USER_CHECK(path, "check needs a case file: spraybed check CASE (or --explain)");
   PetscCall(sb_cli_case_open(path, &sets, &c));
   PetscCall(sb_setup_read(c, &s));
+  PetscCall(sb_cli_case_physical(path, &s));
   SbEstimate e;
   sb_estimate_compute(&s, &e);
   printf("case %s (%s): valid\n", s.name, path);

@@ -101,6 +101,7 @@ PetscErrorCode sb_cmd_run(int argc, char **argv) {
   SB_USER_CHECK(path, "run needs a case file: spraybed run CASE [-o DIR]");
   PetscCall(sb_cli_case_open(path, &sets, &c));
   PetscCall(sb_setup_read(c, &s));
+  PetscCall(sb_cli_case_physical(path, &s)); /* what `check` refuses, run refuses */
   /* Never ignore a spray silently: droplets dry in the gas. */
   SB_USER_CHECK(s.spray.rate <= 0 || s.gas.enabled,
                 "%s: spray.rate = %g g/min needs the gas phase (gas.enabled = false runs DEM "

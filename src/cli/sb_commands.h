@@ -1,5 +1,6 @@
 /* Declarations of the subcommands and their usage texts. */
 #pragma once
+#include "couple/sb_setup.h"
 #include <petscsys.h>
 
 PetscErrorCode sb_cmd_check(int argc, char **argv);
@@ -182,6 +183,10 @@ PetscErrorCode sb_cmd_report(int argc, char **argv);
   "OUT/figures.json lists figures, their series and what is missing.  See docs/report.md.\n"
 
 PetscErrorCode sb_cmd_run(int argc, char **argv);
+/* A user error when the case is physically impossible (no parcel fits, fewer than 3 gas
+ * cells across, temperatures outside the property correlations, an inlet below its dew
+ * point); a warning when the estimate says the spray cannot dry (check and run). */
+PetscErrorCode sb_cli_case_physical(const char *path, const SbSetup *s);
 /* A wall-clock limit HH:MM:SS (or D-HH:MM:SS, MM:SS) in seconds (run and campaign
  * --walltime). */
 PetscErrorCode sb_cmd_parse_walltime(const char *v, double *sec);

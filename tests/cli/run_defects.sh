@@ -7,6 +7,9 @@
 #    line naming the process, and the first run goes on undisturbed;
 #  4 under a file-size limit (no trap: SIGXFSZ's default would kill the process) one line
 #    naming the file, exit 2, run.json "failed";
+#  5 check and run refuse physically impossible cases (no parcel fits, fewer than 3 cells
+#    across, temperatures outside the property correlations, an inlet below its dew
+#    point) and warn when the gas cannot evaporate the spray;
 #  9 the Courant guard names the spray when a spray runs;
 # 10 --restart of a finished run says so in one line naming time.end;
 # and run --walltime stops with a checkpoint before the limit (run.json "interrupted").
@@ -77,6 +80,18 @@ check "--walltime: the next job of a chain continues from that checkpoint and st
   "[ $rc -eq 2 ] && grep -q 'restart from .*checkpoint_' '$tmp/ew3' && grep -q 'interrupted by the wall-time limit' '$tmp/ew3'"
 "$SPRAYBED" run "$gf3" -o "$tmp/w2" "${dem[@]}" --walltime 1h 2>"$tmp/ew2"; rc=$?
 check "--walltime with a bad value: one line" "[ $rc -eq 2 ] && grep -q 'walltime 1h: give the wall-clock limit as HH:MM:SS' '$tmp/ew2'"
+
+# 5: physically impossible cases are refused by check and run; a spray that cannot dry warns
+ck() { "$SPRAYBED" check "$demo" "$@" 2>&1 >/dev/null; }
+check "5: bed.particle_diameter = 1 m: no parcel, refused" "ck --set 'bed.particle_diameter=1 m' | grep -q 'error: .*give no parcel'"
+check "5: gas.cell_size = 1 m: fewer than 3 cells across, refused" "ck --set 'gas.cell_size=1 m' | grep -q 'error: .*fewer than 3 across'"
+check "5: gas.inlet_temperature = 1 K: outside the correlations, refused" "ck --set 'gas.inlet_temperature=1 K' | grep -q 'error: .*gas.inlet_temperature = 1.* K .*outside the range'"
+check "5: inlet_humidity 0.5 at 20 degC: below the dew point, refused" \
+  "ck --set 'gas.inlet_humidity=0.5' --set 'gas.inlet_temperature=20 degC' --set 'gas.initial_temperature=20 degC' | grep -q 'error: .*above saturation.*dew point'"
+check "5: a spray the gas cannot evaporate: a warning, the case stays valid" \
+  "ck --set 'spray.rate=2400 g/min' | grep -q 'warning: .*cannot evaporate the spray'"
+"$SPRAYBED" run "$demo" -o "$tmp/imp" --set 'bed.particle_diameter=1 m' 2>"$tmp/e5"; rc=$?
+check "5: run refuses it too, in one line" "[ $rc -eq 2 ] && [ \$(grep -c 'error:' '$tmp/e5') -eq 1 ]"
 
 # campaign --walltime passes what is left of the limit on to each run
 printf 'id,spray.rate\na,10 g/min\nb,15 g/min\n' >"$tmp/plan.csv"

@@ -308,9 +308,13 @@ PetscErrorCode sb_run_checkpoint_check_ranks(SbCheckpoint ck) {
   PetscMPIInt size;
   PetscFunctionBegin;
   PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
-  SB_USER_CHECK(sb_checkpoint_ranks(ck) == size,
-                "checkpoint %s was written on %d ranks: continue it with mpirun -np %d",
-                sb_checkpoint_path(ck), sb_checkpoint_ranks(ck), sb_checkpoint_ranks(ck));
+  int nr = sb_checkpoint_ranks(ck);
+  SB_USER_CHECK(nr == size,
+                "checkpoint %s was written on %d rank%s: continue it with %s%d (a restart on "
+                "another rank count is not supported yet)",
+                sb_checkpoint_path(ck), nr, nr == 1 ? "" : "s",
+                nr == 1 ? "spraybed run --restart without mpirun, or mpirun -np " : "mpirun -np ",
+                nr);
   PetscFunctionReturn(0);
 }
 

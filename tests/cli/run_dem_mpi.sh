@@ -23,20 +23,21 @@ check "2 ranks cutting the height: exit 0 and the load-balance warning" "[ $rc -
 mpirun --oversubscribe -np 4 "$SPRAYBED" run "$case" -o "$tmp/r4" "${sets[@]}" --petsc "-dem_processors 2,1,2" 2>"$tmp/err4"; rc=$?
 check "4 ranks (-dem_processors 2,1,2) exit 0" "[ $rc -eq 0 ] && grep -q '\"ranks\": 4' '$tmp/r4/run.json'"
 check "4 ranks: every rank holds parcels, no warning" "grep -q 'decomposed over 4 ranks: [1-9]' '$tmp/err4' && ! grep -q 'dem_processors' '$tmp/err4'"
-# checkpoints and restart are serial (docs/parallel.md): none written, one warning, a refusal
-check "2 ranks: no checkpoint written" "! ls '$tmp/r2' | grep -q '^checkpoint_'"
+# checkpoints on 2 ranks (docs/checkpoint.md): one part per rank; a 1-rank checkpoint is
+# not continued on 2 ranks
+check "2 ranks: a checkpoint at the end, one file per rank" "ls '$tmp/r2' | grep -q '^checkpoint_[0-9]*.h5\$' && ls '$tmp/r2' | grep -q '^checkpoint_[0-9]*.rank1.h5\$'"
 mpirun --oversubscribe -np 2 "$SPRAYBED" run "$case" -o "$tmp/c2" "${sets[@]}" --set 'time.end=0.005 s' \
   --set 'time.checkpoint_interval=0.002 s' 2>"$tmp/errc"; rc=$?
-check "2 ranks with time.checkpoint_interval: finishes, one warning, no checkpoint" \
-  "[ $rc -eq 0 ] && [ \$(grep -c 'checkpoints are serial for now: with 2 ranks none is written' '$tmp/errc') -eq 1 ] && ! ls '$tmp/c2' | grep -q '^checkpoint_'"
+check "2 ranks with time.checkpoint_interval: finishes, no warning, checkpoints of both ranks" \
+  "[ $rc -eq 0 ] && ! grep -q 'warning: checkpoints' '$tmp/errc' && [ \$(ls '$tmp/c2' | grep -c '^checkpoint_[0-9]*.rank1.h5\$') -eq 2 ]"
 mpirun --oversubscribe -np 2 "$SPRAYBED" run --restart "$tmp/r1" 2>"$tmp/errr"; rc=$?
-check "--restart on 2 ranks refused with one line" \
-  "[ $rc -eq 2 ] && [ \$(grep -c 'error:' '$tmp/errr') -eq 1 ] && grep -q 'restart is serial for now' '$tmp/errr'"
+check "--restart of a 1-rank checkpoint on 2 ranks refused with one line" \
+  "[ $rc -eq 2 ] && [ \$(grep -c 'error:' '$tmp/errr') -eq 1 ] && grep -q 'was written on 1 rank: continue it' '$tmp/errr'"
 # guards on several ranks stop every rank with one line (timeout: a rank left waiting hangs)
 timeout 300 mpirun --oversubscribe -np 2 "$SPRAYBED" run "$case" -o "$tmp/g1" "${sets[@]}" --set 'time.max_overlap=1e-4' \
   --set 'time.end=0.01 s' --set 'time.monitor_interval=0.002 s' 2>"$tmp/errg1" >/dev/null; rc=$?
 check "2 ranks: overlap guard, exit 2, one line naming the step" \
-  "[ $rc -eq 2 ] && [ \$(grep -c 'error:' '$tmp/errg1') -eq 1 ] && grep -q 'error: step 20 (t = .*overlap.*time.max_overlap' '$tmp/errg1' && grep -q '\"status\": \"failed\"' '$tmp/g1/run.json'"
+  "[ $rc -eq 2 ] && [ \$(grep -c 'error:' '$tmp/errg1') -eq 1 ] && grep -q 'error: step [0-9]* (t = .*overlap.*time.max_overlap' '$tmp/errg1' && grep -q '\"status\": \"failed\"' '$tmp/g1/run.json'"
 timeout 300 mpirun --oversubscribe -np 2 "$SPRAYBED" run "$case" -o "$tmp/g2" "${sets[@]}" --set 'dem.timestep=1e-3 s' \
   --set 'dem.agitation=2 m/s' --set 'time.end=0.2 s' 2>"$tmp/errg2" >/dev/null; rc=$?
 check "2 ranks: a blow-up on one rank stops both (exit 2, one line)" \

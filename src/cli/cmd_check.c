@@ -41,6 +41,13 @@ PetscErrorCode sb_cli_case_physical(const char *path, const SbSetup *s) {
                   "%s: gas.cell_size = %g m gives %lld x %lld x %lld cells: fewer than 3 across "
                   "the apparatus; use smaller cells (a few parcel diameters, e.g. %.3g m)",
                   path, s->gas.cell_size, e.nx, e.ny, e.nz, 3 * e.parcel_diameter);
+    double ncell = (double)e.nx * (double)e.ny * (double)e.nz;
+    SB_USER_CHECK(ncell <= 1e8,
+                  "%s: gas.cell_size = %g m gives %lld x %lld x %lld = %.3g cells, more than 1e8 "
+                  "(some %.0f GB of memory, beyond the grid's 32-bit indices' reach for the "
+                  "pressure matrix); use larger cells (a few parcel diameters, e.g. %.3g m)",
+                  path, s->gas.cell_size, e.nx, e.ny, e.nz, ncell, ncell * 2e-6,
+                  3 * e.parcel_diameter);
     PetscCall(sb_check_temperature(path, "gas.inlet_temperature", s->gas.inlet_temperature));
     PetscCall(sb_check_temperature(path, "gas.initial_temperature", s->gas.initial_temperature));
     /* the inlet gas can hold its vapour: at or above its dew point */

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Checkpoints and restart on 2 ranks (issue 20, docs/checkpoint.md), the demo with its
-# spray for 40 CFD steps: 2N steps versus N steps + restart + N steps on 2 ranks, equal
+# spray (40 and 100 CFD steps): 2N steps versus N steps + restart + N steps on 2 ranks, equal
 # byte for byte (both ranks' checkpoint files, monitors.csv, balance.json, the tracked
 # events); SIGTERM to mpirun: every rank stops at the same step with a checkpoint,
 # run.json "interrupted", and the restart ends equal to the uninterrupted run; one rank
@@ -34,8 +34,11 @@ check "2 ranks: monitors.csv, balance.json and the snapshot collections equal" \
 check "2 ranks: tracked events equal (export --csv), impacts recorded" \
   "same '$tmp/ea.csv' '$tmp/eb.csv' && [ \$(wc -l <'$tmp/ea.csv') -gt 100 ]"
 
-# --- SIGTERM to mpirun
-mpirun --oversubscribe -np 2 "$SPRAYBED" run "$demo" -o "$tmp/k" "${cpl[@]}" --set 'time.end=0.02 s' 2>"$tmp/k.err" &
+# --- SIGTERM to mpirun (a run of 100 steps, long enough to be still running when the
+# signal reaches the ranks a second later, on a fast machine too), against the
+# uninterrupted 100 steps
+mpi run "$demo" -o "$tmp/a5" "${cpl[@]}" --set 'time.end=0.05 s' 2>/dev/null
+mpirun --oversubscribe -np 2 "$SPRAYBED" run "$demo" -o "$tmp/k" "${cpl[@]}" --set 'time.end=0.05 s' 2>"$tmp/k.err" &
 pid=$! # mpirun itself
 for _ in $(seq 1 1200); do
   [ -s "$tmp/k/monitors.csv" ] && [ "$(wc -l <"$tmp/k/monitors.csv")" -ge 2 ] && break
@@ -49,7 +52,7 @@ check "SIGTERM to mpirun: a complete checkpoint of both ranks, no temporary" \
   "ls '$tmp/k' | grep -q '^checkpoint_[0-9]*.rank1.h5\$' && ! ls '$tmp/k' | grep -q 'tmp\$'"
 mpi run --restart "$tmp/k" 2>/dev/null; rc=$?
 check "SIGTERM to mpirun: the restart finishes equal to the uninterrupted run" \
-  "[ $rc -eq 0 ] && same '$tmp/a/checkpoint_40.h5' '$tmp/k/checkpoint_40.h5' && same '$tmp/a/checkpoint_40.rank1.h5' '$tmp/k/checkpoint_40.rank1.h5' && same '$tmp/a/monitors.csv' '$tmp/k/monitors.csv' && same '$tmp/a/balance.json' '$tmp/k/balance.json'"
+  "[ $rc -eq 0 ] && same '$tmp/a5/checkpoint_100.h5' '$tmp/k/checkpoint_100.h5' && same '$tmp/a5/checkpoint_100.rank1.h5' '$tmp/k/checkpoint_100.rank1.h5' && same '$tmp/a5/monitors.csv' '$tmp/k/monitors.csv' && same '$tmp/a5/balance.json' '$tmp/k/balance.json'"
 
 # --- rank 1 killed in the middle of writing checkpoint 20
 SPRAYBED_TEST_KILL_IN_CHECKPOINT=40:1 mpi run "$demo" -o "$tmp/x" "${cpl[@]}" --set 'time.end=0.02 s' >/dev/null 2>&1

@@ -10,6 +10,9 @@
 #  5 check and run refuse physically impossible cases (no parcel fits, fewer than 3 cells
 #    across, temperatures outside the property correlations, an inlet below its dew
 #    point) and warn when the gas cannot evaporate the spray;
+#  6 (part) gas.cell_size = 10 um is refused in one line instead of an index overflow, a
+#    bed at 1e6 K by the temperature range (it made the pressure solve diverge), a
+#    damaged checkpoint by its checksums (tests/cli/restart_mpi.sh);
 #  9 the Courant guard names the spray when a spray runs;
 # 10 --restart of a finished run says so in one line naming time.end;
 # and run --walltime stops with a checkpoint before the limit (run.json "interrupted").
@@ -85,6 +88,8 @@ check "--walltime with a bad value: one line" "[ $rc -eq 2 ] && grep -q 'walltim
 ck() { "$SPRAYBED" check "$demo" "$@" 2>&1 >/dev/null; }
 check "5: bed.particle_diameter = 1 m: no parcel, refused" "ck --set 'bed.particle_diameter=1 m' | grep -q 'error: .*give no parcel'"
 check "5: gas.cell_size = 1 m: fewer than 3 cells across, refused" "ck --set 'gas.cell_size=1 m' | grep -q 'error: .*fewer than 3 across'"
+check "6: gas.cell_size = 10 um: too many cells, refused in one line (was an index overflow)" "ck --set 'gas.cell_size=10 um' | grep -q 'error: .*cells, more than 1e8'"
+check "6: bed.initial_temperature = 1e6 K refused" "ck --set 'bed.initial_temperature=1e6 K' | grep -q 'error: .*bed.initial_temperature = .*outside the range'"
 check "5: gas.inlet_temperature = 1 K: outside the correlations, refused" "ck --set 'gas.inlet_temperature=1 K' | grep -q 'error: .*gas.inlet_temperature = 1.* K .*outside the range'"
 check "5: inlet_humidity 0.5 at 20 degC: below the dew point, refused" \
   "ck --set 'gas.inlet_humidity=0.5' --set 'gas.inlet_temperature=20 degC' --set 'gas.initial_temperature=20 degC' | grep -q 'error: .*above saturation.*dew point'"

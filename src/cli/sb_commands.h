@@ -187,7 +187,7 @@ PetscErrorCode sb_cmd_report(int argc, char **argv);
   "                      model's feature columns, its target and an id column --id) (Fig.\n"       \
   "                      18, 19)\n"                                                                \
   "--window t0:t1 (simulated time, units allowed) restricts the tracked events and the\n"          \
-  "snapshots (default: the windows each run recorded, every snapshot after t = 0).\n"             \
+  "snapshots (default: the windows each run recorded, every snapshot after t = 0).\n"              \
   "Every figure a run cannot give is listed under 'Missing figures' with the reason;\n"            \
   "OUT/figures.json lists figures, their series and what is missing.  See docs/report.md.\n"
 
@@ -212,8 +212,10 @@ PetscErrorCode sb_cmd_parse_walltime(const char *v, double *sec);
   "ParaView every time.snapshot_interval (always the final state).  With gas.enabled =\n"          \
   "true (the default) the bed is fluidised by the gas (CFD-DEM, docs/coupling.md): monitors\n"     \
   "are the bed pressure drop, bed height, particle and outlet temperatures and the energy\n"       \
-  "balance; gas snapshots gas_<k>.h5 + gas.xmf (p, T, y, rho, alpha, velocity) come with\n"        \
-  "the particle ones; timings.json splits the time per step into DEM, coupling and gas.\n"         \
+  "balance; gas snapshots gas_<k>.h5 + gas.xmf (pressure_rel_outlet, temperature,\n"               \
+  "vapour_mass_fraction, density, void_fraction, velocity, cell_type; docs/snapshots.md)\n"        \
+  "come with the particle ones; timings.json splits the time per step into DEM, coupling\n"        \
+  "and gas, and into the phases of the PETSc log events (phases_per_step_s).\n"                    \
   "Under mpirun -np N the run decomposes the domain (docs/parallel.md, docs/cluster.md).\n\n"      \
   "Checkpoints checkpoint_<step>.h5 (the complete state; on N ranks one file per rank,\n"          \
   "checkpoint_<step>.rank<r>.h5, rank 0's written last) are written every\n"                       \

@@ -1,4 +1,5 @@
 #include "analysis/sb_report.h"
+#include "core/sb_text.h"
 #include "analysis/sb_model.h"
 #include "analysis/sb_report_gas.h"
 #include "analysis/sb_report_plot.h"
@@ -790,26 +791,6 @@ static PetscErrorCode parity(Report *R, int k) {
 
 /* ---- index.html, figures.json ---- */
 
-static void html(FILE *f, const char *s) {
-  for (; *s; s++)
-    switch (*s) {
-    case '<':
-      fputs("&lt;", f);
-      break;
-    case '>':
-      fputs("&gt;", f);
-      break;
-    case '&':
-      fputs("&amp;", f);
-      break;
-    case '"':
-      fputs("&quot;", f);
-      break;
-    default:
-      fputc(*s, f);
-    }
-}
-
 /* PLplot escapes of titles -> plain text for HTML. */
 static void plain(char *s) {
   char *w = s;
@@ -915,17 +896,17 @@ static void write_params(Report *R, FILE *f) {
         f);
   for (int r = 0; r < R->in->nrun; r++) {
     fputs("<th>", f);
-    html(f, R->names[r]);
+    sb_text_xml(f, R->names[r]);
     fputs("</th>", f);
   }
   fputs("</tr>\n", f);
   for (int k = 0; k < NKEY; k++) {
     fputs("<tr><td>", f);
-    html(f, key_param[k][1]);
+    sb_text_xml(f, key_param[k][1]);
     fprintf(f, " <small>(<code>%s</code>)</small></td>", key_param[k][0]);
     for (int r = 0; r < R->in->nrun; r++) {
       fputs("<td>", f);
-      html(f, case_value(R->in->runs[r], key_param[k][0], v, sizeof v) ? "-" : v);
+      sb_text_xml(f, case_value(R->in->runs[r], key_param[k][0], v, sizeof v) ? "-" : v);
       fputs("</td>", f);
     }
     fputs("</tr>\n", f);
@@ -952,7 +933,7 @@ static void write_stats(Report *R, FILE *f) {
       for (int k = 0; k < 3; k++)
         html_unit(q, k + 1, u[k], sizeof u[k]);
       fputs("<tr><td>", f);
-      html(f, R->names[r]);
+      sb_text_xml(f, R->names[r]);
       fprintf(f, "</td><td>%s</td><td>%lld</td><td>%g-%g</td>", sb_track_quantity_name(q),
               R->stat[r][q].n, R->stat[r][q].window[0], R->stat[r][q].window[1]);
       if (R->stat[r][q].n == 0) {
@@ -1003,11 +984,11 @@ static PetscErrorCode write_index(Report *R) {
     for (int r = 0; r < R->in->nrun; r++) {
       char st[64];
       fputs("<tr><td>", f);
-      html(f, R->names[r]);
+      sb_text_xml(f, R->names[r]);
       fputs("</td><td>", f);
-      html(f, R->in->runs[r]);
+      sb_text_xml(f, R->in->runs[r]);
       fputs("</td><td>", f);
-      html(f, run_status(R->in->runs[r], st, sizeof st));
+      sb_text_xml(f, run_status(R->in->runs[r], st, sizeof st));
       fputs("</td></tr>\n", f);
     }
     fputs("</table>\n", f);
@@ -1022,7 +1003,7 @@ static PetscErrorCode write_index(Report *R) {
     snprintf(t, sizeof t, "%s", m->title);
     plain(t);
     fprintf(f, "<h3 id=\"%s\">", m->name);
-    html(f, t);
+    sb_text_xml(f, t);
     fprintf(f,
             "</h3>\n<p><a href=\"%s.png\"><img src=\"%s.png\" alt=\"%s\"></a><br>"
             "<a href=\"%s.svg\">SVG</a> | <a href=\"%s.png\">PNG</a> | ",
@@ -1038,14 +1019,14 @@ static PetscErrorCode write_index(Report *R) {
     fputs(runs && R->in->nrun ? (m->nseries > 1 ? "runs: " : "run: ") : "shown: ", f);
     for (int s = 0; s < m->nseries; s++) {
       fputs(s ? ", " : "", f);
-      html(f, m->series[s]);
+      sb_text_xml(f, m->series[s]);
     }
     if (m->note[0]) {
       char t[512];
       snprintf(t, sizeof t, "%s", m->note);
       plain(t);
       fputs("<br><span class=\"note\">", f);
-      html(f, t);
+      sb_text_xml(f, t);
       fputs("</span>", f);
     }
     fputs("</p>\n", f);
@@ -1056,11 +1037,11 @@ static PetscErrorCode write_index(Report *R) {
     fputs("<table>\n<tr><th>figure</th><th>run</th><th>why</th></tr>\n", f);
     for (int i = 0; i < R->nmiss; i++) {
       fputs("<tr class=\"missing\"><td>", f);
-      html(f, R->miss[i].figure);
+      sb_text_xml(f, R->miss[i].figure);
       fputs("</td><td>", f);
-      html(f, R->miss[i].run[0] ? R->miss[i].run : "(all)");
+      sb_text_xml(f, R->miss[i].run[0] ? R->miss[i].run : "(all)");
       fputs("</td><td>", f);
-      html(f, R->miss[i].reason);
+      sb_text_xml(f, R->miss[i].reason);
       fputs("</td></tr>\n", f);
     }
     fputs("</table>\n", f);

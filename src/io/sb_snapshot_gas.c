@@ -1,4 +1,5 @@
 #include "io/sb_snapshot_gas.h"
+#include "core/sb_text.h"
 #include "core/sb_error.h"
 #include "io/sb_checkpoint.h"
 #include "io/sb_h5files.h"
@@ -51,39 +52,10 @@ PetscErrorCode sb_snapshot_gas_destroy(SbGasSnapshot *s) {
   PetscFunctionReturn(0);
 }
 
-/* t in the shortest of %.15g, %.16g, %.17g that reads back as t. */
-static void sb_snap_time_text(double t, char *buf, size_t n) {
-  for (int p = 15; p <= 17; p++) {
-    snprintf(buf, n, "%.*g", p, t);
-    if (strtod(buf, NULL) == t) return;
-  }
-}
-
-/* s with the XML specials replaced, into f. */
-static void sb_snap_xml(FILE *f, const char *s) {
-  for (; *s; s++)
-    switch (*s) {
-    case '<':
-      fputs("&lt;", f);
-      break;
-    case '>':
-      fputs("&gt;", f);
-      break;
-    case '&':
-      fputs("&amp;", f);
-      break;
-    case '"':
-      fputs("&quot;", f);
-      break;
-    default:
-      fputc(*s, f);
-    }
-}
-
 static void sb_snap_info(FILE *f, const char *indent, const char *name, const char *value) {
   if (!value || !*value) return;
   fprintf(f, "%s<Information Name=\"%s\" Value=\"", indent, name);
-  sb_snap_xml(f, value);
+  sb_text_xml(f, value);
   fprintf(f, "\"/>\n");
 }
 
@@ -116,7 +88,7 @@ static void sb_snap_grid(SbGasSnapshot s, FILE *f, PetscInt q, const char *inden
   const PetscInt *n = s->n;
   fprintf(f, "%s<Grid Name=\"%s\" GridType=\"Uniform\">\n", indent, s->stem);
   char tv[32];
-  sb_snap_time_text(s->times[q], tv, sizeof tv);
+  sb_text_double(s->times[q], tv, sizeof tv);
   fprintf(f, "%s  <Time Value=\"%s\"/>\n", indent, tv);
   char in2[64];
   snprintf(in2, sizeof in2, "%s  ", indent);

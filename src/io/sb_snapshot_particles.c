@@ -1,4 +1,5 @@
 #include "io/sb_snapshot_particles.h"
+#include "core/sb_text.h"
 #include "core/sb_error.h"
 #include "io/sb_checkpoint.h"
 #include "io/sb_h5files.h"
@@ -107,38 +108,10 @@ static PetscErrorCode write_dataset(SbParticleSnapshot s, hid_t file, const char
   PetscFunctionReturn(0);
 }
 
-/* t in the shortest of %.15g, %.16g, %.17g that reads back as t. */
-static void time_text(double t, char *buf, size_t n) {
-  for (int p = 15; p <= 17; p++) {
-    snprintf(buf, n, "%.*g", p, t);
-    if (strtod(buf, NULL) == t) return;
-  }
-}
-
-static void xml_text(FILE *f, const char *s) {
-  for (; *s; s++)
-    switch (*s) {
-    case '<':
-      fputs("&lt;", f);
-      break;
-    case '>':
-      fputs("&gt;", f);
-      break;
-    case '&':
-      fputs("&amp;", f);
-      break;
-    case '"':
-      fputs("&quot;", f);
-      break;
-    default:
-      fputc(*s, f);
-    }
-}
-
 static void information(FILE *f, const char *name, const char *value) {
   if (!*value) return;
   fprintf(f, "        <Information Name=\"%s\" Value=\"", name);
-  xml_text(f, value);
+  sb_text_xml(f, value);
   fprintf(f, "\"/>\n");
 }
 
@@ -171,7 +144,7 @@ static PetscErrorCode write_xdmf(SbParticleSnapshot s) {
     char h5[300];
     snprintf(h5, sizeof h5, "%s_%05d.h5", s->stem, k);
     char tv[32];
-    time_text(e->t, tv, sizeof tv);
+    sb_text_double(e->t, tv, sizeof tv);
     fprintf(f,
             "    <Grid Name=\"t%d\" GridType=\"Uniform\">\n"
             "      <Time Value=\"%s\"/>\n"

@@ -1,4 +1,5 @@
 /* The contact kernel only ever takes square roots of positive numbers: no errno. */
+#include "dem/sb_dem_grow.h"
 #pragma GCC optimize("no-math-errno")
 #include "dem/sb_dem.h"
 #include "core/sb_geom.h"
@@ -187,12 +188,7 @@ PetscErrorCode sb_dem_add_wall(SbDem d, const SbWall *w) {
   PetscFunctionReturn(0);
 }
 
-#define GROW(ptr, n)                                                                               \
-  do {                                                                                             \
-    void *q_ = realloc((ptr), (size_t)(n) * sizeof *(ptr));                                        \
-    PetscCheck(q_ || (n) == 0, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");                   \
-    (ptr) = q_;                                                                                    \
-  } while (0)
+#define GROW(ptr, n) SB_DEM_GROW(ptr, n)
 
 static PetscErrorCode particles_reserve(SbParticles *p, int cap) {
   PetscFunctionBegin;

@@ -1,4 +1,5 @@
 #include "core/sb_events.h"
+#include "dem/sb_dem_grow.h"
 #include "dem/sb_dem_mpi.h"
 #include "core/sb_error.h"
 #include "core/sb_log.h"
@@ -51,12 +52,7 @@ struct SbDemMpi_ {
   SbDemMpiCounters cnt;
 };
 
-#define GROW(ptr, n)                                                                               \
-  do {                                                                                             \
-    void *q_ = realloc((ptr), (size_t)((n) > 0 ? (n) : 1) * sizeof *(ptr));                        \
-    PetscCheck(q_, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");                               \
-    (ptr) = q_;                                                                                    \
-  } while (0)
+#define GROW(ptr, n) SB_DEM_GROW(ptr, n)
 
 /* Box index along d of coordinate x: the cell, clamped to the grid, then its box. */
 static int box_of(const SbDemMpi m, int d, double x) {

@@ -338,11 +338,36 @@ static int cmp_dry(const void *a, const void *b) {
   return (x->t_wet > y->t_wet) - (x->t_wet < y->t_wet);
 }
 
-/* The cohort of films wetted in the t_evap window: observed when dry by t1, else
- * censored at t1 - t_wet; Kaplan-Meier of it. */
+static PetscErrorCode on_open_films(void *vctx, const SbOpenFilm *f, size_t n) {
+  PetscFunctionBegin;
+  SbCollect *c = vctx;
+  for (size_t i = 0; i < n; i++)
+    if (inside(c->window[SB_TRACK_T_EVAP], f[i].t_wet)) {
+      SbWet w = {f[i].particle, f[i].t_wet};
+      if (push((void **)&c->wet, &c->nwet, &c->capwet, &w, sizeof w)) c->oom = 1;
+    }
+  PetscCheck(!c->oom, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory collecting open films");
+  PetscFunctionReturn(0);
+}
+
+/* The cohort of films wetted in the t_evap window: the dry-outs with t_wet in it
+ * (observed when dry by t1, else censored at t1 - t_wet) and the films open at the run's
+ * end with t_wet in it (censored at t1 - t_wet), from the files' open_films table, else
+ * from the recorded wetting impacts not followed by a dry-out; Kaplan-Meier of it. */
 static PetscErrorCode finish_films(SbTrackRun run, SbRunStats *s, SbCollect *c, double t1) {
   PetscFunctionBegin;
   PetscCall(sb_track_run_films(run, &(long long){0}, &s->open_films, &s->open_known));
+  size_t nwet_impacts = c->nwet;
+  c->nwet = 0; /* the table replaces the wetting impacts */
+  PetscCall(sb_track_run_open_films(run, on_open_films, c, &s->cohort_table));
+  if (s->cohort_table) {
+    s->cohort_exact = PETSC_TRUE;
+  } else {
+    SbTrackRecording rec;
+    PetscCall(sb_track_run_recording(run, &rec));
+    c->nwet = nwet_impacts;
+    s->cohort_exact = rec.all;
+  }
   if (c->nwet) qsort(c->wet, c->nwet, sizeof *c->wet, cmp_wet);
   if (c->ndry) qsort(c->dry, c->ndry, sizeof *c->dry, cmp_dry);
   size_t cap = c->nwet + c->ndry, n = 0, i = 0, j = 0;
@@ -718,6 +743,8 @@ void sb_stats_json(SbJson j, const SbRunStats *s, const SbStatsOptions *o) {
     else
       sb_json_null(j, "open_films");
     sb_json_int(j, "films", s->cohort);
+    sb_json_string(j, "open_from", s->cohort_table ? "open_films" : "wetting_impacts");
+    sb_json_bool(j, "cohort_exact", s->cohort_exact);
     sb_json_int(j, "dried", s->cohort_dry);
     sb_json_int(j, "censored", s->cohort - s->cohort_dry);
     sb_json_number(j, "censored_fraction",
@@ -837,6 +864,13 @@ void sb_stats_print(FILE *f, const SbRunStats *s, const SbStatsOptions *o) {
             "  t_evap with censoring: %lld films wetted in the window, %lld dried in it, %lld "
             "censored (censored fraction %.3f)\n",
             s->cohort, s->cohort_dry, cens, s->cohort ? (double)cens / (double)s->cohort : NAN);
+    if (!s->cohort_table)
+      fprintf(f,
+              "    (the files have no open_films table: open films found from the recorded "
+              "wetting impacts%s)\n",
+              s->cohort_exact ? ", all recorded"
+                              : ", not all recorded: the cohort is approximate; rerun with this "
+                                "spraybed for the exact cohort");
     char med[64];
     if (isnan(km->median))
       snprintf(med, sizeof med, "not reached (S > 0.5 to %.4g s)", km->tau);

@@ -27,10 +27,14 @@
  * (sum psi_k^2 / N) / SE^2 (N when events are independent).  Any linear combination of
  * the nine moments gets its standard error the same way (sb_stats_linear_se), so the
  * moments' covariance, within and across quantities, is accounted for.
- * Censoring (t_evap): the films wetted inside the t_evap window [t0, t1] (wetting
- * impacts) form a cohort; a film that dried by t1 is an observed lifetime, the others
- * (still wet at t1, or at the run's end) are right-censored at t1 - t_wet; Kaplan-Meier
- * of the cohort with its restricted mean (to the largest observed time) and median.
+ * Censoring (t_evap): the films wetted inside the t_evap window [t0, t1] form a cohort:
+ * the dry-outs with t_wet in the window (a film that dried by t1 is an observed lifetime,
+ * one that dried later is right-censored at t1 - t_wet) and the films still wet at the
+ * run's end with t_wet in the window (table open_films, censored at t1 - t_wet);
+ * Kaplan-Meier of the cohort with its restricted mean (to the largest observed time) and
+ * median.  Files without the open_films table (older spraybeds): the open films are found
+ * from the recorded wetting impacts, which misses those whose wetting impact was not
+ * recorded (track.record = windows, track.impact_stride > 1): the cohort is approximate.
  */
 #pragma once
 #include "analysis/sb_uncertainty.h"
@@ -83,6 +87,10 @@ typedef struct {
   PetscBool open_known;         /* complete files: their open_films attribute */
   long long open_films;         /* films still wet at the run's end (attribute) */
   long long cohort, cohort_dry; /* films wetted in the t_evap window; dried by its end */
+  /* the films open at the end came from the files' open_films table (exact), else (files
+   * without it) from the recorded wetting impacts: exact only when every impact is
+   * recorded (cohort_exact) */
+  PetscBool cohort_table, cohort_exact;
   SbKaplanMeier km;
 } SbRunStats;
 

@@ -432,7 +432,7 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
   if (spray) {
     PetscCall(sb_run_write_balance(spray, dir, total * dt));
     PetscCall(sb_run_print_balance(spray, dir));
-    if (tracker) sb_tracker_set_open_films(tracker, sb_spray_open_films(spray));
+    if (tracker) PetscCall(sb_spray_record_open_films(spray, tracker));
   }
   if (tracker) {
     /* the recorded events account for every deposit (the acceptance of issue 6) */

@@ -1023,6 +1023,20 @@ long long sb_spray_open_films(SbSpray s) {
   return n;
 }
 
+PetscErrorCode sb_spray_record_open_films(SbSpray s, SbTracker tr) {
+  PetscFunctionBegin;
+  SbParticles *p = sb_dem_particles(s->dem);
+  for (int i = 0; i < p->n_owned; i++) {
+    if (!p->wet[i]) continue;
+    SbOpenFilm f = {.particle = p->id[i],
+                    .t_wet = p->time_wetted[i],
+                    .water = p->water_received[i],
+                    .impacts = p->impacts[i]};
+    PetscCall(sb_tracker_open_film(tr, &f));
+  }
+  PetscFunctionReturn(0);
+}
+
 /* ---- checkpoints (sb_spray_checkpoint.h) ---- */
 
 PetscErrorCode sb_spray_checkpoint_write(SbSpray s, SbCheckpoint ck) {

@@ -122,6 +122,9 @@ PetscErrorCode sb_spray_balance_json(SbSpray s, double t, char **text, size_t *l
 /* This rank's parcels whose film is wet now (censored lifetimes at the end of a run, for
  * this rank's tracker). */
 long long sb_spray_open_films(SbSpray s);
+/* Hands each of this rank's wet parcels to the tracker as a film open at the end of the
+ * run (sb_tracker_open_film: id, time wetted, water and deposits received so far). */
+PetscErrorCode sb_spray_record_open_films(SbSpray s, SbTracker tr);
 /* Monitor columns (appended to the coupling's row; each starts with a comma). */
 void sb_spray_monitor_header(FILE *f);
 /* Collective; f NULL: the values are computed (every rank must) but not written. */

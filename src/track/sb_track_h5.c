@@ -8,6 +8,8 @@
 /* byte offsets of the packed fields */
 enum { I_T = 0, I_PARTICLE = 8, I_XS = 12, I_V = 20, I_MASS = 28, I_X = 32, I_WET = 44 };
 enum { D_PARTICLE = 0, D_TWET = 4, D_TDRY = 12, D_WATER = 20, D_IMPACTS = 24 };
+enum { O_PARTICLE = 0, O_TWET = 4, O_WATER = 12, O_IMPACTS = 16 };
+_Static_assert(O_IMPACTS + 4 == SB_TRACK_OPEN_BYTES, "open-film record layout");
 _Static_assert(I_WET + 1 == SB_TRACK_IMPACT_BYTES, "impact record layout");
 _Static_assert(D_IMPACTS + 4 == SB_TRACK_DRYOUT_BYTES, "dry-out record layout");
 
@@ -16,6 +18,8 @@ static const char *const impact_names[] = {"t", "particle", "x_s", "v",      "ma
 static const char *const impact_units[] = {"s", "", "1", "m/s", "kg", "m", "m", "m", ""};
 static const char *const dryout_names[] = {"particle", "t_wet", "t_dry", "water", "impacts"};
 static const char *const dryout_units[] = {"", "s", "s", "kg", ""};
+static const char *const open_names[] = {"particle", "t_wet", "water", "impacts"};
+static const char *const open_units[] = {"", "s", "kg", ""};
 
 int sb_track_h5_impact_columns(const char *const **names, const char *const **units) {
   *names = impact_names;
@@ -27,6 +31,12 @@ int sb_track_h5_dryout_columns(const char *const **names, const char *const **un
   *names = dryout_names;
   *units = dryout_units;
   return (int)(sizeof dryout_names / sizeof *dryout_names);
+}
+
+int sb_track_h5_open_columns(const char *const **names, const char *const **units) {
+  *names = open_names;
+  *units = open_units;
+  return (int)(sizeof open_names / sizeof *open_names);
 }
 
 hid_t sb_track_h5_impact_record_type(void) {
@@ -55,6 +65,19 @@ hid_t sb_track_h5_dryout_record_type(void) {
       H5Tinsert(t, "t_dry", D_TDRY, H5T_NATIVE_DOUBLE) < 0 ||
       H5Tinsert(t, "water", D_WATER, H5T_NATIVE_FLOAT) < 0 ||
       H5Tinsert(t, "impacts", D_IMPACTS, H5T_NATIVE_UINT32) < 0) {
+    H5Tclose(t);
+    return -1;
+  }
+  return t;
+}
+
+hid_t sb_track_h5_open_record_type(void) {
+  hid_t t = H5Tcreate(H5T_COMPOUND, SB_TRACK_OPEN_BYTES);
+  if (t < 0) return t;
+  if (H5Tinsert(t, "particle", O_PARTICLE, H5T_NATIVE_UINT32) < 0 ||
+      H5Tinsert(t, "t_wet", O_TWET, H5T_NATIVE_DOUBLE) < 0 ||
+      H5Tinsert(t, "water", O_WATER, H5T_NATIVE_FLOAT) < 0 ||
+      H5Tinsert(t, "impacts", O_IMPACTS, H5T_NATIVE_UINT32) < 0) {
     H5Tclose(t);
     return -1;
   }
@@ -127,6 +150,21 @@ void sb_track_h5_unpack_dryout(const unsigned char *r, SbDryout *e) {
   e->t_evap = e->t_dry - e->t_wet; /* as sb_track_film_update computed it */
   e->water = get_f32(r + D_WATER);
   e->impacts = get_u32(r + D_IMPACTS);
+}
+
+void sb_track_h5_pack_open(const SbOpenFilm *f, unsigned char *r) {
+  put_u32(r + O_PARTICLE, f->particle);
+  put_f64(r + O_TWET, f->t_wet);
+  put_f32(r + O_WATER, f->water);
+  put_u32(r + O_IMPACTS, f->impacts);
+}
+
+void sb_track_h5_unpack_open(const unsigned char *r, SbOpenFilm *f) {
+  memset(f, 0, sizeof *f);
+  f->particle = get_u32(r + O_PARTICLE);
+  f->t_wet = get_f64(r + O_TWET);
+  f->water = get_f32(r + O_WATER);
+  f->impacts = get_u32(r + O_IMPACTS);
 }
 
 /* ---- version 1: the structs' native layout (read only) -------------------------- */

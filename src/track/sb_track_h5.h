@@ -10,6 +10,8 @@
  *   dryouts (28 bytes): particle u4, t_wet f8, t_dry f8, water f4, impacts u4
  *                       (t_evap = t_dry - t_wet is computed on reading, exactly as the
  *                       film state machine computed it)
+ *   open_films (20 bytes): particle u4, t_wet f8, water f4, impacts u4 (the films still
+ *                       wet at the end of the run; written with the summary)
  * Version 1 (read only): SbImpact / SbDryout in their native layout (72 / 48 bytes),
  * the impact position a double[3] member. */
 #pragma once
@@ -22,23 +24,29 @@
 #define SB_TRACK_IMPACTS "impacts"
 #define SB_TRACK_DRYOUTS "dryouts"
 #define SB_TRACK_SUMMARY "summary"
+#define SB_TRACK_OPEN    "open_films"
 
 /* Bytes of one record of version 2. */
 #define SB_TRACK_IMPACT_BYTES 45
 #define SB_TRACK_DRYOUT_BYTES 28
+#define SB_TRACK_OPEN_BYTES   20
 
 /* The packed record types of version 2 (memory = file layout; caller closes them). */
 hid_t sb_track_h5_impact_record_type(void);
 hid_t sb_track_h5_dryout_record_type(void);
+hid_t sb_track_h5_open_record_type(void);
 /* The column names and SI units of the version-2 records, in column order. */
 int sb_track_h5_impact_columns(const char *const **names, const char *const **units);
 int sb_track_h5_dryout_columns(const char *const **names, const char *const **units);
+int sb_track_h5_open_columns(const char *const **names, const char *const **units);
 /* One record to / from its packed bytes.  Packing rounds the single-precision fields to
  * nearest; unpacking converts them back exactly (and sets t_evap = t_dry - t_wet). */
 void sb_track_h5_pack_impact(const SbImpact *e, unsigned char *rec);
 void sb_track_h5_unpack_impact(const unsigned char *rec, SbImpact *e);
 void sb_track_h5_pack_dryout(const SbDryout *e, unsigned char *rec);
 void sb_track_h5_unpack_dryout(const unsigned char *rec, SbDryout *e);
+void sb_track_h5_pack_open(const SbOpenFilm *f, unsigned char *rec);
+void sb_track_h5_unpack_open(const unsigned char *rec, SbOpenFilm *f);
 /* The value a single-precision field holds: x rounded to float and back. */
 static inline double sb_track_h5_f32(double x) {
   return (double)(float)x;

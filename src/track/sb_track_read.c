@@ -453,6 +453,31 @@ PetscErrorCode sb_track_run_dryouts(SbTrackRun run, SbDryoutFn fn, void *ctx) {
   PetscFunctionReturn(0);
 }
 
+static void unpack_open(const unsigned char *r, void *f) {
+  sb_track_h5_unpack_open(r, f);
+}
+
+PetscErrorCode sb_track_run_open_films(SbTrackRun run, SbOpenFilmFn fn, void *ctx,
+                                       PetscBool *found) {
+  PetscFunctionBegin;
+  *found = PETSC_FALSE;
+  for (int i = 0; i < run->n; i++) {
+    const SbTrackFile *f = &run->f[i];
+    if (!f->complete || f->version < 2 || H5Lexists(f->file, SB_TRACK_OPEN, H5P_DEFAULT) <= 0)
+      PetscFunctionReturn(0);
+  }
+  hid_t t2 = sb_track_h5_open_record_type();
+  PetscCheck(t2 >= 0, PETSC_COMM_SELF, PETSC_ERR_LIB, "cannot build the HDF5 open-film type");
+  /* every file is of version 2: the version-1 memory type is never used */
+  PetscErrorCode ierr =
+      read_table(run, SB_TRACK_OPEN, sizeof(SbOpenFilm), t2, t2, SB_TRACK_OPEN_BYTES, unpack_open,
+                 (PetscErrorCode(*)(void *, const void *, size_t))fn, ctx);
+  H5Tclose(t2);
+  PetscCall(ierr);
+  *found = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
 /* ---- what the files hold ---------------------------------------------------------- */
 
 /* The attributes `recorded` and `stride` of a table (version 1: everything, stride 1). */

@@ -12,6 +12,7 @@ typedef struct SbTrackRun_ *SbTrackRun;
 
 typedef PetscErrorCode (*SbImpactFn)(void *ctx, const SbImpact *e, size_t n);
 typedef PetscErrorCode (*SbDryoutFn)(void *ctx, const SbDryout *e, size_t n);
+typedef PetscErrorCode (*SbOpenFilmFn)(void *ctx, const SbOpenFilm *f, size_t n);
 
 /* Opens every track_*.h5 of the directory (a user error when there is none). */
 PetscErrorCode sb_track_run_open(const char *rundir, SbTrackRun *run);
@@ -40,6 +41,12 @@ PetscErrorCode sb_track_run_films(SbTrackRun run, long long *wettings, long long
  * single-precision fields of version 2 converted exactly to double; docs/tracking.md). */
 PetscErrorCode sb_track_run_impacts(SbTrackRun run, SbImpactFn fn, void *ctx);
 PetscErrorCode sb_track_run_dryouts(SbTrackRun run, SbDryoutFn fn, void *ctx);
+/* The films still wet at the end of the run (table open_films of every file, written
+ * when the tracker closed the file).  *found 0, and fn never called, when some file has
+ * no such table: incomplete files, version 1, or version 2 written before the table was
+ * added (the cohort of films open at the end is then unknown). */
+PetscErrorCode sb_track_run_open_films(SbTrackRun run, SbOpenFilmFn fn, void *ctx,
+                                       PetscBool *found);
 
 /* What the files hold (attributes `recorded`, `stride` of the tables; version-1 files hold
  * every event): impacts with t in impacts[], every stride-th of them, and dry-outs with

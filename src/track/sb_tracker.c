@@ -34,7 +34,10 @@ struct SbTracker_ {
   double window[SB_TRACK_NQ][2];
   SbMomentsStream win[SB_TRACK_NQ], all[SB_TRACK_NQ];
   SbHistogram hist[SB_TRACK_NQ];
-  long long wettings, open_films;
+  long long wettings, open_films; /* open_films: the rows of open[] */
+  unsigned char *open;            /* packed open-film records (sb_tracker_open_film) */
+  size_t capopen;
+  int deflate;
   double n_droplet;
   SbTrackRecord rec;
 };
@@ -155,6 +158,7 @@ static void tracker_free(SbTracker tr) {
   table_close(&tr->dry);
   for (int q = 0; q < SB_TRACK_NQ; q++)
     sb_histogram_free(&tr->hist[q]);
+  free(tr->open);
   if (tr->file >= 0) H5Fclose(tr->file);
   free(tr);
 }
@@ -208,6 +212,7 @@ static PetscErrorCode tracker_open(SbTracker tr, const SbTrackerSetup *s) {
   tr->imp.mtype = it;
   tr->dry.mtype = dt;
   int deflate = (int)PetscMax(0, PetscMin(9, o->deflate));
+  tr->deflate = deflate;
   PetscCall(table_create(tr, &tr->imp, SB_TRACK_IMPACTS, it, SB_TRACK_IMPACT_BYTES,
                          (size_t)o->buffer, deflate));
   PetscCall(table_create(tr, &tr->dry, SB_TRACK_DRYOUTS, dt, SB_TRACK_DRYOUT_BYTES,
@@ -288,8 +293,53 @@ PetscErrorCode sb_tracker_dryout(SbTracker tr, const SbDryout *e) {
   PetscFunctionReturn(0);
 }
 
-void sb_tracker_set_open_films(SbTracker tr, int64_t n) {
-  tr->open_films = n;
+PetscErrorCode sb_tracker_open_film(SbTracker tr, const SbOpenFilm *f) {
+  PetscFunctionBegin;
+  PetscCheck(isfinite(f->t_wet) && isfinite(f->water), PETSC_COMM_SELF, PETSC_ERR_FP,
+             "open film of particle %lld: a non-finite t_wet or water", (long long)f->particle);
+  PetscCheck(f->particle >= 0 && f->particle <= (int64_t)UINT32_MAX && f->impacts >= 0 &&
+                 f->impacts <= (int64_t)UINT32_MAX,
+             PETSC_COMM_SELF, PETSC_ERR_SUP,
+             "open film of particle %lld: an id or impact count beyond 2^32",
+             (long long)f->particle);
+  size_t n = (size_t)tr->open_films;
+  if (n == tr->capopen) {
+    size_t cap = n ? 2 * n : 1024;
+    unsigned char *t = realloc(tr->open, cap * SB_TRACK_OPEN_BYTES);
+    PetscCheck(t, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory for %zu open films", cap);
+    tr->open = t;
+    tr->capopen = cap;
+  }
+  sb_track_h5_pack_open(f, tr->open + n * SB_TRACK_OPEN_BYTES);
+  tr->open_films++;
+  PetscFunctionReturn(0);
+}
+
+/* The table of the films open at the end (one write; a checkpoint holds none). */
+static PetscErrorCode write_open_films(SbTracker tr) {
+  PetscFunctionBegin;
+  hsize_t n = (hsize_t)tr->open_films, chunk = n < 1 ? 1 : n > 4096 ? 4096 : n;
+  hid_t rt = sb_track_h5_open_record_type();
+  hid_t space = H5Screate_simple(1, &n, NULL);
+  hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+  herr_t e = (rt < 0 || space < 0 || dcpl < 0) ? -1 : H5Pset_chunk(dcpl, 1, &chunk);
+  if (e >= 0 && tr->deflate > 0) {
+    e = H5Pset_shuffle(dcpl);
+    if (e >= 0) e = H5Pset_deflate(dcpl, (unsigned)tr->deflate);
+  }
+  hid_t d =
+      e >= 0 ? H5Dcreate2(tr->file, SB_TRACK_OPEN, rt, space, H5P_DEFAULT, dcpl, H5P_DEFAULT) : -1;
+  e = d < 0 ? -1 : 0;
+  if (e >= 0 && n) e = H5Dwrite(d, rt, H5S_ALL, H5S_ALL, H5P_DEFAULT, tr->open);
+  const char *const *names, *const *units;
+  int nc = sb_track_h5_open_columns(&names, &units);
+  if (e >= 0) e = sb_track_h5_put_strings(d, "units", nc, units);
+  if (d >= 0) H5Dclose(d);
+  if (dcpl >= 0) H5Pclose(dcpl);
+  if (space >= 0) H5Sclose(space);
+  if (rt >= 0) H5Tclose(rt);
+  SB_H5W(tr, e);
+  PetscFunctionReturn(0);
 }
 
 PetscErrorCode sb_tracker_flush(SbTracker tr) {
@@ -376,8 +426,9 @@ static PetscErrorCode write_summary(SbTracker tr) {
   }
   H5Gclose(g);
   SB_H5W(tr, e);
+  PetscCall(write_open_films(tr));
   SB_H5W(tr, sb_track_h5_put_int64(tr->file, "wettings", tr->wettings));
-  SB_H5W(tr, sb_track_h5_put_int64(tr->file, "open_films", tr->open_films));
+  SB_H5W(tr, sb_track_h5_put_int64(tr->file, "open_films", tr->open_films)); /* its rows */
   const SbTrackRecord *r = &tr->rec;
   hid_t di = tr->imp.dset, dd = tr->dry.dset;
   SB_H5W(tr, sb_track_h5_put_int64(di, "events", r->impacts));
@@ -496,6 +547,7 @@ static PetscErrorCode tracker_resume(SbTracker tr, const SbTrackerSetup *s, SbCh
                 sb_checkpoint_path(ck), format, SB_TRACK_VERSION);
   PetscCall(sb_checkpoint_read_doubles(ck, "track/windows", 2 * SB_TRACK_NQ, win));
   tracker_windows(tr, s);
+  tr->deflate = (int)PetscMax(0, PetscMin(9, o->deflate));
   for (int q = 0; q < SB_TRACK_NQ; q++) {
     /* a window that keeps its start may end later (time.end extended): the events so far
        were counted exactly as the longer run counts them */
@@ -529,7 +581,7 @@ static PetscErrorCode tracker_resume(SbTracker tr, const SbTrackerSetup *s, SbCh
   PetscCall(ierr);
   PetscCall(sb_checkpoint_read_int64(ck, "track/counters", 4, cnt));
   tr->wettings = cnt[2];
-  tr->open_films = cnt[3];
+  tr->open_films = 0; /* the films open at the resumed run's end are recorded at its end */
   double rec[11];
   int64_t rc[4];
   PetscCall(sb_checkpoint_read_doubles(ck, "track/record", 11, rec));
@@ -550,6 +602,9 @@ static PetscErrorCode tracker_resume(SbTracker tr, const SbTrackerSetup *s, SbCh
                 tr->path);
   if (H5Lexists(tr->file, SB_TRACK_SUMMARY, H5P_DEFAULT) > 0)
     SB_H5W(tr, H5Ldelete(tr->file, SB_TRACK_SUMMARY, H5P_DEFAULT));
+  /* the interrupted run's films open at its end: stale for the resumed run */
+  if (H5Lexists(tr->file, SB_TRACK_OPEN, H5P_DEFAULT) > 0)
+    SB_H5W(tr, H5Ldelete(tr->file, SB_TRACK_OPEN, H5P_DEFAULT));
   SB_H5W(tr, sb_track_h5_put_int64(tr->file, "complete", 0));
   long long version = 0;
   SB_USER_CHECK(sb_track_h5_get_int64(tr->file, "version", &version) >= 0 &&

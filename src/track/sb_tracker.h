@@ -66,8 +66,20 @@ typedef struct SbTracker_ *SbTracker;
 PetscErrorCode sb_tracker_create(const SbTrackerSetup *setup, SbTracker *tr);
 PetscErrorCode sb_tracker_impact(SbTracker tr, const SbImpact *e);
 PetscErrorCode sb_tracker_dryout(SbTracker tr, const SbDryout *e);
-/* Films still wet when the run ends (censored lifetimes, written as an attribute). */
-void sb_tracker_set_open_films(SbTracker tr, int64_t n);
+/* A film still wet when the run ends (a censored lifetime): particle id, time wetted and
+ * what it received so far (the fields of the particle's SbFilmState). */
+typedef struct {
+  int64_t particle;
+  double t_wet;    /* s */
+  double water;    /* water received since t_wet, kg */
+  int64_t impacts; /* deposits received since t_wet */
+} SbOpenFilm;
+
+/* Records one film still wet at the end of the run (call for each of the rank's wet
+ * particles once, after the last step).  They are kept in memory and written as the table
+ * open_films when the tracker is destroyed; the attribute open_films counts them.  A
+ * checkpoint holds none: a resumed run writes the films open at its own end. */
+PetscErrorCode sb_tracker_open_film(SbTracker tr, const SbOpenFilm *f);
 /* Write the buffers out now (e.g. before a checkpoint). */
 PetscErrorCode sb_tracker_flush(SbTracker tr);
 /* Flush, write the summary, mark the file complete, close. */

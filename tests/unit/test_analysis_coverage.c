@@ -82,7 +82,6 @@ static void run_films(const char *d, int n, double T, double m, double s, int fi
   SbTracker tr;
   assert_int_equal(sb_tracker_create(&su, &tr), 0);
   double a = nrand(), b = nrand(), c = sqrt(1 - PHI * PHI);
-  int64_t open = 0;
   for (int i = 0; i < n; i++) {
     a = PHI * a + c * nrand();
     b = PHI * b + c * nrand();
@@ -103,12 +102,13 @@ static void run_films(const char *d, int n, double T, double m, double s, int fi
                        .water = 1e-12,
                        .impacts = 1};
         assert_int_equal(sb_tracker_dryout(tr, &dr), 0);
-      } else
-        open++;
+      } else {
+        SbOpenFilm f = {e.particle, e.t, 1e-12, 1}; /* still wet at T */
+        assert_int_equal(sb_tracker_open_film(tr, &f), 0);
+      }
     }
     assert_int_equal(sb_tracker_impact(tr, &e), 0);
   }
-  sb_tracker_set_open_films(tr, open);
   assert_int_equal(sb_tracker_destroy(&tr), 0);
   if (!st) return;
   SbStatsOptions o;

@@ -241,8 +241,11 @@ static void spray(const char *dir, PetscBool windows, double *water, double *sol
     }
   }
   for (int p = 0; p < 40; p++)
-    open += sb_track_film_is_wet(&film[p]);
-  sb_tracker_set_open_films(tr, open);
+    if (sb_track_film_is_wet(&film[p])) {
+      SbOpenFilm f = {p, film[p].t_wet, film[p].water, film[p].impacts};
+      assert_int_equal(sb_tracker_open_film(tr, &f), 0);
+      open++;
+    }
   assert_int_equal(sb_tracker_destroy(&tr), 0);
 }
 

@@ -42,6 +42,7 @@ typedef struct {
   size_t nimp, ndry;
   double water, solids; /* deposited, summed as the particle store would */
   long long open;
+  SbOpenFilm opened[NP]; /* the films open at the end, as handed to the tracker */
 } Synthetic;
 
 static char dir[64];
@@ -97,8 +98,11 @@ static int write_rank(int r, Synthetic *s) {
     }
   }
   for (int p = r; p < NP; p += 2)
-    s->open += sb_track_film_is_wet(&film[p]);
-  sb_tracker_set_open_films(tr, s->open);
+    if (sb_track_film_is_wet(&film[p])) {
+      SbOpenFilm f = {1000 + p, film[p].t_wet, film[p].water, film[p].impacts};
+      if (sb_tracker_open_film(tr, &f)) return -1;
+      s->opened[s->open++] = f;
+    }
   return sb_tracker_destroy(&tr) ? -1 : 0;
 }
 
@@ -266,6 +270,53 @@ static void test_summary(void **state) {
   assert_int_equal(sb_track_run_films(run, &wet, &open, &found), 0);
   assert_true(found && open == syn[0].open + syn[1].open);
   assert_int_equal(sb_track_run_close(&run), 0);
+}
+
+/* The open-film table read back: rank 0's rows, then rank 1's, as handed over. */
+typedef struct {
+  long long n;
+  int bad;
+} OpenRead;
+
+static PetscErrorCode on_open(void *ctx, const SbOpenFilm *f, size_t n) {
+  OpenRead *r = ctx;
+  for (size_t i = 0; i < n; i++, r->n++) {
+    long long k = r->n;
+    const Synthetic *s = k < syn[0].open ? &syn[0] : &syn[1];
+    const SbOpenFilm *w = &s->opened[k < syn[0].open ? k : k - syn[0].open];
+    if (k >= syn[0].open + syn[1].open || f[i].particle != w->particle || f[i].t_wet != w->t_wet ||
+        f[i].water != F(w->water) || f[i].impacts != w->impacts || !(f[i].water > 0))
+      r->bad = 1;
+  }
+  return 0;
+}
+
+static void test_open_films(void **state) {
+  (void)state;
+  SbTrackRun run;
+  assert_int_equal(sb_track_run_open(dir, &run), 0);
+  OpenRead r = {0, 0};
+  PetscBool found = PETSC_FALSE;
+  assert_int_equal(sb_track_run_open_films(run, on_open, &r, &found), 0);
+  printf("  open films read back: %lld (written %lld + %lld)\n", r.n, syn[0].open, syn[1].open);
+  assert_true(found && !r.bad && r.n == syn[0].open + syn[1].open && r.n > 0);
+  long long wet, open;
+  assert_int_equal(sb_track_run_films(run, &wet, &open, &found), 0);
+  assert_true(found && open == r.n); /* the attribute counts the rows */
+  assert_int_equal(sb_track_run_close(&run), 0);
+  /* the table's units, as the other tables carry them */
+  char path[128];
+  snprintf(path, sizeof path, "%s/track_0000.h5", dir);
+  hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+  assert_true(f >= 0);
+  hid_t d = H5Dopen2(f, "open_films", H5P_DEFAULT);
+  assert_true(d >= 0);
+  assert_true(H5Aexists(d, "units") > 0);
+  hid_t t = H5Dget_type(d);
+  assert_int_equal((int)H5Tget_size(t), 20);
+  H5Tclose(t);
+  H5Dclose(d);
+  H5Fclose(f);
 }
 
 static void test_balance(void **state) {
@@ -527,9 +578,9 @@ int main(void) {
   sb_error_install();
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_round_trip), cmocka_unit_test(test_summary),
-      cmocka_unit_test(test_balance),    cmocka_unit_test(test_bad_films),
-      cmocka_unit_test(test_damaged),    cmocka_unit_test(test_crash),
-      cmocka_unit_test(test_live),
+      cmocka_unit_test(test_open_films), cmocka_unit_test(test_balance),
+      cmocka_unit_test(test_bad_films),  cmocka_unit_test(test_damaged),
+      cmocka_unit_test(test_crash),      cmocka_unit_test(test_live),
   };
   int rc = cmocka_run_group_tests(tests, setup, teardown);
   PetscFinalize();

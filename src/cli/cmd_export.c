@@ -83,6 +83,16 @@ static PetscErrorCode on_dryouts(void *ctx, const SbDryout *e, size_t n) {
   PetscFunctionReturn(0);
 }
 
+static PetscErrorCode on_open_films(void *ctx, const SbOpenFilm *f, size_t n) {
+  PetscFunctionBegin;
+  SbExport *x = ctx;
+  PetscCall(check_output(x));
+  for (size_t i = 0; i < n; i++)
+    fprintf(x->f, "%lld,%.17g,%.17g,%lld\n", (long long)f[i].particle, f[i].t_wet, f[i].water,
+            (long long)f[i].impacts);
+  PetscFunctionReturn(0);
+}
+
 /* By time; at one time the deposits before the dry-out they lead to. */
 static int cmp_ev(const void *pa, const void *pb) {
   const struct SbEv *a = pa, *b = pb;
@@ -119,9 +129,19 @@ static PetscErrorCode export_run(const char *dir, const char *events, SbExport *
     fprintf(x->f, "t [s],particle [-],x_s [kg/kg],v [m/s],mass [kg],x [m],y [m],z [m],"
                   "wetting [-]\n");
     ierr = sb_track_run_impacts(run, on_impacts, x);
-  } else {
+  } else if (!strcmp(events, "dryouts")) {
     fprintf(x->f, "particle [-],t_wet [s],t_dry [s],t_evap [s],water [kg],impacts [-]\n");
     ierr = sb_track_run_dryouts(run, on_dryouts, x);
+  } else {
+    PetscBool found;
+    fprintf(x->f, "particle [-],t_wet [s],water [kg],impacts [-]\n");
+    ierr = sb_track_run_open_films(run, on_open_films, x, &found);
+    if (!ierr && !found) {
+      PetscCall(sb_track_run_close(&run));
+      SB_USER_ERROR("%s: the track files have no open_films table (an unfinished run, or one "
+                    "written by an older spraybed); rerun the case",
+                    dir);
+    }
   }
   PetscCall(sb_track_run_close(&run));
   PetscCall(ierr);
@@ -137,8 +157,10 @@ PetscErrorCode sb_cmd_export(int argc, char **argv) {
       continue; /* the only format */
     else if (sb_arg_value(argc, argv, &i, "--events", &v)) {
       SB_ARG_NEED("export", "--events", v);
-      SB_USER_CHECK(!strcmp(v, "impacts") || !strcmp(v, "dryouts"),
-                    "option --events of 'export': '%s' is not a table; give impacts or dryouts", v);
+      SB_USER_CHECK(!strcmp(v, "impacts") || !strcmp(v, "dryouts") || !strcmp(v, "open_films"),
+                    "option --events of 'export': '%s' is not a table; give impacts, dryouts or "
+                    "open_films",
+                    v);
       events = v;
     } else if (sb_arg_value(argc, argv, &i, "--particle", &v)) {
       SB_ARG_NEED("export", "--particle", v);

@@ -137,10 +137,12 @@ PetscErrorCode sb_cmd_stats(int argc, char **argv);
 
 PetscErrorCode sb_cmd_export(int argc, char **argv);
 #define SB_EXPORT_USAGE                                                                            \
-  "usage: spraybed export DIR [--csv] [--events impacts|dryouts] [--particle ID] [-o FILE]\n\n"    \
+  "usage: spraybed export DIR [--csv] [--events impacts|dryouts|open_films] [--particle ID]\n"     \
+  "                           [-o FILE]\n\n"                                                       \
   "A run's raw tracked events as CSV (SI units), file by file in rank order:\n"                    \
   "  impacts (default): t,particle,x_s,v,mass,x,y,z,wetting\n"                                     \
   "  dryouts:           particle,t_wet,t_dry,t_evap,water,impacts\n"                               \
+  "  open_films:        particle,t_wet,water,impacts (films still wet at the run's end)\n"         \
   "  --particle ID      one particle's wetting and drying in time order:\n"                        \
   "                     "                                                                          \
   "t,event(wetting|impact|dryout),x_s,v,mass,x,y,z,t_wet,t_evap,water,impacts\n"                   \
@@ -182,7 +184,7 @@ PetscErrorCode sb_cmd_report(int argc, char **argv);
   "                      model's feature columns, its target and an id column --id) (Fig.\n"       \
   "                      18, 19)\n"                                                                \
   "--window t0:t1 (simulated time, units allowed) restricts the tracked events and the\n"          \
-  "snapshots (default: the windows each run recorded, every snapshot after t = 0).\n"             \
+  "snapshots (default: the windows each run recorded, every snapshot after t = 0).\n"              \
   "Every figure a run cannot give is listed under 'Missing figures' with the reason;\n"            \
   "OUT/figures.json lists figures, their series and what is missing.  See docs/report.md.\n"
 

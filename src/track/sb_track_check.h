@@ -12,7 +12,7 @@
  * particle at exactly its t_wet (checked for the dry-outs whose t_wet lies where every
  * impact is held); one wetting closes at most one interval; a particle's intervals do
  * not overlap; and wettings = dry-outs + films still open at the end
- * (sb_tracker_set_open_films), so dry-outs never exceed wettings.
+ * (sb_tracker_open_film), so dry-outs never exceed wettings.
  */
 #pragma once
 #include "track/sb_track_read.h"

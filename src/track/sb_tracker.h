@@ -97,8 +97,8 @@ void sb_tracker_window(SbTracker tr, SbTrackQuantity q, double w[2]);
  * buffered rows, the windows, moments and histograms, the counters.  Nothing is flushed:
  * writing a checkpoint does not change the run.  Resume opens the rank's existing file
  * (written by the interrupted run), cuts its tables back to the checkpoint's rows, drops
- * a summary written at its end, and continues as the checkpointed tracker would; the
- * setup must give the same windows (time.end and the track windows unchanged). */
+ * a summary and an open_films table written at its end, and continues as the checkpointed tracker
+ * would; the setup must give the same windows (time.end and the track windows unchanged). */
 typedef struct SbCheckpoint_ *SbCheckpoint;
 PetscErrorCode sb_tracker_checkpoint_write(SbTracker tr, SbCheckpoint ck);
 PetscErrorCode sb_tracker_resume(const SbTrackerSetup *setup, SbCheckpoint ck, SbTracker *tr);

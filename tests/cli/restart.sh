@@ -41,6 +41,7 @@ cpl=(--set 'time.monitor_interval=0.005 s' --set 'time.snapshot_interval=0.025 s
 demo="$SRC/cases/demo/demo.cfg"
 "$SPRAYBED" run "$demo" -o "$tmp/c2n" "${cpl[@]}" --set 'time.end=0.05 s' 2>/dev/null
 "$SPRAYBED" run "$demo" -o "$tmp/cn" "${cpl[@]}" --set 'time.end=0.025 s' 2>/dev/null
+"$SPRAYBED" export "$tmp/cn" --events open_films >"$tmp/on1.csv" 2>/dev/null
 "$SPRAYBED" run --restart "$tmp/cn" --set 'time.end=0.05 s' 2>/dev/null; rc=$?
 check "coupled: restart exits 0" "[ $rc -eq 0 ]"
 check "coupled: final checkpoints equal byte for byte" "same '$tmp/c2n/checkpoint_100.h5' '$tmp/cn/checkpoint_100.h5'"
@@ -50,6 +51,10 @@ check "coupled: balance.json equal" "same '$tmp/c2n/balance.json' '$tmp/cn/balan
 "$SPRAYBED" export "$tmp/c2n" --csv >"$tmp/e2n.csv" 2>/dev/null
 "$SPRAYBED" export "$tmp/cn" --csv >"$tmp/en.csv" 2>/dev/null
 check "coupled: tracked events equal (export --csv), impacts recorded" "same '$tmp/e2n.csv' '$tmp/en.csv' && [ \$(wc -l <'$tmp/en.csv') -gt 100 ]"
+"$SPRAYBED" export "$tmp/c2n" --events open_films >"$tmp/o2n.csv" 2>/dev/null
+"$SPRAYBED" export "$tmp/cn" --events open_films >"$tmp/on.csv" 2>/dev/null
+check "coupled: the films open at the end equal (export --events open_films), not those at N" \
+  "same '$tmp/o2n.csv' '$tmp/on.csv' && [ \$(wc -l <'$tmp/on.csv') -gt 1 ] && ! same '$tmp/on1.csv' '$tmp/on.csv'"
 
 # --- kill -TERM during the coupled run, restart, compare with the uninterrupted run
 "$SPRAYBED" run "$demo" -o "$tmp/k" "${cpl[@]}" --set 'time.end=0.05 s' 2>"$tmp/kerr" &
@@ -66,6 +71,8 @@ check "SIGTERM: a complete checkpoint, no temporary left" "ls '$tmp/k' | grep -q
 "$SPRAYBED" run --restart "$tmp/k" 2>/dev/null; rc=$?
 check "SIGTERM: restart finishes" "[ $rc -eq 0 ] && grep -q '\"status\": \"finished\"' '$tmp/k/run.json'"
 check "SIGTERM: restart identical to the uninterrupted run" "same '$tmp/c2n/checkpoint_100.h5' '$tmp/k/checkpoint_100.h5' && same '$tmp/c2n/monitors.csv' '$tmp/k/monitors.csv'"
+"$SPRAYBED" export "$tmp/k" --events open_films >"$tmp/ok.csv" 2>/dev/null
+check "SIGTERM: the films open at the end equal the uninterrupted run's" "same '$tmp/o2n.csv' '$tmp/ok.csv'"
 
 # --- guards
 "$SPRAYBED" run "$gf3" -o "$tmp/g1" "${dem[@]}" --set 'dem.timestep=1e-3 s' --set 'dem.agitation=2 m/s' \

@@ -36,11 +36,14 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include <limits.h>
+#include <hdf5.h>
 #include "analysis/sb_model.h"
 #include "analysis/sb_regression.h"
 #include "analysis/sb_stats.h"
 #include "core/sb_case.h"
 #include "core/sb_error.h"
+#include "track/sb_track_read.h"
 #include "track/sb_tracker.h"
 
 static int trials = 200;
@@ -209,6 +212,52 @@ static void test_coverage(void **state) {
   assert_true(fabs(fr - p) <= band);
 }
 
+/* The t_evap cohort of a run with films (every impact recorded: windows 0) from the
+ * open_films table, and, with the table removed (a file of an older spraybed), from the
+ * wetting impacts: the same cohort and KM restricted mean, exactly; censored = the films
+ * open at the end (the window is the whole run). */
+static PetscErrorCode count_open(void *ctx, const SbOpenFilm *f, size_t n) {
+  (void)f;
+  *(size_t *)ctx += n;
+  return 0;
+}
+
+static void test_open_table(void **state) {
+  (void)state;
+  SbRunStats a, b;
+  rng_state = 7;
+  run_films(dir, 4000, 2, 0.45, 2, 1, &a);
+  printf("  open_films table: %lld films, %lld dried, %lld censored (%lld open), KM mean %.17g s\n",
+         a.cohort, a.cohort_dry, a.cohort - a.cohort_dry, a.open_films, a.km.rmean);
+  assert_true(a.has_km && a.cohort_table && a.cohort_exact && a.open_known);
+  assert_true(a.cohort == 1000 && a.cohort_dry > 0 && a.open_films > 0);
+  assert_true(a.cohort - a.cohort_dry == a.open_films);
+  char path[PATH_MAX];
+  snprintf(path, sizeof path, "%s/track_0000.h5", dir);
+  hid_t f = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
+  assert_true(f >= 0);
+  assert_true(H5Ldelete(f, "open_films", H5P_DEFAULT) >= 0);
+  H5Fclose(f);
+  SbTrackRun run;
+  PetscBool found = PETSC_TRUE;
+  assert_int_equal(sb_track_run_open(dir, &run), 0);
+  size_t rows = 0;
+  assert_int_equal(sb_track_run_open_films(run, count_open, &rows, &found), 0);
+  assert_int_equal(sb_track_run_close(&run), 0);
+  assert_false(found);
+  assert_true(rows == 0);
+  SbStatsOptions o;
+  sb_stats_options_default(&o);
+  o.uncertainty = PETSC_TRUE;
+  assert_int_equal(sb_stats_compute(dir, &o, &b), 0);
+  printf("  wetting impacts: %lld films, %lld dried, KM mean %.17g s\n", b.cohort, b.cohort_dry,
+         b.km.rmean);
+  assert_true(b.has_km && !b.cohort_table && b.cohort_exact);
+  assert_true(b.cohort == a.cohort && b.cohort_dry == a.cohort_dry && b.km.rmean == a.km.rmean);
+  sb_stats_free(&a);
+  sb_stats_free(&b);
+}
+
 int main(int argc, char **argv) {
   /* --write DIR N T M S SEED: one synthetic run with films (tests/cli/fit_predict.sh) */
   if (argc == 8 && !strcmp(argv[1], "--write")) {
@@ -232,7 +281,8 @@ int main(int argc, char **argv) {
   /* memory-backed when there is one: 3200 small track files */
   strcpy(dir, access("/dev/shm", W_OK) ? "/tmp/sb_coverageXXXXXX" : "/dev/shm/sb_coverageXXXXXX");
   if (!mkdtemp(dir)) return 1;
-  const struct CMUnitTest tests[] = {cmocka_unit_test(test_coverage)};
+  const struct CMUnitTest tests[] = {cmocka_unit_test(test_open_table),
+                                     cmocka_unit_test(test_coverage)};
   int rc = cmocka_run_group_tests(tests, NULL, NULL);
   char cmd[128];
   snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);

@@ -47,6 +47,12 @@ check("integer columns stay integer", all(pd.api.types.is_integer_dtype(df[c]) f
 check("units of the columns", units == {"t": "s", "particle": "", "x_s": "1", "v": "m/s", "mass": "kg",
                                         "x": "m", "y": "m", "z": "m", "wetting": ""}
       and dry_units == {"particle": "", "t_wet": "s", "t_dry": "s", "water": "kg", "impacts": ""})
+op = pd.DataFrame(f["open_films"][:])                    # the films still wet at the end
+check("open-film columns, units, rows = the open_films attribute",
+      list(op.columns) == ["particle", "t_wet", "water", "impacts"]
+      and dict(zip(op.columns, f["open_films"].attrs["units"])) == {"particle": "", "t_wet": "s",
+                                                                   "water": "kg", "impacts": ""}
+      and len(op) == f.attrs["open_films"] and len(op) > 0 and (op.water > 0).all())
 s = json.load(open(stats_json))
 check("as many impacts as stats counts", len(df) == s["impacts"] and len(df) > 100)
 check("as many dry-outs as stats counts", len(dry) == s["dryouts"])

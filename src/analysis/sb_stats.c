@@ -64,7 +64,8 @@ typedef struct {
   int shifted[SB_TRACK_NQ];
   double *bin[SB_TRACK_NQ];  /* 4 * nbin */
   double pw[SB_TRACK_NQ][7]; /* sum (x - shift)^j, j = 0..6 */
-  /* censoring: wetting impacts and dry-outs of films wetted in the t_evap window */
+  /* censoring: films wetted in the t_evap window, open at the end (the open_films table,
+     else the wetting impacts) and dried (the dry-outs) */
   int films;
   SbWet *wet;
   size_t nwet, capwet;

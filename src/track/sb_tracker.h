@@ -16,7 +16,9 @@
  * events in the quantity's sampling window, [max(t_start, t_end - window), t_end]
  * (window 0: the whole run), and a fixed-bin histogram of the window's events.  The
  * windows, moments and histograms are written as the file's summary when the tracker
- * is destroyed, with the attribute complete = 1; the layout is in docs/tracking.md.
+ * is destroyed, with the table of the films still wet at the end (open_films, every one
+ * whatever is recorded of the impacts) and the attribute complete = 1; the layout is in
+ * docs/tracking.md.
  * The water and solids an impact brings are n_droplet x mass x (1 - x_s) and
  * n_droplet x mass x x_s (mass: one droplet's mass at impact).
  */

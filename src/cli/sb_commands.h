@@ -138,10 +138,12 @@ PetscErrorCode sb_cmd_stats(int argc, char **argv);
 
 PetscErrorCode sb_cmd_export(int argc, char **argv);
 #define SB_EXPORT_USAGE                                                                            \
-  "usage: spraybed export DIR [--csv] [--events impacts|dryouts] [--particle ID] [-o FILE]\n\n"    \
+  "usage: spraybed export DIR [--csv] [--events impacts|dryouts|open_films] [--particle ID]\n"     \
+  "                           [-o FILE]\n\n"                                                       \
   "A run's raw tracked events as CSV (SI units), file by file in rank order:\n"                    \
   "  impacts (default): t,particle,x_s,v,mass,x,y,z,wetting\n"                                     \
   "  dryouts:           particle,t_wet,t_dry,t_evap,water,impacts\n"                               \
+  "  open_films:        particle,t_wet,water,impacts (films still wet at the run's end)\n"         \
   "  --particle ID      one particle's wetting and drying in time order:\n"                        \
   "                     "                                                                          \
   "t,event(wetting|impact|dryout),x_s,v,mass,x,y,z,t_wet,t_evap,water,impacts\n"                   \

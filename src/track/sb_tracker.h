@@ -16,7 +16,9 @@
  * events in the quantity's sampling window, [max(t_start, t_end - window), t_end]
  * (window 0: the whole run), and a fixed-bin histogram of the window's events.  The
  * windows, moments and histograms are written as the file's summary when the tracker
- * is destroyed, with the attribute complete = 1; the layout is in docs/tracking.md.
+ * is destroyed, with the table of the films still wet at the end (open_films, every one
+ * whatever is recorded of the impacts) and the attribute complete = 1; the layout is in
+ * docs/tracking.md.
  * The water and solids an impact brings are n_droplet x mass x (1 - x_s) and
  * n_droplet x mass x x_s (mass: one droplet's mass at impact).
  */
@@ -66,8 +68,20 @@ typedef struct SbTracker_ *SbTracker;
 PetscErrorCode sb_tracker_create(const SbTrackerSetup *setup, SbTracker *tr);
 PetscErrorCode sb_tracker_impact(SbTracker tr, const SbImpact *e);
 PetscErrorCode sb_tracker_dryout(SbTracker tr, const SbDryout *e);
-/* Films still wet when the run ends (censored lifetimes, written as an attribute). */
-void sb_tracker_set_open_films(SbTracker tr, int64_t n);
+/* A film still wet when the run ends (a censored lifetime): particle id, time wetted and
+ * what it received so far (the fields of the particle's SbFilmState). */
+typedef struct {
+  int64_t particle;
+  double t_wet;    /* s */
+  double water;    /* water received since t_wet, kg */
+  int64_t impacts; /* deposits received since t_wet */
+} SbOpenFilm;
+
+/* Records one film still wet at the end of the run (call for each of the rank's wet
+ * particles once, after the last step).  They are kept in memory and written as the table
+ * open_films when the tracker is destroyed; the attribute open_films counts them.  A
+ * checkpoint holds none: a resumed run writes the films open at its own end. */
+PetscErrorCode sb_tracker_open_film(SbTracker tr, const SbOpenFilm *f);
 /* Write the buffers out now (e.g. before a checkpoint). */
 PetscErrorCode sb_tracker_flush(SbTracker tr);
 /* Flush, write the summary, mark the file complete, close. */
@@ -85,8 +99,8 @@ void sb_tracker_window(SbTracker tr, SbTrackQuantity q, double w[2]);
  * buffered rows, the windows, moments and histograms, the counters.  Nothing is flushed:
  * writing a checkpoint does not change the run.  Resume opens the rank's existing file
  * (written by the interrupted run), cuts its tables back to the checkpoint's rows, drops
- * a summary written at its end, and continues as the checkpointed tracker would; the
- * setup must give the same windows (time.end and the track windows unchanged). */
+ * a summary and an open_films table written at its end, and continues as the checkpointed tracker
+ * would; the setup must give the same windows (time.end and the track windows unchanged). */
 typedef struct SbCheckpoint_ *SbCheckpoint;
 PetscErrorCode sb_tracker_checkpoint_write(SbTracker tr, SbCheckpoint ck);
 PetscErrorCode sb_tracker_resume(const SbTrackerSetup *setup, SbCheckpoint ck, SbTracker *tr);

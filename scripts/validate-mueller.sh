@@ -8,8 +8,10 @@
 # difference, wall values, peak, width mean, the standard error of the simulated mean
 # from 10 blocks).  Criteria (issue 25): RMS at most 0.04 at 16.4 mm, 0.05 at 31.2 mm.
 # Output: $OUT (default BUILD/validate-mueller): the run, profiles.csv, summary.json,
-# summary.txt.  SB_VALIDATE_NP=N runs on N ranks; SB_VALIDATE_REUSE=1 analyses a finished
-# run again.
+# summary.txt.  SB_VALIDATE_NP=N runs on N ranks; SB_MUELLER_RUN=DIR takes the run
+# directory DIR instead of $OUT/run; SB_VALIDATE_REUSE=1 analyses a finished run again and
+# continues an unfinished one from its checkpoint (--restart, on the ranks that wrote it)
+# instead of starting over.
 #   scripts/validate-mueller.sh [BUILD_DIR]
 set -euo pipefail
 src=$(cd "$(dirname "$0")/.." && pwd)
@@ -22,13 +24,15 @@ mkdir -p "$out"
 [ -x "$build/spraybed" ] || { echo "validate-mueller: build spraybed first" >&2; exit 2; }
 [ -s "$data/U0.6_y16.4mm.csv" ] || { echo "validate-mueller: no measured profiles in $data" >&2; exit 2; }
 case=$src/cases/validation/mueller.cfg
-if [ "${SB_VALIDATE_REUSE:-0}" != 1 ] || ! grep -q '"finished"' "$out/run/run.json" 2>/dev/null; then
-  if [ "$np" -gt 1 ]; then
-    mpirun --oversubscribe -np "$np" "$build/spraybed" run "$case" -o "$out/run" --force </dev/null
-  else
-    "$build/spraybed" run "$case" -o "$out/run" --force
-  fi
+run=${SB_MUELLER_RUN:-$out/run}
+launch() { if [ "$np" -gt 1 ]; then mpirun --oversubscribe -np "$np" "$build/spraybed" "$@" </dev/null; else "$build/spraybed" "$@"; fi; }
+if [ "${SB_VALIDATE_REUSE:-0}" = 1 ] && grep -q '"finished"' "$run/run.json" 2>/dev/null; then
+  echo "validate-mueller: analysing the finished run $run"
+elif [ "${SB_VALIDATE_REUSE:-0}" = 1 ] && ls "$run"/checkpoint_*.h5 >/dev/null 2>&1; then
+  launch run --restart "$run"
+else
+  launch run "$case" -o "$run" --force --set 'time.checkpoint_interval=0.25 s'
 fi
-/usr/bin/python3 "$src/scripts/mueller_compare.py" "$out/run" "$data" --window 1.5:6.5 -o "$out" |
+/usr/bin/python3 "$src/scripts/mueller_compare.py" "$run" "$data" --window 1.5:6.5 -o "$out" |
   tee "$out/summary.txt"
 exit "${PIPESTATUS[0]}"

@@ -96,10 +96,10 @@ PetscErrorCode sb_gas_create(SbGrid grid, const SbGasConfig *cfg, SbGas *out) {
   PetscCall(DMCreateLocalVector(g->dmC, &g->C));
   PetscCall(DMCreateLocalVector(g->dmV, &g->U));
   PetscCall(VecDuplicate(g->U, &g->F));
-  PetscCall(VecDuplicate(g->U, &g->Us));
-  PetscCall(VecDuplicate(g->U, &g->Dc));
+  PetscCall(VecDuplicate(g->U, &g->Ustar));
+  PetscCall(VecDuplicate(g->U, &g->Dcorr));
   PetscCall(DMCreateGlobalVector(g->dmQ, &g->Q));
-  PetscCall(DMCreateLocalVector(g->dmQ, &g->Qw));
+  PetscCall(DMCreateLocalVector(g->dmQ, &g->Qwork));
   PetscCall(DMCreateLocalVector(g->dmQ, &g->Ql));
   PetscCall(DMCreateGlobalVector(g->dmP, &g->P));
   PetscCall(DMCreateLocalVector(g->dmP, &g->Pl));
@@ -124,7 +124,7 @@ PetscErrorCode sb_gas_create(SbGrid grid, const SbGasConfig *cfg, SbGas *out) {
         memset(c, 0, sizeof *c);
         c->T = cfg->initial_T;
         c->y = cfg->initial_y;
-        c->alpha = c->an = 1;
+        c->alpha = c->alpha_new = 1;
         sb_gas_props(cfg, c);
         c->m = c->m_old = c->rho_eos;
         for (int d = 0; d < 3; d++)
@@ -207,8 +207,8 @@ PetscErrorCode sb_gas_destroy(SbGas *pg) {
   PetscCall(KSPDestroy(&g->ksp));
   PetscCall(MatDestroy(&g->A));
   PetscCall(MatDestroy(&g->Apc));
-  Vec *v[] = {&g->C,  &g->U, &g->F,  &g->Us, &g->Dc,    &g->Q,  &g->Qw,
-              &g->Ql, &g->P, &g->Pl, &g->b,  &g->alpha, &g->avg};
+  Vec *v[] = {&g->C,  &g->U, &g->F,  &g->Ustar, &g->Dcorr, &g->Q,  &g->Qwork,
+              &g->Ql, &g->P, &g->Pl, &g->b,     &g->alpha, &g->avg};
   for (size_t q = 0; q < sizeof v / sizeof v[0]; q++)
     PetscCall(VecDestroy(v[q]));
   DM *dm[] = {&g->dmC, &g->dmV, &g->dmQ, &g->dmP, &g->dmAvg};
@@ -343,8 +343,8 @@ static PetscErrorCode sb_gas_collect_sources(SbGas g) {
   SbGrid gr = g->grid;
   double V = gr->h * gr->h * gr->h;
   PetscFunctionBegin;
-  PetscCall(DMGlobalToLocal(g->dmQ, g->Q, INSERT_VALUES, g->Qw));
-  PetscCall(DMDAVecGetArray(g->dmQ, g->Qw, &Q));
+  PetscCall(DMGlobalToLocal(g->dmQ, g->Q, INSERT_VALUES, g->Qwork));
+  PetscCall(DMDAVecGetArray(g->dmQ, g->Qwork, &Q));
   for (PetscInt q = 0; q < g->nps; q++) {
     const SbGasPointSource *s = &g->ps[q];
     double w = 1.0 / (g->ps_cells[q] * V), hs = sb_thermo_enthalpy(s->T, s->y);
@@ -362,8 +362,8 @@ static PetscErrorCode sb_gas_collect_sources(SbGas g) {
             d->f[e] += s->mass_rate * s->velocity[e] * w;
         }
   }
-  PetscCall(DMDAVecRestoreArray(g->dmQ, g->Qw, &Q));
-  PetscCall(sb_gas_ghosts(g->dmQ, g->Qw));
+  PetscCall(DMDAVecRestoreArray(g->dmQ, g->Qwork, &Q));
+  PetscCall(sb_gas_ghosts(g->dmQ, g->Qwork));
   PetscFunctionReturn(0);
 }
 
@@ -435,15 +435,19 @@ static double sb_gas_amu(const SbGasCell *c) {
 static void sb_face_exchange(const SbGasCell *cl, const SbGasCell *ch, const SbGasSource *ql,
                              const SbGasSource *qh, int out, int d, double *Kf, double *ff) {
   double w = out ? 1.0 : 0.5, wh = out ? 0.0 : 0.5;
-  double af = w * cl->an + wh * ch->an;
-  *Kf = af * af * (w * ql->K / (cl->an * cl->an) + wh * qh->K / (ch->an * ch->an));
-  *ff = af * af * (w * ql->f[d] / (cl->an * cl->an) + wh * qh->f[d] / (ch->an * ch->an));
+  double af = w * cl->alpha_new + wh * ch->alpha_new;
+  *Kf =
+      af * af *
+      (w * ql->K / (cl->alpha_new * cl->alpha_new) + wh * qh->K / (ch->alpha_new * ch->alpha_new));
+  *ff = af * af *
+        (w * ql->f[d] / (cl->alpha_new * cl->alpha_new) +
+         wh * qh->f[d] / (ch->alpha_new * ch->alpha_new));
 }
 
 static PetscErrorCode sb_gas_momentum(SbGas g, double dt, double *cfl, double *dnum) {
   SbGrid gr = g->grid;
   SbGasCell ***C;
-  SbV3 ***U, ***F, ***Us, ***Dc;
+  SbV3 ***U, ***F, ***Ustar, ***Dcorr;
   SbGasSource ***Q;
   const double h = gr->h;
   double cmax = 0, nmax = 0;
@@ -451,16 +455,16 @@ static PetscErrorCode sb_gas_momentum(SbGas g, double dt, double *cfl, double *d
   PetscCall(DMDAVecGetArrayRead(g->dmC, g->C, &C));
   PetscCall(DMDAVecGetArrayRead(g->dmV, g->U, &U));
   PetscCall(DMDAVecGetArrayRead(g->dmV, g->F, &F));
-  PetscCall(DMDAVecGetArrayRead(g->dmQ, g->Qw, &Q));
-  PetscCall(DMDAVecGetArray(g->dmV, g->Us, &Us));
-  PetscCall(DMDAVecGetArray(g->dmV, g->Dc, &Dc));
+  PetscCall(DMDAVecGetArrayRead(g->dmQ, g->Qwork, &Q));
+  PetscCall(DMDAVecGetArray(g->dmV, g->Ustar, &Ustar));
+  PetscCall(DMDAVecGetArray(g->dmV, g->Dcorr, &Dcorr));
   LOOP_OWNED(gr) {
     for (int d = 0; d < 3; d++) {
       SbFaceType ft = sb_face(gr, d, i, j, k);
-      Us[k][j][i].c[d] = U[k][j][i].c[d];
-      Dc[k][j][i].c[d] = 0;
+      Ustar[k][j][i].c[d] = U[k][j][i].c[d];
+      Dcorr[k][j][i].c[d] = 0;
       if (ft == FACE_WALL) {
-        Us[k][j][i].c[d] = 0;
+        Ustar[k][j][i].c[d] = 0;
         continue;
       }
       if (ft == FACE_INLET) continue;
@@ -471,7 +475,7 @@ static PetscErrorCode sb_gas_momentum(SbGas g, double dt, double *cfl, double *d
       int out = ft == FACE_OUTLET;
       double w = out ? 1.0 : 0.5, wh = out ? 0.0 : 0.5;
       double mf = w * cl->m + wh * ch->m;
-      double af = w * cl->an + wh * ch->an;
+      double af = w * cl->alpha_new + wh * ch->alpha_new;
       double Kf, ff;
       sb_face_exchange(cl, ch, ql, qh, out, d, &Kf, &ff);
       double Sf = w * ql->mass + wh * qh->mass;
@@ -531,21 +535,21 @@ static PetscErrorCode sb_gas_momentum(SbGas g, double dt, double *cfl, double *d
       }
       double a = mf / dt + Kf + PetscMax(Sf, 0);
       double us = (mf * uP / dt - conv + visc + mf * g->cfg.gravity[d] + ff) / a;
-      Us[k][j][i].c[d] = us;
-      Dc[k][j][i].c[d] = af / a;
+      Ustar[k][j][i].c[d] = us;
+      Dcorr[k][j][i].c[d] = af / a;
       cmax = PetscMax(cmax, fabs(uP) * dt / h);
       double rho = mf / af;
       nmax = PetscMax(nmax, amuf / af / rho * dt / (h * h));
     }
   }
-  PetscCall(DMDAVecRestoreArray(g->dmV, g->Dc, &Dc));
-  PetscCall(DMDAVecRestoreArray(g->dmV, g->Us, &Us));
-  PetscCall(DMDAVecRestoreArrayRead(g->dmQ, g->Qw, &Q));
+  PetscCall(DMDAVecRestoreArray(g->dmV, g->Dcorr, &Dcorr));
+  PetscCall(DMDAVecRestoreArray(g->dmV, g->Ustar, &Ustar));
+  PetscCall(DMDAVecRestoreArrayRead(g->dmQ, g->Qwork, &Q));
   PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->F, &F));
   PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->U, &U));
   PetscCall(DMDAVecRestoreArrayRead(g->dmC, g->C, &C));
-  PetscCall(sb_gas_ghosts(g->dmV, g->Us));
-  PetscCall(sb_gas_ghosts(g->dmV, g->Dc));
+  PetscCall(sb_gas_ghosts(g->dmV, g->Ustar));
+  PetscCall(sb_gas_ghosts(g->dmV, g->Dcorr));
   *cfl = cmax;
   *dnum = nmax;
   PetscFunctionReturn(0);
@@ -559,18 +563,28 @@ static double sb_face_m(SbGasCell ***C, SbFaceType ft, int d, PetscInt i, PetscI
   return 0.5 * (C[L[2]][L[1]][L[0]].m + C[k][j][i].m);
 }
 
+/* The projection's pressure equation (16)-(17).  With u_f = u*_f - D_f (p_h - p_l)/h on
+ * every gas face (D_f = alpha_f/a_f from the predictor) and phi_f = m_f u_f, the discrete
+ * continuity of a cell, V (m^{n+1} - m^n)/dt + sum_f s_f phi_f h^2 = V S_m, with m^{n+1}
+ * the state the equation of state wants, alpha^{n+1} rho_EOS, becomes for p
+ *   sum_f m_f D_f h (p_c - p_nb)  =  V R - sum_f s_f m_f u*_f h^2,
+ *   R = S_m - (alpha^{n+1} rho_EOS - m^n)/dt,
+ * s_f = -1 on low and +1 on high faces: a symmetric positive definite 7-point matrix.
+ * Walls carry no flux and the inlet a fixed one (phi_in, on the right-hand side); at the
+ * outlet p = 0 on the face half a cell away, so its coupling enters the diagonal twice
+ * (gradient over h/2) and no neighbour column.  Non-gas cells get the identity row. */
 static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
   SbGrid gr = g->grid;
   SbGasCell ***C;
-  SbV3 ***Us, ***Dc;
+  SbV3 ***Ustar, ***Dcorr;
   SbGasSource ***Q;
   PetscScalar ***B;
   const double h = gr->h, V = h * h * h;
   PetscFunctionBegin;
   PetscCall(DMDAVecGetArrayRead(g->dmC, g->C, &C));
-  PetscCall(DMDAVecGetArrayRead(g->dmV, g->Us, &Us));
-  PetscCall(DMDAVecGetArrayRead(g->dmV, g->Dc, &Dc));
-  PetscCall(DMDAVecGetArrayRead(g->dmQ, g->Qw, &Q));
+  PetscCall(DMDAVecGetArrayRead(g->dmV, g->Ustar, &Ustar));
+  PetscCall(DMDAVecGetArrayRead(g->dmV, g->Dcorr, &Dcorr));
+  PetscCall(DMDAVecGetArrayRead(g->dmQ, g->Qwork, &Q));
   PetscCall(SB_EV_BEGIN(SB_EV_GAS_PSETUP));
   PetscCall(DMDAVecGetArray(g->dmP, g->b, &B));
   PetscCall(MatZeroEntries(g->A));
@@ -585,6 +599,8 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
       PetscCall(MatSetValuesStencil(g->A, 1, &row, 1, col, val, INSERT_VALUES));
       continue;
     }
+    /* the row of a gas cell: each face's coupling m_f D_f h on the diagonal and, to the
+     * neighbour, with a minus; the predicted fluxes (and the inlet's) on the right */
     double diag = 0, netout = 0;
     for (int d = 0; d < 3; d++)
       for (int s = 0; s < 2; s++) { /* s = 0: low face, 1: high face */
@@ -598,9 +614,9 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
           continue;
         }
         double mf = sb_face_m(C, ft, d, f[0], f[1], f[2]);
-        netout += sign * mf * Us[f[2]][f[1]][f[0]].c[d] * h * h;
-        double c = mf * Dc[f[2]][f[1]][f[0]].c[d] * h;
-        if (ft == FACE_OUTLET) {
+        netout += sign * mf * Ustar[f[2]][f[1]][f[0]].c[d] * h * h;
+        double c = mf * Dcorr[f[2]][f[1]][f[0]].c[d] * h;
+        if (ft == FACE_OUTLET) { /* p = 0 on the face, h/2 from the centre: twice c */
           diag += 2 * c;
           continue;
         }
@@ -612,15 +628,16 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
       }
     col[0] = row;
     val[0] = diag;
+    /* the mass the cell must gain to reach alpha^{n+1} rho_EOS, less the sources' */
     const SbGasCell *c = &C[k][j][i];
-    double R = Q[k][j][i].mass - (c->an * c->rho_eos - c->m) / dt;
+    double R = Q[k][j][i].mass - (c->alpha_new * c->rho_eos - c->m) / dt;
     B[k][j][i] = V * R - netout;
     PetscCall(MatSetValuesStencil(g->A, 1, &row, n, col, val, INSERT_VALUES));
   }
   PetscCall(DMDAVecRestoreArray(g->dmP, g->b, &B));
-  PetscCall(DMDAVecRestoreArrayRead(g->dmQ, g->Qw, &Q));
-  PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->Dc, &Dc));
-  PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->Us, &Us));
+  PetscCall(DMDAVecRestoreArrayRead(g->dmQ, g->Qwork, &Q));
+  PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->Dcorr, &Dcorr));
+  PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->Ustar, &Ustar));
   PetscCall(DMDAVecRestoreArrayRead(g->dmC, g->C, &C));
   PetscCall(MatAssemblyBegin(g->A, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(g->A, MAT_FINAL_ASSEMBLY));
@@ -657,11 +674,16 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
   PetscFunctionReturn(0);
 }
 
-/* u = u* - D grad p, phi = m_f u, then continuity for m. */
+/* The projection's correction: the face velocities u = u* - Dcorr grad p with the new
+ * pressure (the outlet face at p = 0, half a cell from the last centre; the inlet keeps
+ * its fixed flux), the mass fluxes phi = m_f u, then the continuity (16) for m with the
+ * fluxes actually used, so that mass is conserved to round-off whatever the solver's
+ * tolerance (m then follows alpha rho_EOS one step behind).  Also the step's inflow,
+ * outflow and source totals and the outflow Courant number of each cell. */
 static PetscErrorCode sb_gas_correct(SbGas g, double dt) {
   SbGrid gr = g->grid;
   SbGasCell ***C;
-  SbV3 ***U, ***F, ***Us, ***Dc;
+  SbV3 ***U, ***F, ***Ustar, ***Dcorr;
   SbGasSource ***Q;
   const PetscScalar ***P;
   const double h = gr->h, V = h * h * h;
@@ -669,10 +691,10 @@ static PetscErrorCode sb_gas_correct(SbGas g, double dt) {
   PetscCall(DMDAVecGetArray(g->dmC, g->C, &C));
   PetscCall(DMDAVecGetArray(g->dmV, g->U, &U));
   PetscCall(DMDAVecGetArray(g->dmV, g->F, &F));
-  PetscCall(DMDAVecGetArrayRead(g->dmV, g->Us, &Us));
-  PetscCall(DMDAVecGetArrayRead(g->dmV, g->Dc, &Dc));
+  PetscCall(DMDAVecGetArrayRead(g->dmV, g->Ustar, &Ustar));
+  PetscCall(DMDAVecGetArrayRead(g->dmV, g->Dcorr, &Dcorr));
   PetscCall(DMDAVecGetArrayRead(g->dmP, g->Pl, &P));
-  PetscCall(DMDAVecGetArrayRead(g->dmQ, g->Qw, &Q));
+  PetscCall(DMDAVecGetArrayRead(g->dmQ, g->Qwork, &Q));
   LOOP_OWNED(gr) {
     for (int d = 0; d < 3; d++) {
       SbFaceType ft = sb_face(gr, d, i, j, k);
@@ -683,10 +705,10 @@ static PetscErrorCode sb_gas_correct(SbGas g, double dt) {
         phi = g->phi_in;
         u = phi / C[k][j][i].m;
       } else if (ft == FACE_INTERIOR) {
-        u = Us[k][j][i].c[d] - Dc[k][j][i].c[d] * (P[k][j][i] - P[L[2]][L[1]][L[0]]) / h;
+        u = Ustar[k][j][i].c[d] - Dcorr[k][j][i].c[d] * (P[k][j][i] - P[L[2]][L[1]][L[0]]) / h;
         phi = sb_face_m(C, ft, d, i, j, k) * u;
       } else if (ft == FACE_OUTLET) {
-        u = Us[k][j][i].c[d] - Dc[k][j][i].c[d] * (0 - P[L[2]][L[1]][L[0]]) / (0.5 * h);
+        u = Ustar[k][j][i].c[d] - Dcorr[k][j][i].c[d] * (0 - P[L[2]][L[1]][L[0]]) / (0.5 * h);
         phi = sb_face_m(C, ft, d, i, j, k) * u;
       }
       U[k][j][i].c[d] = u;
@@ -699,6 +721,7 @@ static PetscErrorCode sb_gas_correct(SbGas g, double dt) {
   PetscCall(sb_gas_ghosts(g->dmV, g->F));
   PetscCall(DMDAVecGetArray(g->dmV, g->F, &F));
   double min_in = 0, mout = 0, msrc = 0;
+  /* continuity: m^{n+1} = m^n + dt (S_m - div phi) cell by cell */
   LOOP_OWNED(gr) {
     SbGasCell *c = &C[k][j][i];
     c->m_old = c->m;
@@ -721,10 +744,10 @@ static PetscErrorCode sb_gas_correct(SbGas g, double dt) {
   g->mon.mass_out += mout;
   g->mon.mass_source += msrc;
   PetscCall(DMDAVecRestoreArray(g->dmV, g->F, &F));
-  PetscCall(DMDAVecRestoreArrayRead(g->dmQ, g->Qw, &Q));
+  PetscCall(DMDAVecRestoreArrayRead(g->dmQ, g->Qwork, &Q));
   PetscCall(DMDAVecRestoreArrayRead(g->dmP, g->Pl, &P));
-  PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->Dc, &Dc));
-  PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->Us, &Us));
+  PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->Dcorr, &Dcorr));
+  PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->Ustar, &Ustar));
   PetscCall(DMDAVecRestoreArray(g->dmC, g->C, &C));
   PetscFunctionReturn(0);
 }
@@ -805,7 +828,7 @@ static PetscErrorCode sb_gas_scalars(SbGas g, double dt) {
   PetscCall(DMDAVecGetArray(g->dmC, g->C, &C));
   PetscCall(DMDAVecGetArrayRead(g->dmV, g->U, &U));
   PetscCall(DMDAVecGetArrayRead(g->dmV, g->F, &F));
-  PetscCall(DMDAVecGetArrayRead(g->dmQ, g->Qw, &Q));
+  PetscCall(DMDAVecGetArrayRead(g->dmQ, g->Qwork, &Q));
   PetscCall(DMDAVecGetArrayDOF(g->dmV, newv, &N));
   SbScalar sy = {sb_val_y, sb_drv_y, sb_gam_y, g->cfg.inlet_y, NULL};
   SbScalar sh = {sb_val_h, sb_drv_T, sb_gam_T, g->h_in, NULL};
@@ -845,7 +868,7 @@ static PetscErrorCode sb_gas_scalars(SbGas g, double dt) {
     sb_gas_props(&g->cfg, c);
   }
   PetscCall(DMDAVecRestoreArrayDOF(g->dmV, newv, &N));
-  PetscCall(DMDAVecRestoreArrayRead(g->dmQ, g->Qw, &Q));
+  PetscCall(DMDAVecRestoreArrayRead(g->dmQ, g->Qwork, &Q));
   PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->F, &F));
   PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->U, &U));
   PetscCall(DMDAVecRestoreArray(g->dmC, g->C, &C));
@@ -872,9 +895,10 @@ PetscErrorCode sb_gas_step(SbGas g, double dt) {
     for (PetscInt j = gr->gxs[1]; j < gr->gxs[1] + gr->gxm[1]; j++)
       for (PetscInt i = gr->gxs[0]; i < gr->gxs[0] + gr->gxm[0]; i++) {
         SbGasCell *c = &C[k][j][i];
-        c->an = PetscMin(PetscMax(Al[k][j][i], g->cfg.alpha_min), 1.0);
+        c->alpha_new = PetscMin(PetscMax(Al[k][j][i], g->cfg.alpha_min), 1.0);
         if (g->nsteps == 0)
-          c->alpha = c->an, c->m = c->m_old = c->an * c->rho_eos; /* the initial alpha */
+          c->alpha = c->alpha_new,
+          c->m = c->m_old = c->alpha_new * c->rho_eos; /* the initial alpha */
       }
   PetscCall(DMDAVecRestoreArray(g->dmC, g->C, &C));
   PetscCall(DMDAVecRestoreArrayRead(gr->da, alpha_l, &Al));
@@ -909,7 +933,7 @@ PetscErrorCode sb_gas_step(SbGas g, double dt) {
   for (PetscInt k = gr->gxs[2]; k < gr->gxs[2] + gr->gxm[2]; k++)
     for (PetscInt j = gr->gxs[1]; j < gr->gxs[1] + gr->gxm[1]; j++)
       for (PetscInt i = gr->gxs[0]; i < gr->gxs[0] + gr->gxm[0]; i++)
-        C[k][j][i].alpha = C[k][j][i].an;
+        C[k][j][i].alpha = C[k][j][i].alpha_new;
   PetscCall(DMDAVecRestoreArray(g->dmC, g->C, &C));
   PetscCall(sb_gas_ghosts(g->dmC, g->C));
   PetscCall(SB_EV_END(SB_EV_GAS_SCALARS));
@@ -1283,7 +1307,7 @@ PetscErrorCode sb_gas_exchange_force(SbGas g, double out3[3]) {
   PetscFunctionBegin;
   PetscCall(DMDAVecGetArrayRead(g->dmC, g->C, &C));
   PetscCall(DMDAVecGetArrayRead(g->dmV, g->U, &U));
-  PetscCall(DMDAVecGetArrayRead(g->dmQ, g->Qw, &Q));
+  PetscCall(DMDAVecGetArrayRead(g->dmQ, g->Qwork, &Q));
   LOOP_OWNED(gr)
   for (int d = 0; d < 3; d++) {
     SbFaceType ft = sb_face(gr, d, i, j, k);
@@ -1297,7 +1321,7 @@ PetscErrorCode sb_gas_exchange_force(SbGas g, double out3[3]) {
     /* the outlet face's momentum balance spans the half cell below it */
     loc[d] += (out ? 0.5 * V : V) * (Kf * U[k][j][i].c[d] - ff);
   }
-  PetscCall(DMDAVecRestoreArrayRead(g->dmQ, g->Qw, &Q));
+  PetscCall(DMDAVecRestoreArrayRead(g->dmQ, g->Qwork, &Q));
   PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->U, &U));
   PetscCall(DMDAVecRestoreArrayRead(g->dmC, g->C, &C));
   PetscCall(MPIU_Allreduce(loc, out3, 3, MPI_DOUBLE, MPI_SUM, gr->comm));

@@ -83,9 +83,9 @@ typedef struct {
 } SbGasCkVec;
 
 static int sb_gas_ck_vecs(SbGas g, SbGasCkVec out[10]) {
-  SbGasCkVec v[10] = {{"gas/C", g->C},    {"gas/U", g->U},   {"gas/F", g->F},
-                      {"gas/Us", g->Us},  {"gas/Dc", g->Dc}, {"gas/Q", g->Q},
-                      {"gas/P", g->P},    {"gas/Pl", g->Pl}, {"gas/alpha", g->alpha},
+  SbGasCkVec v[10] = {{"gas/C", g->C},         {"gas/U", g->U},         {"gas/F", g->F},
+                      {"gas/Ustar", g->Ustar}, {"gas/Dcorr", g->Dcorr}, {"gas/Q", g->Q},
+                      {"gas/P", g->P},         {"gas/Pl", g->Pl},       {"gas/alpha", g->alpha},
                       {"gas/avg", g->avg}};
   memcpy(out, v, sizeof v);
   return 10;

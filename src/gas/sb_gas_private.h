@@ -3,9 +3,13 @@
 #include "gas/sb_gas.h"
 #include <petscksp.h>
 
-/* Cell state; m_old is m at the start of the step. */
+/* Cell state: T (K), y (vapour mass fraction), m = alpha rho (kg/m3 of cell) and m_old,
+ * its value at the start of the step; alpha and alpha_new, the gas fraction at the start
+ * and at the end of the step (the coupling's new void fraction); rho_eos, the ideal-gas
+ * density at (p0, T, y); mu, k, D, cp, the properties; mut, the eddy viscosity; h, the
+ * mixture's enthalpy (J/kg). */
 typedef struct {
-  PetscScalar T, y, m, m_old, alpha, an, rho_eos, mu, k, D, cp, mut, h; /* an: alpha of step end */
+  PetscScalar T, y, m, m_old, alpha, alpha_new, rho_eos, mu, k, D, cp, mut, h;
 } SbGasCell;
 #define SB_NCELL ((PetscInt)(sizeof(SbGasCell) / sizeof(PetscScalar)))
 #define SB_NSRC  ((PetscInt)(sizeof(SbGasSource) / sizeof(PetscScalar)))
@@ -15,11 +19,14 @@ struct SbGas_ {
   SbGrid grid;
   SbGasConfig cfg;
   DM dmC, dmV, dmQ, dmP; /* cell state, face vectors, sources, pressure (star) */
-  Vec C, U, F, Us, Dc;   /* local (ghosted) */
-  Vec Q, Qw;             /* sources: global (filled by the coupling), local work */
-  Vec Ql;                /* local, for sources_get */
-  Vec P, Pl, b;          /* pressure global and local, right-hand side */
-  Vec alpha;             /* global on grid->da */
+  /* local (ghosted): cell state C, face velocities U and mass fluxes F (phi), the
+   * predicted face velocities Ustar (u* of the momentum predictor) and the correction's
+   * coefficients Dcorr = alpha_f / a_f (u = u* - Dcorr grad p) */
+  Vec C, U, F, Ustar, Dcorr;
+  Vec Q, Qwork; /* sources: global (filled by the coupling), its ghosted copy for the step */
+  Vec Ql;       /* local, for sources_get */
+  Vec P, Pl, b; /* pressure global and local, right-hand side */
+  Vec alpha;    /* global on grid->da */
   Mat A;
   KSP ksp;
   double phi_in, h_in; /* inlet mass flux kg/(m2 s), enthalpy */

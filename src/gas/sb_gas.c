@@ -967,6 +967,25 @@ int sb_gas_cell_state(SbGas g, PetscInt i, PetscInt j, PetscInt k, SbGasSample *
   return 1;
 }
 
+/* The pressure gradient along d at the centre of gas cell c: the mean of the gradients on
+ * its gas faces (interior faces over h, the outlet face at p = 0 over h/2); P is the local
+ * (ghosted) pressure array. */
+static double sb_cell_grad_p(SbGrid gr, const PetscScalar *P, const PetscInt c[3], int d) {
+#define GP(a) P[sb_grid_gidx(gr, (a)[0], (a)[1], (a)[2])]
+  PetscInt lo[3] = {c[0], c[1], c[2]}, hi[3] = {c[0], c[1], c[2]};
+  lo[d]--, hi[d]++;
+  double gsum = 0;
+  int nf = 0;
+  if (sb_face(gr, d, c[0], c[1], c[2]) == FACE_INTERIOR) gsum += (GP(c) - GP(lo)) / gr->h, nf++;
+  SbFaceType th = sb_face(gr, d, hi[0], hi[1], hi[2]);
+  if (th == FACE_INTERIOR)
+    gsum += (GP(hi) - GP(c)) / gr->h, nf++;
+  else if (th == FACE_OUTLET)
+    gsum += (0 - GP(c)) / (0.5 * gr->h), nf++;
+#undef GP
+  return nf ? gsum / nf : 0;
+}
+
 int sb_gas_sample(SbGas g, const double x[3], PetscBool ghost_ok, SbGasSample *s) {
   SbGrid gr = g->grid;
   PetscInt c[3];
@@ -1008,19 +1027,7 @@ int sb_gas_sample(SbGas g, const double x[3], PetscBool ghost_ok, SbGasSample *s
           u += w * U[GI(i0[0] + a, i0[1] + b, i0[2] + e)].c[d];
         }
     s->u[d] = u;
-    /* Pressure gradient at the cell centre from its gas faces. */
-    PetscInt lo[3] = {c[0], c[1], c[2]}, hi[3] = {c[0], c[1], c[2]};
-    lo[d]--, hi[d]++;
-    double gsum = 0;
-    int nf = 0;
-    if (sb_face(gr, d, c[0], c[1], c[2]) == FACE_INTERIOR)
-      gsum += (P[GI(c[0], c[1], c[2])] - P[GI(lo[0], lo[1], lo[2])]) / gr->h, nf++;
-    SbFaceType th = sb_face(gr, d, hi[0], hi[1], hi[2]);
-    if (th == FACE_INTERIOR)
-      gsum += (P[GI(hi[0], hi[1], hi[2])] - P[GI(c[0], c[1], c[2])]) / gr->h, nf++;
-    else if (th == FACE_OUTLET)
-      gsum += (0 - P[GI(c[0], c[1], c[2])]) / (0.5 * gr->h), nf++;
-    s->grad_p[d] = nf ? gsum / nf : 0;
+    s->grad_p[d] = sb_cell_grad_p(gr, P, c, d);
   }
 #undef GI
   VecRestoreArrayRead(g->Pl, &P);
@@ -1181,18 +1188,7 @@ PetscErrorCode sb_gas_get_pressure_gradient(SbGas g, Vec grad[3]) {
     /* as sb_gas_sample: the mean of the cell's gas faces' gradients along each d */
     const PetscInt c[3] = {i, j, k};
     for (int d = 0; d < 3; d++) {
-      PetscInt lo[3] = {c[0], c[1], c[2]}, hi[3] = {c[0], c[1], c[2]};
-      lo[d]--, hi[d]++;
-      double gsum = 0;
-      int nf = 0;
-      if (sb_face(gr, d, c[0], c[1], c[2]) == FACE_INTERIOR)
-        gsum += (P[GI(c[0], c[1], c[2])] - P[GI(lo[0], lo[1], lo[2])]) / gr->h, nf++;
-      SbFaceType th = sb_face(gr, d, hi[0], hi[1], hi[2]);
-      if (th == FACE_INTERIOR)
-        gsum += (P[GI(hi[0], hi[1], hi[2])] - P[GI(c[0], c[1], c[2])]) / gr->h, nf++;
-      else if (th == FACE_OUTLET)
-        gsum += (0 - P[GI(c[0], c[1], c[2])]) / (0.5 * gr->h), nf++;
-      G[d][k][j][i] = nf ? gsum / nf : 0;
+      G[d][k][j][i] = sb_cell_grad_p(gr, P, c, d);
     }
   }
 #undef GI

@@ -15,7 +15,19 @@
  * Empty accumulators give NaN; a zero variance gives a NaN skewness.
  */
 #pragma once
+#include <math.h>
 #include <stdint.h>
+
+/* Neumaier's compensated sum: s[0] the running sum, s[1] its compensation (the sum is
+ * s[0] + s[1]); for the tracker's mass totals and the run checks that compare them. */
+static inline void sb_moments_neumaier(double s[2], double x) {
+  double t = s[0] + x;
+  if (fabs(s[0]) >= fabs(x))
+    s[1] += (s[0] - t) + x;
+  else
+    s[1] += (x - t) + s[0];
+  s[0] = t;
+}
 
 typedef struct {
   double n, mean, m2, m3; /* n is a count kept as a double (exact up to 2^53) */

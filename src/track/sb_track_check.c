@@ -1,4 +1,5 @@
 #include "track/sb_track_check.h"
+#include "track/sb_moments.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,15 +17,6 @@ typedef struct {
   size_t nwet, capwet, ndry, capdry;
   int oom;
 } SbBalanceCtx;
-
-static void neumaier(double s[2], double x) {
-  double t = s[0] + x;
-  if (fabs(s[0]) >= fabs(x))
-    s[1] += (s[0] - t) + x;
-  else
-    s[1] += (x - t) + s[0];
-  s[0] = t;
-}
 
 static int push(SbSpan **a, size_t *n, size_t *cap, SbSpan v) {
   if (*n == *cap) {
@@ -44,8 +36,8 @@ static PetscErrorCode on_impacts(void *vctx, const SbImpact *e, size_t n) {
   double nd = c->b->n_droplet;
   for (size_t i = 0; i < n; i++) {
     double m = nd * e[i].mass;
-    neumaier(c->water, m * (1 - e[i].x_s));
-    neumaier(c->solids, m * e[i].x_s);
+    sb_moments_neumaier(c->water, m * (1 - e[i].x_s));
+    sb_moments_neumaier(c->solids, m * e[i].x_s);
     if (e[i].wetting) {
       c->b->wettings_recorded++;
       if (push(&c->wet, &c->nwet, &c->capwet, (SbSpan){e[i].particle, e[i].t, e[i].t})) c->oom = 1;

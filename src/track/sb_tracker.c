@@ -1,4 +1,5 @@
 #include "track/sb_tracker.h"
+#include "track/sb_moments.h"
 #include "track/sb_track_h5.h"
 #include "io/sb_checkpoint.h"
 #include "io/sb_h5files.h"
@@ -41,15 +42,6 @@ struct SbTracker_ {
   double n_droplet;
   SbTrackRecord rec;
 };
-
-static void neumaier(double s[2], double x) {
-  double t = s[0] + x;
-  if (fabs(s[0]) >= fabs(x))
-    s[1] += (s[0] - t) + x;
-  else
-    s[1] += (x - t) + s[0];
-  s[0] = t;
-}
 
 static const char *const quantity_name[SB_TRACK_NQ] = {"t_evap", "x_s_imp", "v_imp"};
 static const char *const quantity_unit[SB_TRACK_NQ] = {"s", "1", "m/s"};
@@ -257,8 +249,8 @@ PetscErrorCode sb_tracker_impact(SbTracker tr, const SbImpact *e) {
              (long long)e->particle);
   SbTrackRecord *r = &tr->rec;
   double m = tr->n_droplet * e->mass;
-  neumaier(r->water, m * (1 - e->x_s));
-  neumaier(r->solids, m * e->x_s);
+  sb_moments_neumaier(r->water, m * (1 - e->x_s));
+  sb_moments_neumaier(r->solids, m * e->x_s);
   r->impacts++;
   if (e->wetting) tr->wettings++;
   sample(tr, SB_TRACK_X_S_IMP, e->t, e->x_s);
@@ -267,8 +259,8 @@ PetscErrorCode sb_tracker_impact(SbTracker tr, const SbImpact *e) {
   long long phase = r->in_range++ % (long long)r->stride;
   if (phase) PetscFunctionReturn(0);
   double ms = tr->n_droplet * sb_track_h5_f32(e->mass);
-  neumaier(r->water_rec, ms * (1 - e->x_s)); /* as a reader sums the record */
-  neumaier(r->solids_rec, ms * e->x_s);
+  sb_moments_neumaier(r->water_rec, ms * (1 - e->x_s)); /* as a reader sums the record */
+  sb_moments_neumaier(r->solids_rec, ms * e->x_s);
   if (e->wetting) r->wettings_rec++;
   sb_track_h5_pack_impact(e, (unsigned char *)tr->imp.buf + tr->imp.nbuf * tr->imp.size);
   tr->imp.nbuf++;

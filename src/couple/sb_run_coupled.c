@@ -2,6 +2,7 @@
 #include "core/sb_events.h"
 #include "core/sb_error.h"
 #include "core/sb_log.h"
+#include "couple/sb_average.h"
 #include "couple/sb_run_checkpoint.h"
 #include "couple/sb_run_dem.h"
 #include "dem/sb_dem_mpi.h"
@@ -370,6 +371,9 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
       PetscCall(sb_gas_out_write(&gout, gas, 0));
     }
   }
+  /* time averages (couple/sb_average.h): the window's state is the gas' (checkpointed) */
+  SbAverage avg = NULL;
+  PetscCall(sb_average_create(cpl, dir, s->time.average_from, n0, &avg));
   PetscCall(sb_progress_create("cfd-dem", total * dt, "s simulated", &pg));
   sb_run_signals_catch();
   PetscErrorCode ierr = 0;
@@ -379,6 +383,7 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
   res->interrupted = 0;
   for (long long n = n0 + 1; !ierr && n <= total; n++) {
     ierr = sb_couple_step(cpl);
+    if (!ierr) ierr = sb_average_after_step(avg, n); /* time averages: this step's particles */
     double w_after = sb_wtime();
     if (!ierr && spray) ierr = sb_spray_after_step(spray, n * dt);
     t_after += sb_wtime() - w_after; /* the spray's films and deposition: coupling time */
@@ -396,6 +401,7 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
     if (!ierr) ierr = sb_run_control_due(&rc, n, &due); /* the same on every rank */
     if (!ierr && (due || n == total))
       ierr = sb_run_coupled_checkpoint(&rc, cpl, mp, spray, tracker, snap, &gout, n);
+    if (!ierr && (due || n == total)) ierr = sb_average_write(avg, n * dt); /* average.h5 */
     if (!ierr) ierr = sb_progress_update(pg, n * dt);
     if (due == 2 && n < total) { /* a signal after the last step: the run is finished */
       res->interrupted = sb_run_signal();
@@ -407,6 +413,7 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
   PetscCall(ierr);
   PetscCall(sb_progress_destroy(&pg));
   PetscCall(sb_gas_out_destroy(&gout));
+  PetscCall(sb_average_destroy(&avg));
   res->checkpoint = rc.last;
   SbCoupleTotals tot;
   sb_couple_totals(cpl, &tot);

@@ -69,6 +69,16 @@ static PetscErrorCode sb_setup_read_time(SbCase c, SbTimeOptions *t) {
                                   .help = "guard: the coupled run stops when the gas' outflow "
                                           "Courant number exceeds this"},
                          &t->max_cfl));
+  PetscCall(sb_case_real(
+      c,
+      &(SbKey){.key = "time.average_from",
+               .unit = "s",
+               .def = "-1 s",
+               .help = "the time-averaged fields (average.h5) cover this time to time.end; "
+                       "negative (the default): the last three quarters of the run, after the "
+                       "start-up of the bed inserted at rest"},
+      &t->average_from));
+  if (t->average_from < 0) t->average_from = 0.25 * t->end;
   PetscFunctionReturn(0);
 }
 

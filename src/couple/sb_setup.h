@@ -21,6 +21,8 @@ typedef struct {
   double walltime;            /* s wall clock of the command, 0: no limit */
   double max_overlap;         /* guard: overlap / diameter */
   double max_cfl;             /* guard: gas outflow Courant number */
+  double average_from;        /* s: the time averages cover (average_from, end] (resolved:
+                                 the default, a quarter of end, replaces a negative value) */
 } SbTimeOptions;
 
 typedef struct {

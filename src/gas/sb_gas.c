@@ -1202,7 +1202,50 @@ PetscErrorCode sb_gas_average_start(SbGas g) {
   PetscFunctionBegin;
   PetscCall(VecSet(g->avg, 0));
   g->avg_time = 0;
+  g->avg_dt = 0;
   g->averaging = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+PetscBool sb_gas_averaging(SbGas g) {
+  return g->averaging;
+}
+
+PetscErrorCode sb_gas_average_add_extra(SbGas g, Vec x) {
+  PetscFunctionBegin;
+  SbGrid gr = g->grid;
+  DM dm;
+  PetscInt dof;
+  const PetscScalar ****X;
+  PetscScalar ****A;
+  PetscFunctionBegin;
+  /* once per step: the weight of the step just added, consumed */
+  if (!g->averaging || !(g->avg_dt > 0)) PetscFunctionReturn(0);
+  PetscCall(VecGetDM(x, &dm));
+  PetscCheck(dm, gr->comm, PETSC_ERR_ARG_WRONG, "the extra averaged fields are not a DMDA vector");
+  PetscCall(DMDAGetInfo(dm, NULL, NULL, NULL, NULL, NULL, NULL, NULL, &dof, NULL, NULL, NULL, NULL,
+                        NULL));
+  PetscCheck(dof == SB_GAS_AVG_EXTRA, gr->comm, PETSC_ERR_ARG_SIZ,
+             "%" PetscInt_FMT " extra averaged fields, not %d", dof, SB_GAS_AVG_EXTRA);
+  const double dt = g->avg_dt;
+  PetscCall(DMDAVecGetArrayDOFRead(dm, x, &X));
+  PetscCall(DMDAVecGetArrayDOF(g->dmAvg, g->avg, &A));
+  LOOP_OWNED(gr)
+  for (int c = 0; c < SB_GAS_AVG_EXTRA; c++)
+    A[k][j][i][8 + c] += dt * X[k][j][i][c];
+  PetscCall(DMDAVecRestoreArrayDOF(g->dmAvg, g->avg, &A));
+  PetscCall(DMDAVecRestoreArrayDOFRead(dm, x, &X));
+  g->avg_dt = 0;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_gas_get_average_extra(SbGas g, PetscInt comp, Vec out) {
+  PetscFunctionBegin;
+  PetscCheck(comp >= 0 && comp < SB_GAS_AVG_EXTRA, g->grid->comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "no extra averaged field %" PetscInt_FMT, comp);
+  PetscCheck(g->avg_time > 0, g->grid->comm, PETSC_ERR_ORDER, "no time average accumulated yet");
+  PetscCall(VecStrideGather(g->avg, 8 + comp, out, INSERT_VALUES));
+  PetscCall(VecScale(out, 1.0 / g->avg_time));
   PetscFunctionReturn(0);
 }
 
@@ -1222,19 +1265,20 @@ static PetscErrorCode sb_gas_accumulate_average(SbGas g, double dt) {
   PetscCall(DMDAVecGetArrayRead(g->dmP, g->Pl, &P));
   PetscCall(DMDAVecGetArrayDOF(g->dmAvg, g->avg, &A));
   LOOP_OWNED(gr)
-  for (int f = 0; f < SB_NAVG; f++)
+  for (int f = 0; f < 8; f++)
     A[k][j][i][f] += dt * sb_gas_cell_value(g, (SbGasField)f, C, U, P, i, j, k);
   PetscCall(DMDAVecRestoreArrayDOF(g->dmAvg, g->avg, &A));
   PetscCall(DMDAVecRestoreArrayRead(g->dmP, g->Pl, &P));
   PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->U, &U));
   PetscCall(DMDAVecRestoreArrayRead(g->dmC, g->C, &C));
   g->avg_time += dt;
+  g->avg_dt = dt;
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode sb_gas_get_average(SbGas g, SbGasField f, Vec out) {
   PetscFunctionBegin;
-  PetscCheck(f < SB_NAVG, g->grid->comm, PETSC_ERR_ARG_OUTOFRANGE, "no average of field %s",
+  PetscCheck(f < 8, g->grid->comm, PETSC_ERR_ARG_OUTOFRANGE, "no average of field %s",
              sb_gas_field_name(f));
   PetscCheck(g->avg_time > 0, g->grid->comm, PETSC_ERR_ORDER, "no time average accumulated yet");
   PetscCall(VecStrideGather(g->avg, f, out, INSERT_VALUES));

@@ -23,8 +23,8 @@
  *      pressure drop over its thickness);
  *   2. projection: u = u* - (alpha_f/a_f) grad p with div phi = S_m - (alpha^{n+1}
  *      rho_EOS(T^n, y^n) - m^n)/dt, an SPD system solved by KSP (prefix "gas_",
- *      default CG + BoomerAMG, -gas_pc_type pfmg HYPRE's PFMG); since the correction uses the full diagonal a_f, u
- *      solves the semi-implicit momentum equation exactly (no splitting error);
+ *      default CG + BoomerAMG, -gas_pc_type pfmg HYPRE's PFMG); since the correction uses the full
+ * diagonal a_f, u solves the semi-implicit momentum equation exactly (no splitting error);
  *   3. m^{n+1} = m^n + dt (S_m - div phi): mass is conserved to round-off whatever the
  *      solver tolerance, and m tracks alpha rho_EOS with one step of lag;
  *   4. y then T: conservative, first-order upwind, explicit diffusion, implicit sinks.
@@ -181,10 +181,21 @@ PetscErrorCode sb_gas_get_exchange_view(SbGas g, Vec s, Vec u);
  * (V_f = h^3, half of it at the outlet; collective). */
 PetscErrorCode sb_gas_exchange_force(SbGas g, double F[3]);
 /* Time averages of P, T, Y, RHO, ALPHA, UX, UY, UZ: start (reset) a window; every
- * later step adds with weight dt; get the mean so far into out. */
+ * later step adds its end state with weight dt (the exact time integral of the step-wise
+ * constant solution); get the mean so far into out.  The running sums are in the
+ * checkpoint, so that a restarted run continues the window exactly. */
 PetscErrorCode sb_gas_average_start(SbGas g);
 PetscErrorCode sb_gas_get_average(SbGas g, SbGasField f, Vec out);
 double sb_gas_average_time(SbGas g);
+PetscBool sb_gas_averaging(SbGas g);
+/* SB_GAS_AVG_EXTRA cell fields from outside the gas averaged in the same window and kept
+ * in the same sums (and checkpoint): the coupling's particle moments (couple/sb_average.h).
+ * After each step of the window, add x (a global vector of a DMDA made by
+ * sb_grid_create_dm(grid, SB_GAS_AVG_EXTRA, ...)) with that step's dt (nothing outside a
+ * window); get the mean of component `comp` so far into a global vector on grid->da. */
+#define SB_GAS_AVG_EXTRA 4
+PetscErrorCode sb_gas_average_add_extra(SbGas g, Vec x);
+PetscErrorCode sb_gas_get_average_extra(SbGas g, PetscInt comp, Vec out);
 
 /* Checkpoints (gas/sb_gas_checkpoint.c, io/sb_checkpoint.h): the whole state under
  * "gas/"; read into a gas created from the same case and grid (the sizes are checked).

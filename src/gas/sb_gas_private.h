@@ -13,7 +13,7 @@ typedef struct {
 } SbGasCell;
 #define SB_NCELL ((PetscInt)(sizeof(SbGasCell) / sizeof(PetscScalar)))
 #define SB_NSRC  ((PetscInt)(sizeof(SbGasSource) / sizeof(PetscScalar)))
-#define SB_NAVG  8
+#define SB_NAVG  (8 + SB_GAS_AVG_EXTRA) /* P, T, Y, RHO, ALPHA, UX, UY, UZ, then the extra ones */
 
 struct SbGas_ {
   SbGrid grid;
@@ -42,6 +42,7 @@ struct SbGas_ {
   Vec avg;                          /* dof SB_NAVG on dmAvg, global */
   DM dmAvg;
   double avg_time;
+  double avg_dt; /* weight of the last step added (the extra fields' weight) */
   PetscBool averaging;
   Mat Apc; /* copy of the matrix the preconditioner was last set up from (checkpoints) */
 };

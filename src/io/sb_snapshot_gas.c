@@ -24,7 +24,10 @@ struct SbGasSnapshot_ {
   char names[SB_SNAP_MAXF][64];
   int ncomp[SB_SNAP_MAXF];
   char units[SB_SNAP_MAXF][32], desc[SB_SNAP_MAXF][160]; /* of the last snapshot */
-  Vec type; /* the refined cell types (sb_snapshot_gas_set_cells), or NULL */
+  Vec type;         /* the refined cell types (sb_snapshot_gas_set_cells), or NULL */
+  int single;       /* one file DIR/<stem>.h5 + .xmf, rewritten (sb_snapshot_gas_create_single) */
+  double window[2]; /* single: the averaging window (root attributes), when has_window */
+  int has_window;
 };
 
 PetscErrorCode sb_snapshot_gas_create(MPI_Comm comm, const char *dir, const char *stem,
@@ -41,6 +44,28 @@ PetscErrorCode sb_snapshot_gas_create(MPI_Comm comm, const char *dir, const char
   s->h = h;
   *out = s;
   PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_snapshot_gas_create_single(MPI_Comm comm, const char *dir, const char *stem,
+                                             const PetscInt n[3], const double origin[3], double h,
+                                             SbGasSnapshot *out) {
+  PetscFunctionBegin;
+  PetscCall(sb_snapshot_gas_create(comm, dir, stem, n, origin, h, out));
+  (*out)->single = 1;
+  PetscFunctionReturn(0);
+}
+
+void sb_snapshot_gas_set_window(SbGasSnapshot s, double t0, double t1) {
+  s->window[0] = t0, s->window[1] = t1;
+  s->has_window = 1;
+}
+
+/* The HDF5 file of snapshot q, relative to the directory. */
+static void sb_snap_h5name(SbGasSnapshot s, PetscInt q, char *buf, size_t n) {
+  if (s->single)
+    snprintf(buf, n, "%s.h5", s->stem);
+  else
+    snprintf(buf, n, "%s_%06d.h5", s->stem, (int)q);
 }
 
 PetscErrorCode sb_snapshot_gas_destroy(SbGasSnapshot *s) {
@@ -74,8 +99,9 @@ static void sb_snap_attr(SbGasSnapshot s, FILE *f, PetscInt q, const char *inden
             (int)n[0]);
   else
     fprintf(f, "%s    <DataItem Dimensions=\"%d %d %d\"", indent, (int)n[2], (int)n[1], (int)n[0]);
-  fprintf(f, " NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s_%06d.h5:/%s</DataItem>\n",
-          s->stem, (int)q, name);
+  char h5[96];
+  sb_snap_h5name(s, q, h5, sizeof h5);
+  fprintf(f, " NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/%s</DataItem>\n", h5, name);
   fprintf(f, "%s  </Attribute>\n", indent);
 }
 
@@ -94,6 +120,13 @@ static void sb_snap_grid(SbGasSnapshot s, FILE *f, PetscInt q, const char *inden
   snprintf(in2, sizeof in2, "%s  ", indent);
   sb_snap_info(f, in2, "time_units", "s");
   sb_snap_info(f, in2, "length_units", "m");
+  if (s->has_window) {
+    char w[96], a[32], b[32];
+    sb_text_double(s->window[0], a, sizeof a);
+    sb_text_double(s->window[1], b, sizeof b);
+    snprintf(w, sizeof w, "%s %s", a, b);
+    sb_snap_info(f, in2, "average_window", w);
+  }
   fprintf(f, "%s  <Topology TopologyType=\"3DCoRectMesh\" Dimensions=\"%d %d %d\"/>\n", indent,
           (int)n[2] + 1, (int)n[1] + 1, (int)n[0] + 1);
   fprintf(f, "%s  <Geometry GeometryType=\"ORIGIN_DXDYDZ\">\n", indent);
@@ -116,7 +149,9 @@ static PetscErrorCode sb_snap_xmf(SbGasSnapshot s, PetscInt q) {
   char path[PETSC_MAX_PATH_LEN + 96];
   FILE *f;
   PetscFunctionBegin;
-  if (q >= 0) {
+  if (s->single) {
+    snprintf(path, sizeof path, "%s/%s.xmf.tmp", s->dir, s->stem);
+  } else if (q >= 0) {
     snprintf(path, sizeof path, "%s/%s_%06d.xmf", s->dir, s->stem, (int)q);
   } else {
     snprintf(path, sizeof path, "%s/%s.xmf", s->dir, s->stem);
@@ -137,6 +172,12 @@ static PetscErrorCode sb_snap_xmf(SbGasSnapshot s, PetscInt q) {
   }
   fprintf(f, "  </Domain>\n</Xdmf>\n");
   PetscCheck(fclose(f) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s", path);
+  if (s->single) { /* replaced whole: a reader never sees half a description */
+    char final[PETSC_MAX_PATH_LEN + 96];
+    snprintf(final, sizeof final, "%s/%s.xmf", s->dir, s->stem);
+    PetscCheck(rename(path, final) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE,
+               "cannot rename %s to %s", path, final);
+  }
   PetscFunctionReturn(0);
 }
 
@@ -262,6 +303,10 @@ static PetscErrorCode sb_snap_fields(SbGasSnapshot s, PetscViewer v, int nf,
   PetscCall(sb_snap_root_attr(v, "grid_origin", H5T_NATIVE_DOUBLE, 3, s->origin));
   PetscCall(sb_snap_root_attr(v, "grid_cell_size", H5T_NATIVE_DOUBLE, 1, &s->h));
   PetscCall(PetscViewerHDF5WriteAttribute(v, "/", "length_units", PETSC_STRING, "m"));
+  if (s->has_window) {
+    PetscCall(PetscViewerHDF5WriteAttribute(v, "/", "average_from", PETSC_DOUBLE, &s->window[0]));
+    PetscCall(PetscViewerHDF5WriteAttribute(v, "/", "average_to", PETSC_DOUBLE, &s->window[1]));
+  }
   PetscFunctionReturn(0);
 }
 
@@ -296,9 +341,13 @@ PetscErrorCode sb_snapshot_gas_write(SbGasSnapshot s, double t, int nf, const Sb
     PetscCall(PetscFree(s->times));
     s->times = n;
   }
+  if (s->single) s->count = 0; /* one file, rewritten */
   PetscInt q = s->count;
   s->times[q] = t;
-  snprintf(path, sizeof path, "%s/%s_%06d.h5", s->dir, s->stem, (int)q);
+  if (s->single) /* written beside, renamed when complete */
+    snprintf(path, sizeof path, "%s/%s.h5.tmp", s->dir, s->stem);
+  else
+    snprintf(path, sizeof path, "%s/%s_%06d.h5", s->dir, s->stem, (int)q);
   PetscCall(PetscViewerHDF5Open(s->comm, path, FILE_MODE_WRITE, &v));
   PetscErrorCode ierr = sb_snap_fields(s, v, nf, fl, t);
   if (ierr) {
@@ -314,7 +363,13 @@ PetscErrorCode sb_snapshot_gas_write(SbGasSnapshot s, double t, int nf, const Sb
   PetscCall(PetscViewerDestroy(&v));
   s->count++;
   PetscCallMPI(MPI_Comm_rank(s->comm, &rank));
-  if (rank == 0) {
+  if (rank == 0 && s->single) {
+    char final[PETSC_MAX_PATH_LEN + 96];
+    snprintf(final, sizeof final, "%s/%s.h5", s->dir, s->stem);
+    PetscCheck(rename(path, final) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE,
+               "cannot rename %s to %s", path, final);
+    PetscCall(sb_snap_xmf(s, 0));
+  } else if (rank == 0) {
     PetscCall(sb_snap_xmf(s, q));
     PetscCall(sb_snap_xmf(s, -1));
   }

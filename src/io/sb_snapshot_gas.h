@@ -52,6 +52,15 @@ typedef struct SbGasSnapshot_ *SbGasSnapshot;
 PetscErrorCode sb_snapshot_gas_create(MPI_Comm comm, const char *dir, const char *stem,
                                       const PetscInt n[3], const double origin[3], double h,
                                       SbGasSnapshot *s);
+/* One file instead of a series: every write replaces DIR/<stem>.h5 and DIR/<stem>.xmf
+ * (one grid, not a collection; each written beside and renamed when complete), e.g. the
+ * run's time averages (average.h5).  The window [t0, t1] (s) goes into the file as the
+ * root attributes "average_from" and "average_to" and into the XDMF as the Information
+ * "average_window". */
+PetscErrorCode sb_snapshot_gas_create_single(MPI_Comm comm, const char *dir, const char *stem,
+                                             const PetscInt n[3], const double origin[3], double h,
+                                             SbGasSnapshot *s);
+void sb_snapshot_gas_set_window(SbGasSnapshot s, double t0, double t1);
 /* The grid's cell types (0 solid, 1 fluid, 2 outlet) in a global vector of the grid's
  * DMDA (dof 1, stencil width >= 1), copied: the following snapshots get "/cell_type" and
  * are blanked outside the gas (collective). */

@@ -35,11 +35,6 @@ PetscErrorCode sb_cli_case_physical(const char *path, const SbSetup *s) {
                                 : "do not fit the apparatus' base (half its width or less)");
   PetscCall(sb_check_temperature(path, "bed.initial_temperature", s->bed.initial_temperature));
   if (s->gas.enabled) {
-    SB_USER_CHECK(s->time.average_from < s->time.end,
-                  "%s: time.average_from = %g s is not before time.end = %g s: the time "
-                  "averages (average.h5) would hold no step; give an earlier time, or leave "
-                  "it out (the default: %g s, the last three quarters of the run)",
-                  path, s->time.average_from, s->time.end, 0.25 * s->time.end);
     long long nmin = e.nx < e.nz ? e.nx : e.nz;
     if (e.ny < nmin) nmin = e.ny;
     SB_USER_CHECK(nmin >= 3,

@@ -110,13 +110,22 @@ PetscErrorCode sb_couple_monitor(SbCouple c, SbCoupleMonitor *m) {
   m->T_out = gm.T_out;
   m->alpha_min = tot.alpha_min_seen;
   m->heat = tot.heat_to_particles;
-  m->energy_error = 0;
+  m->energy_error = m->energy_scale = m->energy_residual = 0;
   if (tot.steps >= 1) {
     const SbGasMonitor *g0 = sb_couple_gas_reference(c);
     double lost = (gm.energy_in - g0->energy_in) - (gm.energy_out - g0->energy_out) -
                   (gm.energy - g0->energy) + (tot.energy_other - sb_couple_other_reference(c));
     double gain = tot.heat_to_particles - sb_couple_heat_reference(c);
-    m->energy_error = gain != 0 ? (lost - gain) / fabs(gain) : 0;
+    /* relative to the particles' gain where it means something; a bed at the inlet
+     * temperature (isothermal) exchanges round-off, and the ratio would be noise over
+     * noise: then relative to the enthalpy the gas carried through (inlet and outlet,
+     * J), and where that is 0 too (isothermal at the enthalpy's reference 298.15 K) in
+     * J (docs/coupling.md, "Monitors") */
+    double through = fabs(gm.energy_in - g0->energy_in) + fabs(gm.energy_out - g0->energy_out);
+    double scale = fabs(gain) > SB_MONITOR_GAIN_MIN * through ? fabs(gain) : through;
+    m->energy_error = (lost - gain) / (scale > 0 ? scale : 1.0);
+    m->energy_scale = scale;
+    m->energy_residual = lost - gain;
   }
   m->cfl = gm.cfl;
   m->ksp_its = (int)gm.ksp_its;

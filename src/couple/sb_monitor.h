@@ -17,6 +17,10 @@
 #pragma once
 #include "couple/sb_exchange.h"
 
+/* The particles' heat gain is the energy_error's denominator only above this fraction of
+ * the gas' enthalpy through-flow (|inlet| + |outlet|, J, from the first step). */
+#define SB_MONITOR_GAIN_MIN 1e-6
+
 typedef struct {
   double t;               /* s */
   double dp_bed;          /* Pa */
@@ -27,11 +31,15 @@ typedef struct {
   double bed_height;      /* m */
   double T_p;             /* K */
   double T_p_min, T_p_max;
-  double T_out;        /* K */
-  double alpha_min;    /* smallest gas fraction before clipping */
-  double heat;         /* J, to the particles since the start */
-  double energy_error; /* gas energy lost - particle gain, relative to the gain (from the first
-                          step) */
+  double T_out;           /* K */
+  double alpha_min;       /* smallest gas fraction before clipping */
+  double heat;            /* J, to the particles since the start */
+  double energy_error;    /* gas energy lost - particle gain (from the first step), relative to
+                             the gain; where the gain is below SB_MONITOR_GAIN_MIN of the
+                             enthalpy the gas carried through (an isothermal bed: round-off)
+                             relative to that through-flow instead, in J where it is 0 too */
+  double energy_scale;    /* J: the denominator used (0: energy_error is in J) */
+  double energy_residual; /* J: gas energy lost - particle gain */
   double cfl;
   int ksp_its;
   int uncoupled;

@@ -125,6 +125,18 @@ static PetscErrorCode sb_setup_check_grid(SbCase c, const SbSetup *s) {
   PetscFunctionReturn(0);
 }
 
+/* The time averages of a coupled run must hold a step (couple/sb_average.h). */
+static PetscErrorCode sb_setup_check_window(SbCase c, const SbSetup *s) {
+  PetscFunctionBegin;
+  if (!s->gas.enabled || s->time.average_from < s->time.end) PetscFunctionReturn(0);
+  PetscCall(sb_case_error(c, "time.average_from",
+                          "%.6g s is not before time.end = %.6g s: the time averages "
+                          "(average.h5) would hold no step; give an earlier time, or leave it "
+                          "out (the default: %.6g s, the last three quarters of the run)",
+                          s->time.average_from, s->time.end, 0.25 * s->time.end));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode sb_setup_read(SbCase c, SbSetup *s) {
   PetscFunctionBegin;
   if (!sb_case_explaining(c)) {
@@ -138,5 +150,6 @@ PetscErrorCode sb_setup_read(SbCase c, SbSetup *s) {
   }
   PetscCall(sb_setup_read_all(c, s));
   if (!sb_case_explaining(c)) PetscCall(sb_setup_check_grid(c, s));
+  if (!sb_case_explaining(c)) PetscCall(sb_setup_check_window(c, s));
   PetscFunctionReturn(0);
 }

@@ -9,7 +9,13 @@ simulated time mean from block averages (10 consecutive blocks of snapshots); wr
 profiles.csv and summary.json.  Exit 1 when a criterion of issue 25 fails (RMS at most
 0.04 at 16.4 mm and 0.05 at 31.2 mm).
 
-usage: mueller_compare.py RUNDIR DATADIR --window T0:T1 [-o OUTDIR]
+With --average the time mean is the run's own average.h5 (the exact time integral over
+every step of its window time.average_from..time.end, docs/snapshots.md "Time averages")
+instead of the snapshots' mean; its window is the file's (--window, when given, must be
+it), and the standard error needs the snapshots: it is taken from the blocks of the gas
+snapshots in that window when there are at least 2, else left out (null).
+
+usage: mueller_compare.py RUNDIR DATADIR (--window T0:T1 | --average [--window T0:T1]) [-o OUTDIR]
 """
 import argparse, glob, json, math, os, re, sys
 import h5py
@@ -47,6 +53,18 @@ def load(run, t0, t1):
     return snaps, origin, hcell
 
 
+def load_average(run):
+    """the void fraction of RUNDIR/average.h5 and its window (s)."""
+    path = os.path.join(run, "average.h5")
+    if not os.path.exists(path):
+        sys.exit(f"mueller_compare: no {path} (a run of an older spraybed? use --window alone)")
+    with h5py.File(path, "r") as h:
+        a = np.array(h["void_fraction"], float)
+        w = (float(np.ravel(h.attrs["average_from"])[0]), float(np.ravel(h.attrs["average_to"])[0]))
+        origin, hcell = grid_of(run, h)
+    return a, np.isfinite(a), origin, hcell, w
+
+
 def profile(a, fluid, origin, h, y):
     """depth-averaged alpha along x at height y (linear between the rows' centres)."""
     j = (y - origin[1]) / h - 0.5
@@ -63,27 +81,57 @@ def profile(a, fluid, origin, h, y):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("run"); ap.add_argument("data")
-    ap.add_argument("--window", required=True); ap.add_argument("-o", default=None)
+    ap.add_argument("--window", default=None); ap.add_argument("-o", default=None)
+    ap.add_argument("--average", action="store_true",
+                    help="the time mean from the run's average.h5 instead of the snapshots")
     o = ap.parse_args()
-    t0, t1 = (float(v) for v in o.window.split(":"))
+    if not o.window and not o.average:
+        ap.error("give --window T0:T1 (the snapshots' mean) or --average (average.h5)")
+    avg = None
+    if o.average:
+        avg = load_average(o.run)
+        t0, t1 = avg[4]
+        if o.window:
+            w0, w1 = (float(v) for v in o.window.split(":"))
+            if abs(w0 - t0) > 1e-9 or abs(w1 - t1) > 1e-9:
+                sys.exit(f"mueller_compare: --window {o.window} is not average.h5's window {t0}:{t1} s")
+        try:  # the snapshots of the window (t0, t1], for the standard error only
+            snaps = load(o.run, t0 + 2e-9, t1)[0]
+        except SystemExit:
+            snaps = []
+        origin, h = avg[2], avg[3]
+    else:
+        t0, t1 = (float(v) for v in o.window.split(":"))
+        snaps, origin, h = load(o.run, t0, t1)
     out = o.o or o.run
-    snaps, origin, h = load(o.run, t0, t1)
-    nx = snaps[0][1].shape[2]
+    nx = (avg[0] if avg else snaps[0][1]).shape[2]
     xc = origin[0] + (np.arange(nx) + 0.5) * h
     wall = -0.022  # the bed's left wall (44 mm box centred on x = 0)
-    summary = {"run": o.run, "window_s": [t0, t1], "snapshots": len(snaps), "heights": {}}
+    summary = {"run": o.run, "window_s": [t0, t1], "snapshots": len(snaps),
+               "time_mean": "average.h5" if avg else "snapshots", "heights": {}}
     rows = []
     ok = True
     for ymm, fname in ((16.4, "U0.6_y16.4mm.csv"), (31.2, "U0.6_y31.2mm.csv")):
         d = np.loadtxt(os.path.join(o.data, fname), delimiter=",", skiprows=1)
         xd, ed = d[:, 0], d[:, 1]
-        per = np.array([profile(a, f, origin, h, ymm * 1e-3) for _, a, f in snaps])
-        good = np.all(np.isfinite(per), axis=0)
-        xs, ps = xc[good] - wall, per[:, good]
-        mean = ps.mean(axis=0)
+        per = np.array([profile(a, f, origin, h, ymm * 1e-3) for _, a, f in snaps]) if snaps else None
+        if avg:
+            pa = profile(avg[0], avg[1], origin, h, ymm * 1e-3)
+            good = np.isfinite(pa)
+            if per is not None: good &= np.all(np.isfinite(per), axis=0)
+            mean = pa[good]
+        else:
+            good = np.all(np.isfinite(per), axis=0)
+        xs = xc[good] - wall
+        ps = per[:, good] if per is not None else None
+        if not avg:
+            mean = ps.mean(axis=0)
         nb = min(10, len(snaps))
-        blocks = np.array([b.mean(axis=0) for b in np.array_split(ps, nb)])
-        se = blocks.std(axis=0, ddof=1) / math.sqrt(nb) if nb > 1 else np.full_like(mean, np.nan)
+        if nb > 1:
+            blocks = np.array([b.mean(axis=0) for b in np.array_split(ps, nb)])
+            se = blocks.std(axis=0, ddof=1) / math.sqrt(nb)
+        else:
+            se = np.full_like(mean, np.nan)
         sim = np.interp(xd, xs, mean)
         sim_se = np.interp(xd, xs, se)
         diff = sim - ed
@@ -95,14 +143,15 @@ def main():
             "wall_right": [float(sim[-2:].mean()), float(ed[-2:].mean())],
             "peak": [float(sim[k]), float(ed[kd])], "peak_x_m": [float(xd[k]), float(xd[kd])],
             "width_mean": [float(sim.mean()), float(ed.mean())],
-            "se_of_time_mean": float(np.mean(sim_se)), "criterion_rms": CRIT[ymm],
+            "se_of_time_mean": float(np.mean(sim_se)) if nb > 1 else None, "criterion_rms": CRIT[ymm],
             "pass": rms <= CRIT[ymm],
         }
         ok &= r["pass"]
         summary["heights"][f"{ymm} mm"] = r
         for xi, s, e, m in zip(xd, sim, sim_se, ed):
             rows.append((ymm, xi, s, e, m))
-        print(f"y = {ymm} mm ({len(snaps)} snapshots, {t0}-{t1} s): RMS {rms:.4f} "
+        src = f"average.h5, {len(snaps)} snapshots for the SE" if avg else f"{len(snaps)} snapshots"
+        print(f"y = {ymm} mm ({src}, {t0}-{t1} s): RMS {rms:.4f} "
               f"(criterion {CRIT[ymm]}), mean difference {diff.mean():+.4f}; "
               f"walls {r['wall_left'][0]:.3f}/{r['wall_right'][0]:.3f} against "
               f"{r['wall_left'][1]:.3f}/{r['wall_right'][1]:.3f}; peak {sim[k]:.3f} at "

@@ -17,7 +17,9 @@
 #   checkpoint);
 # - check (and run) refuse time.average_from >= time.end in one line; check prints the window;
 # - ParaView (pvpython; that part skipped when absent) opens average.xmf with the arrays,
-#   cell_type and NaN outside the gas, as the snapshots.
+#   cell_type and NaN outside the gas, as the snapshots;
+# - scripts/mueller_compare.py --average (average.h5) gives the profiles that --window
+#   gives from the snapshots of the same window.
 source "$(dirname "$0")/lib/prelude.bash"
 PY=/usr/bin/python3
 demo="$SRC/cases/demo/demo.cfg"
@@ -95,6 +97,15 @@ sys.exit(1 if fails else 0)
 PY
 $PY "$tmp/cmp.py" "$tmp/a"
 check "average.h5 against the snapshots" "[ $? = 0 ]"
+data="$SRC/../shared/validation/mueller2008"
+if [ -s "$data/U0.6_y16.4mm.csv" ]; then # the script's two paths (the profiles, not the bed)
+  $PY "$SRC/scripts/mueller_compare.py" "$tmp/a" "$data" --average -o "$tmp/ma" >/dev/null
+  $PY "$SRC/scripts/mueller_compare.py" "$tmp/a" "$data" --window 0.0055:0.02 -o "$tmp/mw" >/dev/null
+  check "mueller_compare.py --average gives the profiles of --window's snapshot mean (every step)" \
+    "[ -s '$tmp/ma/profiles.csv' ] && cmp -s '$tmp/ma/profiles.csv' '$tmp/mw/profiles.csv'"
+else
+  echo "skip mueller_compare.py: no $data"
+fi
 
 # --- restart: from a checkpoint inside the window (10 ms) and from one before it (2.5 ms)
 cat >"$tmp/same.py" <<'PY'

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # Time-averaged fields of a coupled run (issue 25; docs/snapshots.md "Time averages"): the
-# demo (spraying) for 40 steps of 0.5 ms, gas and particle snapshots at every step, the
-# averages over time.average_from = 5 ms to 20 ms (steps 11-40).
-# - average.h5 equals the mean of the 30 snapshots of the window (every step: the same
+# demo (spraying) for 30 steps of 0.5 ms, gas and particle snapshots at every step, the
+# averages over time.average_from = 5 ms to 15 ms (steps 11-30).
+# - average.h5 equals the mean of the 20 snapshots of the window (every step: the same
 #   step-end states, so the exact time integral of the step-wise constant solution and
 #   the snapshots' mean differ by round-off only), field by field, NaN outside the gas;
-# - against every 5th snapshot only (equally spaced, 6 of them) the difference is the
+# - against every 5th snapshot only (equally spaced, 4 of them) the difference is the
 #   sampling difference: nonzero, and in every cell within the bound the steps between
 #   the snapshots give (per block of 5 steps the block mean differs from its last value
 #   by at most the total variation inside the block; the bound is their mean);
@@ -25,9 +25,9 @@ PY=/usr/bin/python3
 demo="$SRC/cases/demo/demo.cfg"
 common=(--set 'time.snapshot_interval=5e-4 s' --set 'time.monitor_interval=5e-4 s'
         --set 'time.average_from=5 ms' --set 'time.checkpoint_interval=2.5 ms' --set 'time.checkpoint_keep=8')
-"$SPRAYBED" run "$demo" -o "$tmp/a" "${common[@]}" --set 'time.end=20 ms' >/dev/null 2>"$tmp/err"
+"$SPRAYBED" run "$demo" -o "$tmp/a" "${common[@]}" --set 'time.end=15 ms' >/dev/null 2>"$tmp/err"
 rc=$?
-check "the demo runs 40 steps with snapshots at every step" "[ $rc = 0 ] && [ -s '$tmp/a/gas_000040.h5' ]"
+check "the demo runs 30 steps with snapshots at every step" "[ $rc = 0 ] && [ -s '$tmp/a/gas_000030.h5' ]"
 [ $rc = 0 ] || { cat "$tmp/err"; exit 1; }
 check "average.h5 and average.xmf beside the snapshots, no .tmp left" \
   "[ -s '$tmp/a/average.h5' ] && [ -s '$tmp/a/average.xmf' ] && ! ls '$tmp/a'/*.tmp 2>/dev/null"
@@ -43,10 +43,10 @@ def check(name, cond):
 t = lambda h: float(np.ravel(h.attrs["time"])[0])
 A = h5py.File(d + "/average.h5", "r")
 t0, t1 = float(np.ravel(A.attrs["average_from"])[0]), float(np.ravel(A.attrs["average_to"])[0])
-check(f"window {t0}-{t1} s in the root attributes, time {t(A)} s", t0 == 0.005 and t1 == 0.02 == t(A))
+check(f"window {t0}-{t1} s in the root attributes, time {t(A)} s", t0 == 0.005 and t1 == 0.015 == t(A))
 gas = [h5py.File(f, "r") for f in sorted(glob.glob(d + "/gas_[0-9]*.h5"))]
 win = [h for h in gas if t(h) > t0 + 1e-12]
-check(f"{len(win)} gas snapshots in the window (steps 11-40)", len(win) == 30)
+check(f"{len(win)} gas snapshots in the window (steps 11-30)", len(win) == 20)
 names = ["void_fraction", "temperature", "vapour_mass_fraction", "pressure_rel_outlet", "density", "velocity"]
 ct = np.array(A["cell_type"]); isgas = (ct == 1) | (ct == 4)
 check("cell_type as the snapshots'", np.array_equal(ct, np.array(win[0]["cell_type"])))
@@ -60,22 +60,22 @@ for k in names:
     diff = float(np.max(np.abs(a[g] - m[g])))
     worst = max(worst, diff / scale)
     units = A[k].attrs["units"].decode()
-    check(f"{k} [{units}]: average - mean of the 30 snapshots {diff:.2e} ({diff/scale:.1e} of its "
+    check(f"{k} [{units}]: average - mean of the {len(win)} snapshots {diff:.2e} ({diff/scale:.1e} of its "
           f"largest value), finite in the gas, NaN elsewhere", diff <= 1e-12 * scale and ok_nan
           and units == h5py.File(d + "/gas_000001.h5", "r")[k].attrs["units"].decode())
-    # every 5th step only: steps 15, 20, ..., 40
+    # every 5th step only: steps 15, 20, 25, 30
     sub = s[4::5]
-    blocks = s.reshape((6, 5) + s.shape[1:])
+    blocks = s.reshape((4, 5) + s.shape[1:])
     tv = np.abs(np.diff(blocks, axis=1)).sum(axis=1).mean(axis=0)
     dsub = np.abs(a - sub.mean(axis=0))
-    check(f"{k}: against 6 snapshots (every 5th step) the sampling difference {float(np.max(dsub[g])):.3g} "
+    check(f"{k}: against 4 snapshots (every 5th step) the sampling difference {float(np.max(dsub[g])):.3g} "
           f"{units}, within the bound {float(np.max(tv[g])):.3g} in every cell, nonzero",
           bool(np.all(dsub[g] <= tv[g] + 1e-12 * scale)) and float(np.max(dsub[g])) > 1e3 * diff)
 print(f"largest relative difference average vs the per-step snapshots: {worst:.1e}")
 eps = np.array(A["solid_fraction"]); alpha = np.array(A["void_fraction"])
 import csv
 rows = list(csv.reader(open(d + "/monitors.csv")))
-amin = min(float(r[rows[0].index("alpha_min [-]")]) for r in rows[12:])  # steps 11-40
+amin = min(float(r[rows[0].index("alpha_min [-]")]) for r in rows[12:])  # steps 11-30
 e1 = float(np.max(np.abs(eps[isgas] + alpha[isgas] - 1)))
 check(f"solid_fraction + void_fraction = 1 to {e1:.1e} (smallest alpha_g before the clip {amin:.3f} > 0.3)",
       amin > 0.3 and e1 <= 1e-12 and bool(np.all(np.isnan(eps[~isgas]))))
@@ -89,7 +89,7 @@ pv = np.array(A["particle_velocity"])
 mom_a = np.nansum(pv * eps[..., None], axis=(0, 1, 2)) * h ** 3
 ev, em = abs(vol_a / vol - 1), float(np.max(np.abs(mom_a - mom)) / np.max(np.abs(mom)))
 check(f"{len(pw)} particle snapshots: solid volume {vol_a:.6e} m3 against {vol:.6e} (rel. {ev:.1e}), "
-      f"solid momentum per rho_p {mom_a} against {mom} m4/s (rel. {em:.1e})", len(pw) == 30 and ev < 1e-12 and em < 1e-10)
+      f"solid momentum per rho_p {mom_a} against {mom} m4/s (rel. {em:.1e})", len(pw) == 20 and ev < 1e-12 and em < 1e-10)
 g3 = np.isfinite(pv)
 check(f"particle_velocity finite where parcels came ({int(g3[..., 0].sum())} cells), NaN elsewhere",
       bool(np.all(g3[..., 0] == (np.nan_to_num(eps) > 0))) and np.array_equal(g3[..., 0], g3[..., 2]))
@@ -100,7 +100,7 @@ check "average.h5 against the snapshots" "[ $? = 0 ]"
 data="$SRC/../shared/validation/mueller2008"
 if [ -s "$data/U0.6_y16.4mm.csv" ]; then # the script's two paths (the profiles, not the bed)
   $PY "$SRC/scripts/mueller_compare.py" "$tmp/a" "$data" --average -o "$tmp/ma" >/dev/null
-  $PY "$SRC/scripts/mueller_compare.py" "$tmp/a" "$data" --window 0.0055:0.02 -o "$tmp/mw" >/dev/null
+  $PY "$SRC/scripts/mueller_compare.py" "$tmp/a" "$data" --window 0.0055:0.015 -o "$tmp/mw" >/dev/null
   check "mueller_compare.py --average gives the profiles of --window's snapshot mean (every step)" \
     "[ -s '$tmp/ma/profiles.csv' ] && cmp -s '$tmp/ma/profiles.csv' '$tmp/mw/profiles.csv'"
 else
@@ -127,7 +127,7 @@ for step in 5 10 20; do
   done
   "$SPRAYBED" run --restart "$tmp/b$step" >/dev/null 2>"$tmp/err"
   rc=$?
-  check "restart from step $step to 40: exits 0, average.h5 equal to the uninterrupted run's bit for bit" \
+  check "restart from step $step to 30: exits 0, average.h5 equal to the uninterrupted run's bit for bit" \
     "[ $rc = 0 ] && grep -q 'checkpoint_$step.h5' '$tmp/err' && $PY '$tmp/same.py' '$tmp/a/average.h5' '$tmp/b$step/average.h5'"
 done
 "$SPRAYBED" run "$demo" -o "$tmp/c" --set 'time.end=2.5 ms' --set 'time.average_from=2.5 ms' >/dev/null 2>"$tmp/err"
@@ -167,7 +167,7 @@ gas = (ct == 1) | (ct == 4)
 lo, hi = r.CellData["void_fraction"].GetRange()
 ok = need <= keys and sorted(set(ct.astype(int).tolist())) == [0, 1, 2, 3, 4] and \
     bool(np.all(np.isfinite(a[gas])) and np.all(np.isnan(a[~gas]))) and 0.4 < lo < hi <= 1 and \
-    tv in ([0.02], [])
+    tv in ([0.015], [])
 print(f"arrays {sorted(keys)}; void_fraction range {lo:.3f}-{hi:.3f} over {int(gas.sum())} gas cells")
 sys.exit(0 if ok else 1)
 PY

@@ -170,7 +170,9 @@ PetscErrorCode sb_average_write(SbAverage a, double t) {
                            .units = "m/s",
                            .description = "solid-volume-weighted mean particle velocity: "
                                           "<eps_s v_p> / <eps_s>; NaN where no parcel came"};
-  sb_snapshot_gas_set_window(a->out, (double)a->n_from * a->dt, t);
+  /* the window's start from the sums' own length (a restart that changed the case's
+   * time.end, and with it the default start, continues the window it had begun) */
+  sb_snapshot_gas_set_window(a->out, (double)llround((t - T) / a->dt) * a->dt, t);
   PetscCall(sb_snapshot_gas_write(a->out, t, 8, f, NULL));
   PetscFunctionReturn(0);
 }

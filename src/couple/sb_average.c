@@ -1,5 +1,6 @@
 #include "couple/sb_average.h"
 #include "core/sb_geom.h"
+#include "core/sb_log.h"
 #include "io/sb_snapshot_gas.h"
 #include <math.h>
 
@@ -41,6 +42,14 @@ PetscErrorCode sb_average_create(SbCouple c, const char *dir, double t_from, lon
   /* a fresh run averaging from the start opens the window before its first step */
   if (n0 == 0 && a->n_from == 0 && !sb_gas_averaging(a->gas))
     PetscCall(sb_gas_average_start(a->gas));
+  /* a restart whose case moves the start (another time.end with the default) continues
+   * the window the checkpoint had begun: the sums cannot drop steps */
+  long long begun = n0 - llround(sb_gas_average_time(a->gas) / a->dt);
+  if (n0 > 0 && sb_gas_averaging(a->gas) && begun != a->n_from)
+    sb_warn("time averages: the checkpoint's window began at %g s, the case's time.average_from "
+            "is %g s: average.h5 continues the window from %g s (set time.average_from to keep "
+            "it across restarts)",
+            (double)begun * a->dt, (double)a->n_from * a->dt, (double)begun * a->dt);
   *pa = a;
   PetscFunctionReturn(0);
 }

@@ -37,7 +37,9 @@ check "wall clock: 3 checkpoints kept, the last at the end" "[ \$(ls '$tmp/w1' |
 check "wall clock: the end state equals a run without them" "same '$tmp/w0/checkpoint_300.h5' '$tmp/w1/checkpoint_300.h5'"
 
 # --- coupled (the demo with its spray): 100 steps versus 50 + restart + 50
-cpl=(--set 'time.monitor_interval=0.005 s' --set 'time.snapshot_interval=0.025 s' --set 'time.checkpoint_interval=0.025 s')
+# the time averages' window set (its default, a quarter of time.end, moves with the end)
+cpl=(--set 'time.monitor_interval=0.005 s' --set 'time.snapshot_interval=0.025 s' --set 'time.checkpoint_interval=0.025 s'
+     --set 'time.average_from=0.01 s')
 demo="$SRC/cases/demo/demo.cfg"
 "$SPRAYBED" run "$demo" -o "$tmp/c2n" "${cpl[@]}" --set 'time.end=0.05 s' 2>/dev/null
 "$SPRAYBED" run "$demo" -o "$tmp/cn" "${cpl[@]}" --set 'time.end=0.025 s' 2>/dev/null

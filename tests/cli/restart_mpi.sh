@@ -15,8 +15,9 @@ same() { cmp -s "$1" "$2"; }
 # default leaves the ranks 1 s for a step and the checkpoint, enough for this case
 mpi() { timeout 300 mpirun --oversubscribe -np 2 "$SPRAYBED" "$@"; }
 demo="$SRC/cases/demo/demo.cfg"
+# the time averages' window set (its default, a quarter of time.end, moves with the end)
 cpl=(--set 'time.monitor_interval=0.005 s' --set 'time.snapshot_interval=0.01 s'
-     --set 'time.checkpoint_interval=0.01 s')
+     --set 'time.checkpoint_interval=0.01 s' --set 'time.average_from=0.005 s')
 
 # --- 20 steps versus 10 + restart + 10
 mpi run "$demo" -o "$tmp/a" "${cpl[@]}" --set 'time.end=0.02 s' 2>"$tmp/a.err"; rc=$?

@@ -133,6 +133,8 @@ PetscErrorCode sb_cmd_check(int argc, char **argv) {
     printf("  spray             none\n");
   }
   printf("  run               %g s simulated\n", s.time.end);
+  if (s.gas.enabled)
+    printf("  time averages     %g to %g s (average.h5)\n", s.time.average_from, s.time.end);
   int nw = sb_estimate_warn(&s, &e);
   printf("%d warning%s\n", nw, nw == 1 ? "" : "s");
   PetscCall(sb_case_destroy(&c));

@@ -2,8 +2,9 @@
 # The bubbling bed against measurement behind `make validate` (issue 25; docs/validation.md
 # "Bubbling bed: Mueller et al. 2008"): cases/validation/mueller.cfg, the pseudo-2D bed of
 # Mueller et al. (2008) at U = 0.6 m/s for 6.5 s (about 40 minutes of one core, 22 minutes
-# on 2 ranks), its gas volume fraction averaged over the depth and over the gas
-# snapshots of 1.5-6.5 s (every 0.05 s: 101 of them) at 16.4 and 31.2 mm, against the
+# on 2 ranks), its gas volume fraction averaged over the depth and over 1.5-6.5 s (the
+# run's average.h5 of every step; runs without one: the gas snapshots, every 0.05 s) at
+# 16.4 and 31.2 mm, against the
 # MRI profiles of ../shared/validation/mueller2008 (scripts/mueller_compare.py: RMS, mean
 # difference, wall values, peak, width mean, the standard error of the simulated mean
 # from 10 blocks).  Criteria (issue 25): RMS at most 0.04 at 16.4 mm, 0.05 at 31.2 mm.
@@ -33,6 +34,11 @@ elif [ "${SB_VALIDATE_REUSE:-0}" = 1 ] && ls "$run"/checkpoint_*.h5 >/dev/null 2
 else
   launch run "$case" -o "$run" --force --set 'time.checkpoint_interval=0.25 s'
 fi
-/usr/bin/python3 "$src/scripts/mueller_compare.py" "$run" "$data" --window 1.5:6.5 -o "$out" |
+# The time mean: the run's average.h5 (every step of 1.5-6.5 s, the case's
+# time.average_from) where the run wrote one, else the snapshots' mean (runs of an older
+# spraybed); the standard error from the snapshots' blocks either way.
+avg=()
+[ -s "$run/average.h5" ] && avg=(--average)
+/usr/bin/python3 "$src/scripts/mueller_compare.py" "$run" "$data" "${avg[@]}" --window 1.5:6.5 -o "$out" |
   tee "$out/summary.txt"
 exit "${PIPESTATUS[0]}"

@@ -9,22 +9,72 @@
 
 enum { F_T, F_Y, F_RHO, F_UX, F_UY, F_UZ, F_ALPHA, F_GX, F_GY, F_GZ, F_N };
 
-/* The per-parcel state of a CFD step, kept in the DEM store's aux values so that it moves
- * with the parcel (sorting, migration to another rank in the middle of the sub-steps). */
-enum {
-  AUX_UG = 0,   /* 3: the gas' exchange velocity u~ at the parcel, m/s */
-  AUX_GP = 3,   /* 3: pressure gradient at the parcel, Pa/m */
-  AUX_BETA = 6, /* drag coefficient, kg/s */
-  AUX_H = 7,    /* heat transfer coefficient times area, W/K */
-  AUX_VS = 8,   /* 3: sum of the velocities the drag saw, m/s */
-  AUX_NS = 11,  /* their number */
-  AUX_SG = 12,  /* 3: the gas' exchange weights s at the parcel (AUX_UG holds u~) */
-  AUX_USED = 15
-};
-_Static_assert(AUX_USED <= SB_DEM_AUX, "the coupling needs more aux values per particle");
-#define AUX(p, i) (&(p)->aux[SB_DEM_AUX * (size_t)(i)])
+/* The per-parcel state of a CFD step: fields of the DEM store (dem/sb_particles.h) that
+ * the coupling registers, so that it moves with the parcel (sorting, migration to another
+ * rank in the middle of the sub-steps); zero for a new parcel, not checkpointed (set again
+ * at the start of every CFD step). */
+typedef struct {
+  SbField ug, sg, gp, beta, h, vs, ns;
+} SbCoupleFields;
+
+static PetscErrorCode sb_couple_fields_register(SbParticles *p, SbCoupleFields *h) {
+  const unsigned mv = SB_FIELD_MOVE;
+  const SbFieldSpec f[7] = {{.name = "couple_ug",
+                             .type = SB_FIELD_DOUBLE,
+                             .width = 3,
+                             .unit = "m/s",
+                             .description = "the gas' exchange velocity u~ at the parcel",
+                             .flags = mv},
+                            {.name = "couple_sg",
+                             .type = SB_FIELD_DOUBLE,
+                             .width = 3,
+                             .unit = "1",
+                             .description = "the gas' exchange weights s at the parcel",
+                             .flags = mv},
+                            {.name = "couple_grad_p",
+                             .type = SB_FIELD_DOUBLE,
+                             .width = 3,
+                             .unit = "Pa/m",
+                             .description = "pressure gradient at the parcel",
+                             .flags = mv},
+                            {.name = "couple_beta",
+                             .type = SB_FIELD_DOUBLE,
+                             .width = 1,
+                             .unit = "kg/s",
+                             .description = "drag coefficient",
+                             .flags = mv},
+                            {.name = "couple_hA",
+                             .type = SB_FIELD_DOUBLE,
+                             .width = 1,
+                             .unit = "W/K",
+                             .description = "heat transfer coefficient times area",
+                             .flags = mv},
+                            {.name = "couple_v_sum",
+                             .type = SB_FIELD_DOUBLE,
+                             .width = 3,
+                             .unit = "m/s",
+                             .description = "sum of the velocities the drag saw in the step",
+                             .flags = mv},
+                            {.name = "couple_v_count",
+                             .type = SB_FIELD_DOUBLE,
+                             .width = 1,
+                             .unit = "1",
+                             .description = "their number",
+                             .flags = mv}};
+  SbField *hs[7] = {&h->ug, &h->sg, &h->gp, &h->beta, &h->h, &h->vs, &h->ns};
+  PetscFunctionBegin;
+  for (int k = 0; k < 7; k++)
+    PetscCall(sb_particles_register(p, &f[k], hs[k]));
+  PetscFunctionReturn(0);
+}
+
+/* Their arrays now (they move when the store grows). */
+typedef struct {
+  double *ug, *sg, *gp, *beta, *h, *vs, *ns;
+} SbCoupleParcel;
 
 struct SbCouple_ {
+  SbCoupleFields fld; /* handles of its per-parcel fields */
   SbGas gas;
   SbDem dem;
   SbGrid grid;
@@ -43,6 +93,16 @@ struct SbCouple_ {
   SbGasMonitor g0; /* after the first step */
   double heat0, other0;
 };
+
+static SbCoupleParcel sb_couple_parcel(SbCouple c, const SbParticles *p) {
+  return (SbCoupleParcel){.ug = sb_particles_field(p, c->fld.ug),
+                          .sg = sb_particles_field(p, c->fld.sg),
+                          .gp = sb_particles_field(p, c->fld.gp),
+                          .beta = sb_particles_field(p, c->fld.beta),
+                          .h = sb_particles_field(p, c->fld.h),
+                          .vs = sb_particles_field(p, c->fld.vs),
+                          .ns = sb_particles_field(p, c->fld.ns)};
+}
 
 static PetscErrorCode sb_couple_reserve(SbCouple c, int n) {
   PetscFunctionBegin;
@@ -65,17 +125,18 @@ static PetscErrorCode sb_couple_force_hook(void *ctx, SbParticles *p, double t) 
   PetscFunctionBegin;
   PetscCall(SB_EV_BEGIN(SB_EV_DRAG));
   const double dt = sb_dem_params(c->dem)->dt;
+  const SbCoupleParcel a = sb_couple_parcel(c, p);
   for (int i = 0; i < p->n_owned; i++) {
     const double *v = &p->v[3 * i];
-    double *a = AUX(p, i);
     double vol = sb_sphere_volume(p->radius[i]);
     for (int d = 0; d < 3; d++) {
-      double F = a[AUX_BETA] * (a[AUX_UG + d] - a[AUX_SG + d] * v[d]) - vol * a[AUX_GP + d];
-      p->f[3 * i + d] += F;
-      a[AUX_VS + d] += v[d];
+      const int id = 3 * i + d;
+      double F = a.beta[i] * (a.ug[id] - a.sg[id] * v[d]) - vol * a.gp[id];
+      p->f[id] += F;
+      a.vs[id] += v[d];
       c->impulse[d] += F * dt;
     }
-    a[AUX_NS] += 1;
+    a.ns[i] += 1;
   }
   PetscCall(SB_EV_END(SB_EV_DRAG));
   c->hook_time += MPI_Wtime() - t0;
@@ -169,6 +230,7 @@ static PetscErrorCode sb_couple_fetch_exchange(SbCouple c) {
  * the drag law's slip is taken with the cell-centred velocity. */
 static PetscErrorCode sb_couple_interpolate(SbCouple c) {
   SbParticles *p = sb_dem_particles(c->dem);
+  const SbCoupleParcel ax = sb_couple_parcel(c, p);
   const PetscScalar *F[F_N];
   const SbCoupleConfig *cf = &c->cfg;
   const double d = cf->d_p, cg3 = cf->cg * cf->cg * cf->cg;
@@ -182,9 +244,9 @@ static PetscErrorCode sb_couple_interpolate(SbCouple c) {
   PetscCall(VecGetArrayRead(c->xul, &XU));
   for (int i = 0; i < p->n_owned; i++) {
     const SbKernelWeights *w = &c->w[i];
-    double *ax = AUX(p, i);
-    for (int q = 0; q < AUX_USED; q++)
-      ax[q] = 0;
+    for (int e = 0; e < 3; e++)
+      ax.ug[3 * i + e] = ax.sg[3 * i + e] = ax.gp[3 * i + e] = ax.vs[3 * i + e] = 0;
+    ax.beta[i] = ax.h[i] = ax.ns[i] = 0;
     if (!w->n) continue;
     /* the kernel's cells once, then every field over them (sb_couple_interp's sums, in
      * its order) */
@@ -211,21 +273,21 @@ static PetscErrorCode sb_couple_interpolate(SbCouple c) {
     for (int e = 0; e < 3; e++) {
       double s = v[F_UX + e] - p->v[3 * i + e];
       slip2 += s * s;
-      ax[AUX_UG + e] = ug[e];
-      ax[AUX_SG + e] = sg[e];
+      ax.ug[3 * i + e] = ug[e];
+      ax.sg[3 * i + e] = sg[e];
     }
     double mu = sb_thermo_viscosity(T, y);
     SbDragInput din = {
         .eps_g = a, .slip = sqrt(slip2), .d = d, .rho_g = rho, .mu_g = mu, .cg = cf->cg};
-    ax[AUX_BETA] = cf->drag(&din);
+    ax.beta[i] = cf->drag(&din);
     if (cf->heat) {
       double k = sb_thermo_conductivity(T, y), cp = sb_thermo_cp(T, y);
       double re = sb_closure_reynolds(a, rho, din.slip, d, mu);
       double nu = sb_closure_gunn_nu(a, re, cp * mu / k);
-      ax[AUX_H] = cg3 * M_PI * d * d * sb_closure_heat_coeff(nu, k, d);
+      ax.h[i] = cg3 * M_PI * d * d * sb_closure_heat_coeff(nu, k, d);
     }
     for (int e = 0; e < 3; e++)
-      ax[AUX_GP + e] = v[F_GX + e];
+      ax.gp[3 * i + e] = v[F_GX + e];
   }
   PetscCall(VecRestoreArrayRead(c->xul, &XU));
   PetscCall(VecRestoreArrayRead(c->xsl, &XS));
@@ -237,6 +299,7 @@ static PetscErrorCode sb_couple_interpolate(SbCouple c) {
 /* Step 4: drag and heat sources at the new positions (weights of the new void fraction). */
 static PetscErrorCode sb_couple_deposit(SbCouple c) {
   SbParticles *p = sb_dem_particles(c->dem);
+  const SbCoupleParcel ax = sb_couple_parcel(c, p);
   SbGasSource ***Q;
   const double V = c->grid->h * c->grid->h * c->grid->h;
   const PetscScalar *UY;
@@ -248,20 +311,19 @@ static PetscErrorCode sb_couple_deposit(SbCouple c) {
   if (c->cfg.two_way)
     for (int i = 0; i < p->n_owned; i++) {
       const SbKernelWeights *w = &c->w[i];
-      const double *ax = AUX(p, i);
       double vb[3];
       for (int e = 0; e < 3; e++)
-        vb[e] = ax[AUX_NS] > 0 ? ax[AUX_VS + e] / ax[AUX_NS] : p->v[3 * i + e];
+        vb[e] = ax.ns[i] > 0 ? ax.vs[3 * i + e] / ax.ns[i] : p->v[3 * i + e];
       for (int q = 0; q < w->n; q++) {
         SbGasSource *s = &Q[w->c[q][2]][w->c[q][1]][w->c[q][0]];
-        double b = w->w[q] * ax[AUX_BETA] / V, hh = w->w[q] * ax[AUX_H] / V;
+        double b = w->w[q] * ax.beta[i] / V, hh = w->w[q] * ax.h[i] / V;
         s->K += b;
         for (int e = 0; e < 3; e++)
           s->f[e] += b * vb[e];
         s->h_im += hh;
         s->h_ex += hh * p->temperature[i];
         if (w->c[q][1] == 0) /* the strip of sb_couple_fetch_exchange */
-          drag_low += 0.5 * w->w[q] * ax[AUX_BETA] *
+          drag_low += 0.5 * w->w[q] * ax.beta[i] *
                       (UY[sb_grid_gidx(c->grid, w->c[q][0], 0, w->c[q][2])] - vb[1]);
       }
     }
@@ -285,13 +347,16 @@ static PetscErrorCode sb_couple_heat(SbCouple c) {
   PetscFunctionBegin;
   PetscCall(sb_couple_fetch(c, 1));
   PetscCall(VecGetArrayRead(c->f[F_T], &T));
+  const double *Hs = sb_particles_field(p, c->fld.h);
+  /* the spray's films, when it runs (else no water and no solids on the parcels) */
+  const double *ms = sb_particles_doubles(p, "m_solid"), *mw = sb_particles_doubles(p, "m_surface");
   for (int i = 0; i < p->n_owned; i++) {
-    const double H = AUX(p, i)[AUX_H];
+    const double H = Hs[i];
     if (!c->w[i].n || H == 0) continue;
     double Tg = sb_couple_interp(c->grid, &c->w[i], T, 1, 0);
     double q = dt * H * (Tg - p->temperature[i]);
-    p->temperature[i] +=
-        q / sb_spray_heat_capacity(p, i, c->cfg.cp_p, c->cfg.cp_solid, c->cfg.cp_liquid);
+    p->temperature[i] += q / sb_spray_heat_capacity(p->mass[i], ms ? ms[i] : 0, mw ? mw[i] : 0,
+                                                    c->cfg.cp_p, c->cfg.cp_solid, c->cfg.cp_liquid);
     gain += q;
   }
   PetscCall(VecRestoreArrayRead(c->f[F_T], &T));
@@ -304,8 +369,11 @@ static PetscErrorCode sb_couple_heat(SbCouple c) {
 PetscErrorCode sb_couple_create(SbGas gas, SbDem dem, const SbCoupleConfig *cfg, SbCouple *out) {
   SbCouple c;
   PetscFunctionBegin;
+  SbCoupleFields fld;
   PetscCall(sb_events_register());
+  PetscCall(sb_couple_fields_register(sb_dem_particles(dem), &fld));
   PetscCall(PetscNew(&c));
+  c->fld = fld;
   c->gas = gas;
   c->dem = dem;
   c->grid = sb_gas_grid(gas);

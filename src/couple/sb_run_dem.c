@@ -79,16 +79,7 @@ static PetscErrorCode view_get(SbDem dem, SbDemMpi mp, SbRunView *w) {
     w->gathered = 1;
     PetscFunctionReturn(0);
   }
-  SbParticles *p = sb_dem_particles(dem);
-  w->g = (SbDemGathered){.n = p->n_owned,
-                         .id = p->id,
-                         .x = p->x,
-                         .v = p->v,
-                         .omega = p->omega,
-                         .radius = p->radius,
-                         .temperature = p->temperature,
-                         .m_surface = p->m_surface,
-                         .m_solid = p->m_solid};
+  sb_dem_gathered_view(sb_dem_particles(dem), &w->g);
   PetscFunctionReturn(0);
 }
 
@@ -104,17 +95,17 @@ PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, SbDemMpi 
   PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
   PetscCall(view_get(dem, mp, &w));
   if (rank == 0) {
-    SbParticleScalar sc[3] = {
-        {"temperature", w.g.temperature, "K", "particle temperature"},
-        {"m_surface", w.g.m_surface, "kg", "liquid water on the parcel's surface"},
-        {"m_solid", w.g.m_solid, "kg", "solid deposited on the parcel from the sprayed liquid"}};
+    SbParticleScalar sc[SB_FIELD_MAX]; /* the store's fields registered for snapshots */
+    for (int k = 0; k < w.g.nscalar; k++)
+      sc[k] = (SbParticleScalar){w.g.scalar[k].name, w.g.scalar[k].v, w.g.scalar[k].unit,
+                                 w.g.scalar[k].description};
     SbParticleFrame fr = {.n = w.g.n,
                           .x = w.g.x,
                           .v = w.g.v,
                           .omega = w.g.omega,
                           .radius = w.g.radius,
                           .id = w.g.id,
-                          .nscalar = 3,
+                          .nscalar = w.g.nscalar,
                           .scalar = sc};
     PetscErrorCode err = sb_snapshot_particles_write(snap, t, &fr);
     if (err) view_free(&w);

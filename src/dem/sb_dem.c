@@ -8,6 +8,8 @@
 #include "core/sb_events.h"
 #include "dem/sb_dem_contact.h"
 #include <math.h>
+#include <stddef.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -80,6 +82,154 @@ SbDemParams sb_dem_params_from_options(const SbDemOptions *o) {
   return p;
 }
 
+/* The wall history in a checkpoint as before the field table: the slots' wall indices
+ * ("<name>_wall", ints) and their shear and rolling springs ("<name>", 6 doubles each). */
+static PetscErrorCode wall_hist_write(SbCheckpoint ck, const char *name, size_t n,
+                                      const void *data) {
+  const SbWallHist *h = data;
+  char nw[64];
+  int *wall;
+  double *hist;
+  PetscFunctionBegin;
+  snprintf(nw, sizeof nw, "%s_wall", name);
+  PetscCall(PetscMalloc2(n ? n : 1, &wall, 6 * (n ? n : 1), &hist));
+  for (size_t s = 0; s < n; s++) {
+    wall[s] = h[s].wall;
+    memcpy(&hist[6 * s], h[s].shear, 3 * sizeof(double));
+    memcpy(&hist[6 * s + 3], h[s].roll, 3 * sizeof(double));
+  }
+  PetscErrorCode ierr = sb_checkpoint_write_ints(ck, nw, n, wall);
+  if (!ierr) ierr = sb_checkpoint_write_doubles(ck, name, 6 * n, hist);
+  PetscCall(PetscFree2(wall, hist));
+  PetscCall(ierr);
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode wall_hist_read(SbCheckpoint ck, const char *name, size_t n, void *data) {
+  SbWallHist *h = data;
+  char nw[64];
+  int *wall;
+  double *hist;
+  PetscFunctionBegin;
+  snprintf(nw, sizeof nw, "%s_wall", name);
+  PetscCall(PetscMalloc2(n ? n : 1, &wall, 6 * (n ? n : 1), &hist));
+  PetscErrorCode ierr = sb_checkpoint_read_ints(ck, nw, n, wall);
+  if (!ierr) ierr = sb_checkpoint_read_doubles(ck, name, 6 * n, hist);
+  for (size_t s = 0; !ierr && s < n; s++) {
+    h[s].wall = wall[s];
+    memcpy(h[s].shear, &hist[6 * s], 3 * sizeof(double));
+    memcpy(h[s].roll, &hist[6 * s + 3], 3 * sizeof(double));
+  }
+  PetscCall(PetscFree2(wall, hist));
+  PetscCall(ierr);
+  PetscFunctionReturn(0);
+}
+
+/* dem/'s own fields, each bound to its typed pointer of SbParticles; all move with the
+ * entry and are checkpointed (datasets "dem/<name>", as before the table). */
+static PetscErrorCode dem_fields_register(SbParticles *p) {
+  const unsigned mc = SB_FIELD_MOVE | SB_FIELD_CHECKPOINT;
+  const double t0 = 293.15;
+  const SbWallHist free_slot = {.wall = -1};
+  const struct {
+    SbFieldSpec s;
+    size_t off;
+  } f[] = {{{.name = "id",
+             .type = SB_FIELD_INT64,
+             .width = 1,
+             .unit = "1",
+             .description = "stable particle id",
+             .flags = mc},
+            offsetof(SbParticles, id)},
+           {{.name = "x",
+             .type = SB_FIELD_DOUBLE,
+             .width = 3,
+             .unit = "m",
+             .description = "position",
+             .flags = mc},
+            offsetof(SbParticles, x)},
+           {{.name = "v",
+             .type = SB_FIELD_DOUBLE,
+             .width = 3,
+             .unit = "m/s",
+             .description = "velocity",
+             .flags = mc},
+            offsetof(SbParticles, v)},
+           {{.name = "omega",
+             .type = SB_FIELD_DOUBLE,
+             .width = 3,
+             .unit = "rad/s",
+             .description = "angular velocity",
+             .flags = mc},
+            offsetof(SbParticles, omega)},
+           {{.name = "f",
+             .type = SB_FIELD_DOUBLE,
+             .width = 3,
+             .unit = "N",
+             .description = "force of the last evaluation",
+             .flags = mc},
+            offsetof(SbParticles, f)},
+           {{.name = "torque",
+             .type = SB_FIELD_DOUBLE,
+             .width = 3,
+             .unit = "N m",
+             .description = "torque of the last evaluation",
+             .flags = mc},
+            offsetof(SbParticles, torque)},
+           {{.name = "radius",
+             .type = SB_FIELD_DOUBLE,
+             .width = 1,
+             .unit = "m",
+             .description = "radius",
+             .flags = mc},
+            offsetof(SbParticles, radius)},
+           {{.name = "mass",
+             .type = SB_FIELD_DOUBLE,
+             .width = 1,
+             .unit = "kg",
+             .description = "mass",
+             .flags = mc},
+            offsetof(SbParticles, mass)},
+           {{.name = "inv_mass",
+             .type = SB_FIELD_DOUBLE,
+             .width = 1,
+             .unit = "1/kg",
+             .description = "1 / mass",
+             .flags = mc},
+            offsetof(SbParticles, inv_mass)},
+           {{.name = "inv_inertia",
+             .type = SB_FIELD_DOUBLE,
+             .width = 1,
+             .unit = "1/(kg m2)",
+             .description = "1 / moment of inertia",
+             .flags = mc},
+            offsetof(SbParticles, inv_inertia)},
+           {{.name = "temperature",
+             .type = SB_FIELD_DOUBLE,
+             .width = 1,
+             .init = &t0,
+             .unit = "K",
+             .description = "particle temperature",
+             .flags = mc | SB_FIELD_SNAPSHOT},
+            offsetof(SbParticles, temperature)},
+           {{.name = "wall_hist",
+             .type = SB_FIELD_STRUCT,
+             .size = sizeof(SbWallHist),
+             .width = SB_WALL_SLOTS,
+             .init = &free_slot,
+             .unit = "1",
+             .description = "wall contact history (slots)",
+             .flags = mc,
+             .write = wall_hist_write,
+             .read = wall_hist_read},
+            offsetof(SbParticles, wall_hist)}};
+  SbField h;
+  PetscFunctionBegin;
+  for (size_t k = 0; k < sizeof f / sizeof f[0]; k++)
+    PetscCall(sb_particles_register_bound(p, &f[k].s, f[k].off, &h));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode sb_dem_create(const SbDemParams *par, SbDem *dem) {
   SbDem d;
   PetscFunctionBegin;
@@ -89,37 +239,21 @@ PetscErrorCode sb_dem_create(const SbDemParams *par, SbDem *dem) {
   d->mpp = contact_mat(&par->pp);
   d->mpw = contact_mat(&par->pw);
   d->need_build = 1;
+  PetscErrorCode ierr = dem_fields_register(&d->p);
+  if (ierr) {
+    sb_particles_free(&d->p);
+    PetscCall(PetscFree(d));
+  }
+  PetscCall(ierr);
   *dem = d;
   PetscFunctionReturn(0);
-}
-
-static void particles_free(SbParticles *p) {
-  free(p->id);
-  free(p->x);
-  free(p->v);
-  free(p->omega);
-  free(p->f);
-  free(p->torque);
-  free(p->radius);
-  free(p->mass);
-  free(p->inv_mass);
-  free(p->inv_inertia);
-  free(p->temperature);
-  free(p->m_surface);
-  free(p->m_solid);
-  free(p->time_wetted);
-  free(p->wet);
-  free(p->water_received);
-  free(p->impacts);
-  free(p->wall_hist);
-  free(p->aux);
 }
 
 PetscErrorCode sb_dem_destroy(SbDem *dem) {
   PetscFunctionBegin;
   if (!*dem) PetscFunctionReturn(0);
   SbDem d = *dem;
-  particles_free(&d->p);
+  sb_particles_free(&d->p);
   free(d->nb_start);
   free(d->pairs);
   free(d->nb_j);
@@ -190,35 +324,9 @@ PetscErrorCode sb_dem_add_wall(SbDem d, const SbWall *w) {
 
 #define GROW(ptr, n) SB_DEM_GROW(ptr, n)
 
-static PetscErrorCode particles_reserve(SbParticles *p, int cap) {
-  PetscFunctionBegin;
-  if (cap <= p->cap) PetscFunctionReturn(0);
-  GROW(p->id, cap);
-  GROW(p->x, 3 * cap);
-  GROW(p->v, 3 * cap);
-  GROW(p->omega, 3 * cap);
-  GROW(p->f, 3 * cap);
-  GROW(p->torque, 3 * cap);
-  GROW(p->radius, cap);
-  GROW(p->mass, cap);
-  GROW(p->inv_mass, cap);
-  GROW(p->inv_inertia, cap);
-  GROW(p->temperature, cap);
-  GROW(p->m_surface, cap);
-  GROW(p->m_solid, cap);
-  GROW(p->time_wetted, cap);
-  GROW(p->wet, cap);
-  GROW(p->water_received, cap);
-  GROW(p->impacts, cap);
-  GROW(p->wall_hist, SB_WALL_SLOTS * cap);
-  GROW(p->aux, SB_DEM_AUX * cap);
-  p->cap = cap;
-  PetscFunctionReturn(0);
-}
-
 PetscErrorCode sb_dem_reserve(SbDem d, int cap) {
   PetscFunctionBegin;
-  PetscCall(particles_reserve(&d->p, cap));
+  PetscCall(sb_particles_reserve(&d->p, cap));
   PetscFunctionReturn(0);
 }
 
@@ -227,71 +335,20 @@ PetscErrorCode sb_dem_add(SbDem d, const double x[3], double radius, double dens
   PetscFunctionBegin;
   PetscCheck(p->n_halo == 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONGSTATE,
              "add particles before halos exist");
-  if (p->n_owned == p->cap) PetscCall(particles_reserve(p, p->cap ? 2 * p->cap : 1024));
+  if (p->n_owned == p->cap) PetscCall(sb_particles_reserve(p, p->cap ? 2 * p->cap : 1024));
   int i = p->n_owned++;
   double m = density * sb_sphere_volume(radius);
+  sb_particles_set_default(p, i); /* every registered field: its initial value */
   p->id[i] = p->next_id++;
-  for (int k = 0; k < 3; k++) {
+  for (int k = 0; k < 3; k++)
     p->x[3 * i + k] = x[k];
-    p->v[3 * i + k] = p->omega[3 * i + k] = p->f[3 * i + k] = p->torque[3 * i + k] = 0;
-  }
   p->radius[i] = radius;
   p->mass[i] = m;
   p->inv_mass[i] = 1.0 / m;
   p->inv_inertia[i] = 1.0 / (0.4 * m * radius * radius);
-  p->temperature[i] = 293.15;
-  p->m_surface[i] = p->m_solid[i] = 0;
-  p->time_wetted[i] = -1;
-  p->wet[i] = 0;
-  p->water_received[i] = 0;
-  p->impacts[i] = 0;
-  for (int k = 0; k < SB_DEM_AUX; k++)
-    p->aux[SB_DEM_AUX * i + k] = 0;
-  for (int s = 0; s < SB_WALL_SLOTS; s++) {
-    SbWallHist *h = &p->wall_hist[SB_WALL_SLOTS * i + s];
-    memset(h, 0, sizeof *h);
-    h->wall = -1;
-  }
   if (idx) *idx = i;
   d->need_build = 1;
   d->forces_valid = 0;
-  PetscFunctionReturn(0);
-}
-
-/* a[i] = a[perm[i]] for n entries of es bytes. */
-static void permute(void *a, size_t es, const int *perm, int n, char *tmp) {
-  char *c = a;
-  if (n <= 0) return;
-  for (int i = 0; i < n; i++)
-    memcpy(tmp + (size_t)i * es, c + (size_t)perm[i] * es, es);
-  memcpy(c, tmp, (size_t)n * es);
-}
-
-static PetscErrorCode particles_permute(SbParticles *p, const int *perm, int n) {
-  size_t es = PetscMax(sizeof(SbWallHist) * SB_WALL_SLOTS, sizeof(double) * SB_DEM_AUX);
-  char *tmp = malloc((size_t)n * es);
-  PetscFunctionBegin;
-  PetscCheck(tmp, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
-  permute(p->id, sizeof *p->id, perm, n, tmp);
-  permute(p->x, 3 * sizeof(double), perm, n, tmp);
-  permute(p->v, 3 * sizeof(double), perm, n, tmp);
-  permute(p->omega, 3 * sizeof(double), perm, n, tmp);
-  permute(p->f, 3 * sizeof(double), perm, n, tmp);
-  permute(p->torque, 3 * sizeof(double), perm, n, tmp);
-  permute(p->radius, sizeof(double), perm, n, tmp);
-  permute(p->mass, sizeof(double), perm, n, tmp);
-  permute(p->inv_mass, sizeof(double), perm, n, tmp);
-  permute(p->inv_inertia, sizeof(double), perm, n, tmp);
-  permute(p->temperature, sizeof(double), perm, n, tmp);
-  permute(p->m_surface, sizeof(double), perm, n, tmp);
-  permute(p->m_solid, sizeof(double), perm, n, tmp);
-  permute(p->time_wetted, sizeof(double), perm, n, tmp);
-  permute(p->wet, sizeof(int), perm, n, tmp);
-  permute(p->water_received, sizeof(double), perm, n, tmp);
-  permute(p->impacts, sizeof(int64_t), perm, n, tmp);
-  permute(p->wall_hist, SB_WALL_SLOTS * sizeof(SbWallHist), perm, n, tmp);
-  permute(p->aux, SB_DEM_AUX * sizeof(double), perm, n, tmp);
-  free(tmp);
   PetscFunctionReturn(0);
 }
 
@@ -386,7 +443,7 @@ static PetscErrorCode build_lists_now(SbDem d) {
     perm = malloc((size_t)n * sizeof(int));
     PetscCheck(perm, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
     memcpy(perm, d->cell_items, (size_t)n * sizeof(int));
-    PetscCall(particles_permute(p, perm, n));
+    PetscCall(sb_particles_permute(p, perm, n));
     int *co = malloc((size_t)n * sizeof(int));
     PetscCheck(co, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
     for (int i = 0; i < n; i++)
@@ -1035,7 +1092,7 @@ PetscErrorCode sb_dem_particles_resize(SbDem d, int n) {
   PetscFunctionBegin;
   PetscCheck(d->p.n_halo == 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONGSTATE,
              "resize the store before halos exist");
-  PetscCall(particles_reserve(&d->p, n > 0 ? n : 1));
+  PetscCall(sb_particles_reserve(&d->p, n > 0 ? n : 1));
   d->p.n_owned = n;
   d->need_build = 1;
   d->forces_valid = 0;

@@ -11,7 +11,8 @@
  * and rolling torque) follows the pair across rebuilds and re-sorts.
  * Walls are static geometric primitives (sb_dem_walls.h) with per-particle contact history.
  * The store is a structure of arrays, owned entries [0, n_owned) then halo entries
- * [n_owned, n_owned + n_halo), with stable 64-bit ids, so a decomposition only moves entries.
+ * [n_owned, n_owned + n_halo), with stable 64-bit ids, so a decomposition only moves entries;
+ * its arrays are the registered fields of dem/sb_particles.h (other modules add theirs).
  * Assumptions: static walls, rigid spheres of constant radius, no cohesion (yet).
  */
 #pragma once
@@ -20,41 +21,8 @@
 #include "closure/sb_contact.h"
 #include "dem/sb_dem_options.h"
 #include "dem/sb_dem_walls.h"
+#include "dem/sb_particles.h"
 #include "io/sb_checkpoint.h"
-
-#define SB_WALL_SLOTS 4 /* simultaneous wall contacts per particle with history */
-
-typedef struct {
-  int wall;        /* wall index, -1: free slot */
-  double shear[3]; /* m, tangential displacement */
-  double roll[3];  /* N m, rolling spring torque */
-} SbWallHist;
-
-#define SB_DEM_AUX 16
-
-typedef struct {
-  int n_owned, n_halo, cap;
-  int64_t *id;
-  double *x, *v, *omega; /* 3 per entry, m, m/s, rad/s */
-  double *f, *torque;    /* 3 per entry, N, N m: total of the current step */
-  double *radius, *mass; /* m, kg */
-  double *inv_mass, *inv_inertia;
-  /* Fields of the spray / film model (later issues), moved with the particle (a new
-   * field: also in the entry packed by dem/sb_dem_mpi.c). */
-  double *temperature;    /* K */
-  double *m_surface;      /* kg, surface water M_s */
-  double *m_solid;        /* kg, deposited solids M_solid */
-  double *time_wetted;    /* s, when the film appeared; -1 when dry */
-  int *wet;               /* 0 dry, 1 wet */
-  double *water_received; /* kg, water deposited since time_wetted */
-  int64_t *impacts;       /* deposits received since time_wetted */
-  SbWallHist *wall_hist;  /* SB_WALL_SLOTS per entry */
-  /* SB_DEM_AUX values per entry that another module keeps for the particle (the coupling's
-   * gas state frozen for a CFD step, couple/sb_exchange.c): moved with the particle by
-   * sorting and migration, zero for a new one, not checkpointed (the client sets them). */
-  double *aux;
-  int64_t next_id;
-} SbParticles;
 
 typedef struct {   /* history of a pair (i, j > i) of the Verlet list */
   double shear[3]; /* m, shear displacement of i relative to j */

@@ -1,12 +1,14 @@
 /* DEM state in a checkpoint (io/sb_checkpoint.h), everything under "dem/": the owned
  * entries of the store in their current order, the wall contact history, the forces of
- * the last evaluation, the half Verlet list with its pair history, the positions and
+ * the last evaluation (every field of the store's table with SB_FIELD_CHECKPOINT, by
+ * its name), the half Verlet list with its pair history, the positions and
  * wall candidates of the last build, and the counters (time, steps, list builds, the
  * re-sort schedule follows from them).  Restoring all of it, rather than rebuilding the
  * list, continues the integration bit for bit. */
 #include "core/sb_error.h"
 #include "dem/sb_dem.h"
 #include "io/sb_checkpoint.h"
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -14,31 +16,64 @@ _Static_assert(sizeof(SbPair) == 6 * sizeof(double), "SbPair is six doubles");
 
 #define NSC 9 /* scalars */
 
-/* The store's double arrays, by dataset name and components per particle: one list for
- * writing and reading. */
-typedef struct {
-  const char *name;
-  double *v;
-  size_t m;
-} SbDemArray;
-enum { SB_DEM_NARRAYS = 14 };
+/* Every checkpointed field of the store's table (dem/sb_particles.h) as dataset
+ * "dem/<name>" of n times its width elements: the names and layouts of the store before
+ * the table, so that older checkpoints read. */
+static PetscErrorCode fields_write(SbCheckpoint ck, const SbParticles *p, size_t n) {
+  char name[64];
+  PetscFunctionBegin;
+  for (int k = 0; k < p->nfield; k++) {
+    const SbFieldEntry *e = &p->field[k];
+    if (!(e->flags & SB_FIELD_CHECKPOINT)) continue;
+    const size_t m = n * (size_t)e->width;
+    snprintf(name, sizeof name, "dem/%s", e->name);
+    switch (e->type) {
+    case SB_FIELD_DOUBLE:
+      PetscCall(sb_checkpoint_write_doubles(ck, name, m, e->data));
+      break;
+    case SB_FIELD_INT:
+      PetscCall(sb_checkpoint_write_ints(ck, name, m, e->data));
+      break;
+    case SB_FIELD_INT64:
+      PetscCall(sb_checkpoint_write_int64(ck, name, m, e->data));
+      break;
+    case SB_FIELD_STRUCT:
+      PetscCall(e->write(ck, name, m, e->data));
+      break;
+    }
+  }
+  PetscFunctionReturn(0);
+}
 
-static void sb_dem_arrays(SbParticles *p, SbDemArray arr[SB_DEM_NARRAYS]) {
-  const SbDemArray a[SB_DEM_NARRAYS] = {{"dem/x", p->x, 3},
-                                        {"dem/v", p->v, 3},
-                                        {"dem/omega", p->omega, 3},
-                                        {"dem/f", p->f, 3},
-                                        {"dem/torque", p->torque, 3},
-                                        {"dem/radius", p->radius, 1},
-                                        {"dem/mass", p->mass, 1},
-                                        {"dem/inv_mass", p->inv_mass, 1},
-                                        {"dem/inv_inertia", p->inv_inertia, 1},
-                                        {"dem/temperature", p->temperature, 1},
-                                        {"dem/m_surface", p->m_surface, 1},
-                                        {"dem/m_solid", p->m_solid, 1},
-                                        {"dem/time_wetted", p->time_wetted, 1},
-                                        {"dem/water_received", p->water_received, 1}};
-  memcpy(arr, a, sizeof a);
+static PetscErrorCode fields_read(SbCheckpoint ck, SbParticles *p, size_t n) {
+  char name[64];
+  PetscFunctionBegin;
+  for (int k = 0; k < p->nfield; k++) {
+    const SbFieldEntry *e = &p->field[k];
+    if (!(e->flags & SB_FIELD_CHECKPOINT)) continue;
+    const size_t m = n * (size_t)e->width;
+    snprintf(name, sizeof name, "dem/%s", e->name);
+    SB_USER_CHECK(sb_checkpoint_has(ck, name),
+                  "checkpoint %s has no particle field %s (%s, dataset %s) that this run "
+                  "needs: it was written by a run without it; restart with the run's own case "
+                  "and version",
+                  sb_checkpoint_path(ck), e->name, e->description, name);
+    switch (e->type) {
+    case SB_FIELD_DOUBLE:
+      PetscCall(sb_checkpoint_read_doubles(ck, name, m, e->data));
+      break;
+    case SB_FIELD_INT:
+      PetscCall(sb_checkpoint_read_ints(ck, name, m, e->data));
+      break;
+    case SB_FIELD_INT64:
+      PetscCall(sb_checkpoint_read_int64(ck, name, m, e->data));
+      break;
+    case SB_FIELD_STRUCT:
+      PetscCall(e->read(ck, name, m, e->data));
+      break;
+    }
+  }
+  PetscFunctionReturn(0);
 }
 
 PetscErrorCode sb_dem_checkpoint_write(SbDem dem, SbCheckpoint ck) {
@@ -47,35 +82,18 @@ PetscErrorCode sb_dem_checkpoint_write(SbDem dem, SbCheckpoint ck) {
   PetscFunctionBegin;
   sb_dem_state_view(dem, &st);
   /* on several ranks the halo copies too (the list refers to them), after the owned */
-  const size_t n = (size_t)(p->n_owned + p->n_halo), ns = n * SB_WALL_SLOTS;
+  const size_t n = (size_t)(p->n_owned + p->n_halo);
   PetscCall(sb_checkpoint_write_long(ck, "dem/n", (long long)p->n_owned));
   PetscCall(sb_checkpoint_write_long(ck, "dem/n_halo", (long long)p->n_halo));
   PetscCall(sb_checkpoint_write_long(ck, "dem/next_id", (long long)p->next_id));
-  PetscCall(sb_checkpoint_write_int64(ck, "dem/id", n, p->id));
-  SbDemArray arr[SB_DEM_NARRAYS];
-  sb_dem_arrays(p, arr);
-  for (size_t q = 0; q < SB_DEM_NARRAYS; q++)
-    PetscCall(sb_checkpoint_write_doubles(ck, arr[q].name, arr[q].m * n, arr[q].v));
-  PetscCall(sb_checkpoint_write_ints(ck, "dem/wet", n, p->wet));
-  PetscCall(sb_checkpoint_write_int64(ck, "dem/impacts", n, p->impacts));
-  int *wall;
-  double *hist;
-  PetscCall(PetscMalloc2(ns ? ns : 1, &wall, 6 * (ns ? ns : 1), &hist));
-  for (size_t s = 0; s < ns; s++) {
-    wall[s] = p->wall_hist[s].wall;
-    memcpy(&hist[6 * s], p->wall_hist[s].shear, 3 * sizeof(double));
-    memcpy(&hist[6 * s + 3], p->wall_hist[s].roll, 3 * sizeof(double));
-  }
-  PetscErrorCode ierr = sb_checkpoint_write_ints(ck, "dem/wall_hist_wall", ns, wall);
-  if (!ierr) ierr = sb_checkpoint_write_doubles(ck, "dem/wall_hist", 6 * ns, hist);
-  PetscCall(PetscFree2(wall, hist));
-  PetscCall(ierr);
+  PetscCall(fields_write(ck, p, n));
   /* the list */
   const size_t ln = (size_t)st.list_n, np = (size_t)st.npairs;
   PetscCall(sb_checkpoint_write_long(ck, "dem/list_n", (long long)ln));
   PetscCall(sb_checkpoint_write_ints(ck, "dem/nb_start", st.nb_start ? ln + 1 : 0, st.nb_start));
   PetscCall(sb_checkpoint_write_ints(ck, "dem/nb_j", np, st.nb_j));
   PetscCall(sb_checkpoint_write_bytes(ck, "dem/nb_touch", np, st.nb_touch));
+  PetscErrorCode ierr;
   /* The history of an entry that is not touching is not kept (the list build leaves it
    * as it finds it; a pair that starts touching zeroes its own): written as zeros, so
    * that the file depends only on the state and a restarted run writes the same bytes. */
@@ -135,27 +153,9 @@ PetscErrorCode sb_dem_checkpoint_read(SbDem dem, SbCheckpoint ck) {
   p->n_halo = 0; /* the checkpoint's entries replace the store's, halo copies included */
   PetscCall(sb_dem_particles_resize(dem, (int)(n + nh)));
   n += nh;
-  const size_t un = (size_t)n, ns = un * SB_WALL_SLOTS;
   p->next_id = next_id;
-  PetscCall(sb_checkpoint_read_int64(ck, "dem/id", un, p->id));
-  SbDemArray arr[SB_DEM_NARRAYS];
-  sb_dem_arrays(p, arr);
-  for (size_t q = 0; q < SB_DEM_NARRAYS; q++)
-    PetscCall(sb_checkpoint_read_doubles(ck, arr[q].name, arr[q].m * un, arr[q].v));
-  PetscCall(sb_checkpoint_read_ints(ck, "dem/wet", un, p->wet));
-  PetscCall(sb_checkpoint_read_int64(ck, "dem/impacts", un, p->impacts));
-  int *wall;
-  double *hist;
-  PetscCall(PetscMalloc2(ns ? ns : 1, &wall, 6 * (ns ? ns : 1), &hist));
-  PetscErrorCode ierr = sb_checkpoint_read_ints(ck, "dem/wall_hist_wall", ns, wall);
-  if (!ierr) ierr = sb_checkpoint_read_doubles(ck, "dem/wall_hist", 6 * ns, hist);
-  for (size_t s = 0; !ierr && s < ns; s++) {
-    p->wall_hist[s].wall = wall[s];
-    memcpy(p->wall_hist[s].shear, &hist[6 * s], 3 * sizeof(double));
-    memcpy(p->wall_hist[s].roll, &hist[6 * s + 3], 3 * sizeof(double));
-  }
-  PetscCall(PetscFree2(wall, hist));
-  PetscCall(ierr);
+  PetscCall(fields_read(ck, p, (size_t)n));
+  PetscErrorCode ierr = 0;
   /* the list */
   PetscCall(sb_checkpoint_read_long(ck, "dem/list_n", &ln));
   SB_USER_CHECK(ln >= 0 && ln <= n, "checkpoint %s: list of %lld particles for %lld",

@@ -18,20 +18,6 @@ static double cpu_now(void) {
 
 enum { TAG_ENTRY = 7101, TAG_PAIR, TAG_HALO, TAG_REFRESH };
 
-/* One particle entry in transit: every field of SbParticles (a new field goes here too). */
-_Static_assert(offsetof(SbParticles, next_id) == offsetof(SbParticles, id) + 19 * sizeof(void *),
-               "SbParticles has a new per-particle field: add it to SbEntry, pack and unpack");
-typedef struct {
-  int64_t id;
-  double x[3], v[3], w[3], f[3], t[3];
-  double radius, mass, inv_mass, inv_inertia;
-  double temperature, m_surface, m_solid, time_wetted, water_received;
-  int64_t impacts;
-  int wet;
-  SbWallHist wh[SB_WALL_SLOTS];
-  double aux[SB_DEM_AUX];
-} SbEntry;
-
 struct SbDemMpi_ {
   MPI_Comm comm;
   int rank, size;
@@ -99,61 +85,6 @@ static double box_dist2(const SbDemMpi m, const int b[3], const double x[3]) {
     s += e * e;
   }
   return s;
-}
-
-static void pack(const SbParticles *p, int i, SbEntry *e) {
-  e->id = p->id[i];
-  for (int k = 0; k < 3; k++) {
-    e->x[k] = p->x[3 * i + k];
-    e->v[k] = p->v[3 * i + k];
-    e->w[k] = p->omega[3 * i + k];
-    e->f[k] = p->f[3 * i + k];
-    e->t[k] = p->torque[3 * i + k];
-  }
-  e->radius = p->radius[i];
-  e->mass = p->mass[i];
-  e->inv_mass = p->inv_mass[i];
-  e->inv_inertia = p->inv_inertia[i];
-  e->temperature = p->temperature[i];
-  e->m_surface = p->m_surface[i];
-  e->m_solid = p->m_solid[i];
-  e->time_wetted = p->time_wetted[i];
-  e->water_received = p->water_received[i];
-  e->impacts = p->impacts[i];
-  e->wet = p->wet[i];
-  memcpy(e->wh, &p->wall_hist[SB_WALL_SLOTS * i], sizeof e->wh);
-  memcpy(e->aux, &p->aux[SB_DEM_AUX * i], sizeof e->aux);
-}
-
-static void unpack(SbParticles *p, int i, const SbEntry *e) {
-  p->id[i] = e->id;
-  for (int k = 0; k < 3; k++) {
-    p->x[3 * i + k] = e->x[k];
-    p->v[3 * i + k] = e->v[k];
-    p->omega[3 * i + k] = e->w[k];
-    p->f[3 * i + k] = e->f[k];
-    p->torque[3 * i + k] = e->t[k];
-  }
-  p->radius[i] = e->radius;
-  p->mass[i] = e->mass;
-  p->inv_mass[i] = e->inv_mass;
-  p->inv_inertia[i] = e->inv_inertia;
-  p->temperature[i] = e->temperature;
-  p->m_surface[i] = e->m_surface;
-  p->m_solid[i] = e->m_solid;
-  p->time_wetted[i] = e->time_wetted;
-  p->water_received[i] = e->water_received;
-  p->impacts[i] = e->impacts;
-  p->wet[i] = e->wet;
-  memcpy(&p->wall_hist[SB_WALL_SLOTS * i], e->wh, sizeof e->wh);
-  memcpy(&p->aux[SB_DEM_AUX * i], e->aux, sizeof e->aux);
-}
-
-/* Entry copy within the store (compaction). */
-static void move_entry(SbParticles *p, int to, int from) {
-  SbEntry e;
-  pack(p, from, &e);
-  unpack(p, to, &e);
 }
 
 /* Sparse all-to-all: cnt[r] items of es bytes at buf + off[r] * es go to rank r (arrays of
@@ -316,7 +247,11 @@ static PetscErrorCode rebuild(SbDemMpi m) {
   /* A blow-up must stop every rank, not hang the others: the checks of the serial list
    * build (non-finite positions, parcels flung too far apart for the cell grid) on the
    * whole set, so that the build on each rank's share cannot fail alone. */
-  double loc[8] = {0, -INFINITY, -INFINITY, -INFINITY, -INFINITY, -INFINITY, -INFINITY, 0}, all[8];
+  double loc[10] = {0, -INFINITY, -INFINITY, -INFINITY, -INFINITY, -INFINITY, -INFINITY, 0},
+         all[10];
+  /* and that every rank registered the same fields (the entries in transit agree) */
+  loc[8] = (double)sb_particles_entry_bytes(p);
+  loc[9] = -loc[8];
   for (int i = 0; i < p->n_owned; i++) {
     for (int k = 0; k < 3; k++) {
       const double x = p->x[3 * i + k];
@@ -326,7 +261,10 @@ static PetscErrorCode rebuild(SbDemMpi m) {
     }
     if (p->radius[i] > loc[7]) loc[7] = p->radius[i];
   }
-  PetscCallMPI(MPI_Allreduce(loc, all, 8, MPI_DOUBLE, MPI_MAX, m->comm));
+  PetscCallMPI(MPI_Allreduce(loc, all, 10, MPI_DOUBLE, MPI_MAX, m->comm));
+  PetscCheck(all[8] == -all[9], PETSC_COMM_SELF, PETSC_ERR_PLIB,
+             "the ranks registered different particle fields (entries of %g to %g bytes)", -all[9],
+             all[8]);
   SB_USER_CHECK(all[0] == 0,
                 "a parcel has a non-finite position at t = %g s: the integration is unstable; "
                 "reduce dem.timestep (now %g s) or gas.timestep",
@@ -374,8 +312,10 @@ static PetscErrorCode rebuild(SbDemMpi m) {
                      &nrecvrec, NULL, NULL, NULL));
   free(rec);
   free(sendrec);
-  /* entries: leaving ones packed by destination, the rest compacted */
-  SbEntry *out = NULL, *in = NULL;
+  /* entries (the table's moved fields, sb_particles_pack): leaving ones packed by
+   * destination, the rest compacted */
+  const size_t es = sb_particles_entry_bytes(p);
+  char *out = NULL, *in = NULL;
   int nin = 0, kept = 0;
   for (int r = 0; r < m->size; r++)
     cnt[r] = 0;
@@ -383,24 +323,23 @@ static PetscErrorCode rebuild(SbDemMpi m) {
     if (dest[i] != m->rank && !m->replicated) cnt[dest[i]]++;
   for (int r = 0; r < m->size; r++)
     off[r + 1] = off[r] + cnt[r];
-  GROW(out, off[m->size]);
+  GROW(out, (size_t)off[m->size] * es);
   for (int r = 0; r < m->size; r++)
     cnt[r] = 0;
   for (int i = 0; i < no; i++) {
     if (dest[i] == m->rank) {
-      if (kept != i) move_entry(p, kept, i);
+      if (kept != i) sb_particles_move(p, kept, i);
       kept++;
     } else if (!m->replicated)
-      pack(p, i, &out[off[dest[i]] + cnt[dest[i]]++]);
+      sb_particles_pack(p, i, out + (size_t)(off[dest[i]] + cnt[dest[i]]++) * es);
   }
   m->cnt.migrated += off[m->size];
-  PetscCall(
-      exchange(m, cnt, off, out, sizeof(SbEntry), TAG_ENTRY, (void **)&in, &nin, NULL, NULL, NULL));
+  PetscCall(exchange(m, cnt, off, out, es, TAG_ENTRY, (void **)&in, &nin, NULL, NULL, NULL));
   free(out);
   out = NULL;
   PetscCall(sb_dem_reserve(dem, kept + nin));
   for (int q = 0; q < nin; q++)
-    unpack(p, kept + q, &in[q]);
+    sb_particles_unpack(p, kept + q, in + (size_t)q * es);
   free(in);
   in = NULL;
   p->n_owned = kept + nin;
@@ -440,14 +379,14 @@ static PetscErrorCode rebuild(SbDemMpi m) {
     cnt[hr[q]]++;
   for (int r = 0; r < m->size; r++)
     off[r + 1] = off[r] + cnt[r];
-  GROW(out, nh);
+  GROW(out, (size_t)nh * es);
   GROW(m->send_id, nh);
   GROW(m->send_idx, nh);
   for (int r = 0; r < m->size; r++)
     cnt[r] = 0;
   for (int q = 0; q < nh; q++) { /* stable: by rank, then by index */
     int s = off[hr[q]] + cnt[hr[q]]++;
-    pack(p, hi[q], &out[s]);
+    sb_particles_pack(p, hi[q], out + (size_t)s * es);
     m->send_id[s] = p->id[hi[q]];
   }
   free(hr);
@@ -468,8 +407,8 @@ static PetscErrorCode rebuild(SbDemMpi m) {
   int *fcnt = NULL;
   free(m->recv_rank);
   m->recv_rank = NULL;
-  PetscCall(exchange(m, cnt, off, out, sizeof(SbEntry), TAG_HALO, (void **)&in, &nin, &m->nrecv,
-                     &m->recv_rank, &fcnt));
+  PetscCall(exchange(m, cnt, off, out, es, TAG_HALO, (void **)&in, &nin, &m->nrecv, &m->recv_rank,
+                     &fcnt));
   free(out);
   m->cnt.halo_sent = nh;
   GROW(m->recv_off, m->nrecv + 1);
@@ -481,8 +420,8 @@ static PetscErrorCode rebuild(SbDemMpi m) {
   GROW(m->recv_idx, nin);
   PetscCall(sb_dem_reserve(dem, p->n_owned + nin));
   for (int q = 0; q < nin; q++) {
-    unpack(p, p->n_owned + q, &in[q]);
-    m->recv_id[q] = in[q].id;
+    sb_particles_unpack(p, p->n_owned + q, in + (size_t)q * es);
+    m->recv_id[q] = p->id[p->n_owned + q];
   }
   free(in);
   p->n_halo = nin;
@@ -710,36 +649,76 @@ void sb_dem_mpi_counters(SbDemMpi m, SbDemMpiCounters *c) {
   *c = m->cnt;
 }
 
-typedef struct {
-  int64_t id;
-  double x[3], v[3], w[3], radius, temperature, m_surface, m_solid;
-} SbGatherRec;
+/* The fields a snapshot holds: id, x, v, omega, radius and every SB_FIELD_SNAPSHOT field
+ * (doubles of width 1), in table order. */
+static int gather_fields(const SbParticles *p, SbField *f) {
+  static const char *fixed[5] = {"id", "x", "v", "omega", "radius"};
+  int n = 0;
+  for (int k = 0; k < 5; k++)
+    f[n++] = sb_particles_lookup(p, fixed[k]);
+  for (int k = 0; k < p->nfield; k++)
+    if (p->field[k].flags & SB_FIELD_SNAPSHOT) f[n++] = k;
+  return n;
+}
+
+static void gathered_bind(const SbParticles *p, const SbField *f, int nf, void *const *arr,
+                          SbDemGathered *g) {
+  g->id = arr[0];
+  g->x = arr[1];
+  g->v = arr[2];
+  g->omega = arr[3];
+  g->radius = arr[4];
+  g->nscalar = nf - 5;
+  for (int k = 5; k < nf; k++) {
+    const SbFieldEntry *e = &p->field[f[k]];
+    g->scalar[k - 5] = (SbDemGatheredScalar){e->name, e->unit, e->description, arr[k]};
+  }
+}
+
+void sb_dem_gathered_view(const SbParticles *p, SbDemGathered *g) {
+  SbField f[SB_FIELD_MAX + 5];
+  void *arr[SB_FIELD_MAX + 5];
+  memset(g, 0, sizeof *g);
+  int nf = gather_fields(p, f);
+  for (int k = 0; k < nf; k++)
+    arr[k] = p->field[f[k]].data;
+  g->n = p->n_owned;
+  gathered_bind(p, f, nf, arr, g);
+}
+
+const double *sb_dem_gathered_scalar(const SbDemGathered *g, const char *name) {
+  for (int k = 0; k < g->nscalar; k++)
+    if (!strcmp(g->scalar[k].name, name)) return g->scalar[k].v;
+  return NULL;
+}
 
 static int cmp_rec(const void *a, const void *b) {
-  int64_t x = ((const SbGatherRec *)a)->id, y = ((const SbGatherRec *)b)->id;
+  int64_t x, y; /* the id leads each record */
+  memcpy(&x, a, sizeof x);
+  memcpy(&y, b, sizeof y);
   return (x > y) - (x < y);
 }
 
 PetscErrorCode sb_dem_mpi_gather(SbDemMpi m, SbDemGathered *g) {
   SbParticles *p = sb_dem_particles(m->dem);
-  const int es = (int)sizeof(SbGatherRec);
+  SbField f[SB_FIELD_MAX + 5];
+  const int nf = gather_fields(p, f);
+  size_t rb = 0; /* bytes of one record: the fields' values of a particle, one after another */
+  for (int k = 0; k < nf; k++)
+    rb += p->field[f[k]].bytes;
+  const int es = (int)rb;
   int n = p->n_owned, *counts = NULL, *displs = NULL, total = 0;
-  SbGatherRec *mine = NULL, *all = NULL;
+  char *mine = NULL, *all = NULL;
   PetscFunctionBegin;
   memset(g, 0, sizeof *g);
-  GROW(mine, n);
+  GROW(mine, (size_t)n * rb);
   for (int i = 0; i < n; i++) {
-    SbGatherRec *r = &mine[i];
-    r->id = p->id[i];
-    for (int c = 0; c < 3; c++) {
-      r->x[c] = p->x[3 * i + c];
-      r->v[c] = p->v[3 * i + c];
-      r->w[c] = p->omega[3 * i + c];
+    char *r = mine + (size_t)i * rb;
+    for (int k = 0; k < nf; k++) {
+      const SbFieldEntry *e = &p->field[f[k]];
+      memcpy(r, (const char *)e->data + (size_t)i * e->bytes, e->bytes);
+      r += e->bytes;
     }
-    r->radius = p->radius[i];
-    r->temperature = p->temperature[i];
-    r->m_surface = p->m_surface[i];
-    r->m_solid = p->m_solid[i];
   }
   if (m->rank == 0) {
     GROW(counts, m->size);
@@ -756,50 +735,47 @@ PetscErrorCode sb_dem_mpi_gather(SbDemMpi m, SbDemGathered *g) {
     PetscCheck(sum < 2147483647LL, PETSC_COMM_SELF, PETSC_ERR_SUP,
                "gathering %lld bytes of particles on one rank: more than MPI_Gatherv takes", sum);
     total = (int)(sum / es);
-    GROW(all, total);
+    GROW(all, (size_t)total * rb);
   }
   PetscCallMPI(MPI_Gatherv(mine, nb, MPI_BYTE, all, counts, displs, MPI_BYTE, 0, m->comm));
   free(mine);
   free(counts);
   free(displs);
   if (m->rank == 0) {
-    qsort(all, (size_t)total, sizeof *all, cmp_rec);
-    g->n = total;
-    GROW(g->id, total);
-    GROW(g->x, 3 * total);
-    GROW(g->v, 3 * total);
-    GROW(g->omega, 3 * total);
-    GROW(g->radius, total);
-    GROW(g->temperature, total);
-    GROW(g->m_surface, total);
-    GROW(g->m_solid, total);
+    qsort(all, (size_t)total, rb, cmp_rec);
+    void *arr[SB_FIELD_MAX + 5];
+    for (int k = 0; k < nf; k++) {
+      const SbFieldEntry *e = &p->field[f[k]];
+      char *a = malloc((size_t)(total > 0 ? total : 1) * e->bytes);
+      PetscCheck(a, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+      arr[k] = a;
+    }
     for (int i = 0; i < total; i++) {
-      const SbGatherRec *r = &all[i];
-      g->id[i] = r->id;
-      for (int c = 0; c < 3; c++) {
-        g->x[3 * i + c] = r->x[c];
-        g->v[3 * i + c] = r->v[c];
-        g->omega[3 * i + c] = r->w[c];
+      const char *r = all + (size_t)i * rb;
+      for (int k = 0; k < nf; k++) {
+        const size_t b = p->field[f[k]].bytes;
+        memcpy((char *)arr[k] + (size_t)i * b, r, b);
+        r += b;
       }
-      g->radius[i] = r->radius;
-      g->temperature[i] = r->temperature;
-      g->m_surface[i] = r->m_surface;
-      g->m_solid[i] = r->m_solid;
     }
     free(all);
+    g->n = total;
+    gathered_bind(p, f, nf, arr, g);
+    g->own = 1;
   }
   PetscFunctionReturn(0);
 }
 
 void sb_dem_gathered_free(SbDemGathered *g) {
-  free(g->id);
-  free(g->x);
-  free(g->v);
-  free(g->omega);
-  free(g->radius);
-  free(g->temperature);
-  free(g->m_surface);
-  free(g->m_solid);
+  if (g->own) {
+    free(g->id);
+    free(g->x);
+    free(g->v);
+    free(g->omega);
+    free(g->radius);
+    for (int k = 0; k < g->nscalar; k++)
+      free(g->scalar[k].v);
+  }
   memset(g, 0, sizeof *g);
 }
 

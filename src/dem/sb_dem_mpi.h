@@ -76,12 +76,21 @@ typedef struct {
 void sb_dem_mpi_counters(SbDemMpi m, SbDemMpiCounters *c);
 
 /* Every particle on rank 0 (n = 0 elsewhere), sorted by id: for snapshots and files that
- * must not depend on the number of ranks.  Collective. */
+ * must not depend on the number of ranks.  The fields of a snapshot: id, x, v, omega,
+ * radius and, as scalars, every field registered with SB_FIELD_SNAPSHOT (dem/sb_particles.h)
+ * in the order of the table.  Collective. */
+typedef struct {
+  const char *name, *unit, *description; /* the field's, as registered */
+  double *v;                             /* n values */
+} SbDemGatheredScalar;
 typedef struct {
   int n;
   int64_t *id;
   double *x, *v, *omega; /* 3 per particle */
-  double *radius, *temperature, *m_surface, *m_solid;
+  double *radius;
+  int nscalar;
+  SbDemGatheredScalar scalar[SB_FIELD_MAX];
+  int own; /* the arrays are the gather's own (sb_dem_gathered_free frees them) */
 } SbDemGathered;
 PetscErrorCode sb_dem_mpi_gather(SbDemMpi m, SbDemGathered *g);
 
@@ -93,3 +102,8 @@ typedef struct SbCheckpoint_ *SbCheckpoint;
 PetscErrorCode sb_dem_mpi_checkpoint_write(SbDemMpi m, SbCheckpoint ck);
 PetscErrorCode sb_dem_mpi_checkpoint_read(SbDemMpi m, SbCheckpoint ck);
 void sb_dem_gathered_free(SbDemGathered *g);
+/* The same view of one rank's owned particles, as they lie in the store (no copy; valid
+ * until the store changes; sb_dem_gathered_free only forgets it). */
+void sb_dem_gathered_view(const SbParticles *p, SbDemGathered *g);
+/* A gathered scalar by name, NULL when the run has no such field. */
+const double *sb_dem_gathered_scalar(const SbDemGathered *g, const char *name);

@@ -39,8 +39,13 @@ typedef struct {
   double x_s, v, mass, x[3];       /* the impact record */
 } SbRemoteImpact;
 
+typedef struct {
+  SbField m_surface, m_solid, time_wetted, wet, water_received, impacts;
+} SbSprayFields;
+
 struct SbSpray_ {
   SbGas gas;
+  SbSprayFields fld; /* handles of its per-parcel fields */
   SbDem dem;
   SbGrid grid;
   int rank, size;
@@ -72,12 +77,83 @@ struct SbSpray_ {
   SbGasMonitor g0;
 };
 
-double sb_spray_heat_capacity(const SbParticles *p, int i, double cp_p, double c_s, double c_l) {
-  return p->mass[i] * cp_p + p->m_solid[i] * c_s + p->m_surface[i] * c_l;
+double sb_spray_heat_capacity(double mass, double m_solid, double m_surface, double cp_p,
+                              double c_s, double c_l) {
+  return mass * cp_p + m_solid * c_s + m_surface * c_l;
+}
+
+/* The spray's per-parcel fields (dem/sb_particles.h), registered at create time: the film
+ * (surface water, deposited solids) and the film's tracking state (track/sb_film.h's
+ * SbFilmState of each parcel: when it was wetted, the water and deposits received since). */
+static PetscErrorCode sb_spray_fields_register(SbParticles *p, SbSprayFields *h) {
+  const unsigned mc = SB_FIELD_MOVE | SB_FIELD_CHECKPOINT, snap = SB_FIELD_SNAPSHOT;
+  const double dry = -1;
+  const SbFieldSpec f[6] = {{.name = "m_surface",
+                             .type = SB_FIELD_DOUBLE,
+                             .width = 1,
+                             .unit = "kg",
+                             .description = "liquid water on the parcel's surface",
+                             .flags = mc | snap},
+                            {.name = "m_solid",
+                             .type = SB_FIELD_DOUBLE,
+                             .width = 1,
+                             .unit = "kg",
+                             .description = "solid deposited on the parcel from the sprayed liquid",
+                             .flags = mc | snap},
+                            {.name = "time_wetted",
+                             .type = SB_FIELD_DOUBLE,
+                             .width = 1,
+                             .init = &dry,
+                             .unit = "s",
+                             .description = "when the film appeared; -1 when dry",
+                             .flags = mc},
+                            {.name = "wet",
+                             .type = SB_FIELD_INT,
+                             .width = 1,
+                             .unit = "1",
+                             .description = "0 dry, 1 wet",
+                             .flags = mc},
+                            {.name = "water_received",
+                             .type = SB_FIELD_DOUBLE,
+                             .width = 1,
+                             .unit = "kg",
+                             .description = "water deposited since time_wetted",
+                             .flags = mc},
+                            {.name = "impacts",
+                             .type = SB_FIELD_INT64,
+                             .width = 1,
+                             .unit = "1",
+                             .description = "deposits received since time_wetted",
+                             .flags = mc}};
+  SbField *hs[6] = {&h->m_surface, &h->m_solid,        &h->time_wetted,
+                    &h->wet,       &h->water_received, &h->impacts};
+  PetscFunctionBegin;
+  for (int k = 0; k < 6; k++)
+    PetscCall(sb_particles_register(p, &f[k], hs[k]));
+  PetscFunctionReturn(0);
+}
+
+/* The arrays of the spray's fields now (they move when the store grows). */
+typedef struct {
+  double *m_surface, *m_solid, *time_wetted, *water_received;
+  int *wet;
+  int64_t *impacts;
+} SbSprayFilm;
+
+static SbSprayFilm sb_spray_film(SbSpray s, const SbParticles *p) {
+  return (SbSprayFilm){.m_surface = sb_particles_field(p, s->fld.m_surface),
+                       .m_solid = sb_particles_field(p, s->fld.m_solid),
+                       .time_wetted = sb_particles_field(p, s->fld.time_wetted),
+                       .water_received = sb_particles_field(p, s->fld.water_received),
+                       .wet = sb_particles_field(p, s->fld.wet),
+                       .impacts = sb_particles_field(p, s->fld.impacts)};
 }
 
 static double sb_spray_cp(SbSpray s, const SbParticles *p, int i) {
-  return sb_spray_heat_capacity(p, i, s->cfg.cp_p, s->c_s, s->liq.heat_capacity);
+  const double *ms = sb_particles_field(p, s->fld.m_solid);
+  const double *mw = sb_particles_field(p, s->fld.m_surface);
+  return sb_spray_heat_capacity(p->mass[i], ms[i], mw[i], s->cfg.cp_p, s->c_s,
+                                s->liq.heat_capacity);
 }
 
 static double sb_spray_draw_d(SbSpray s, const SbSprayNozzle *z) {
@@ -166,6 +242,9 @@ PetscErrorCode sb_spray_create(SbGas gas, SbDem dem, const SbSprayConfig *cfg, S
   PetscFunctionBegin;
   PetscCall(sb_events_register());
   PetscCall(PetscNew(&s));
+  PetscErrorCode ierr = sb_spray_fields_register(sb_dem_particles(dem), &s->fld);
+  if (ierr) PetscCall(PetscFree(s));
+  PetscCall(ierr);
   s->gas = gas;
   s->dem = dem;
   s->grid = sb_gas_grid(gas);
@@ -473,6 +552,7 @@ static int sb_spray_particle_cell(SbSpray s, const double x[3], PetscInt c[3]) {
 /* Film sources of every wet parcel from the state at t (implicit in y). */
 static PetscErrorCode sb_spray_film_sources(SbSpray s, SbGasSource ***Q, double dt) {
   SbParticles *p = sb_dem_particles(s->dem);
+  const SbSprayFilm F = sb_spray_film(s, p);
   const double dp = s->cfg.d_p, r = 1.0 / (s->V * dt);
   PetscFunctionBegin;
   s->nf = 0;
@@ -481,7 +561,7 @@ static PetscErrorCode sb_spray_film_sources(SbSpray s, SbGasSource ***Q, double 
   PetscCall(DMGlobalToLocal(s->dm3, s->ug, INSERT_VALUES, s->ul));
   PetscCall(DMDAVecGetArrayDOFRead(s->dm3, s->ul, (void *)&U));
   for (int i = 0; i < p->n_owned; i++) {
-    if (!(p->m_surface[i] > 0)) continue;
+    if (!(F.m_surface[i] > 0)) continue;
     PetscInt c[3];
     SbGasSample g;
     double xc[3];
@@ -501,10 +581,10 @@ static PetscErrorCode sb_spray_film_sources(SbSpray s, SbGasSource ***Q, double 
       slip2 += (g.u[e] - p->v[3 * i + e]) * (g.u[e] - p->v[3 * i + e]);
     double re = sb_closure_reynolds(g.alpha, g.rho, sqrt(slip2), dp, g.mu);
     double sh = sb_closure_gunn_nu(g.alpha, re, g.mu / (g.rho * g.D));
-    double phi = sb_closure_wet_fraction(p->m_surface[i] / s->cg3, s->d_wet, dp, s->liq.density);
+    double phi = sb_closure_wet_fraction(F.m_surface[i] / s->cg3, s->d_wet, dp, s->liq.density);
     double A = s->cg3 * sb_closure_mass_coeff(sh, g.D, dp) * M_PI * dp * dp * phi * g.rho;
     double ys = sb_thermo_ysat_surface(p->temperature[i], g.T, g.rho);
-    if (ys > 0 && A * dt * ys > p->m_surface[i]) A = p->m_surface[i] / (dt * ys);
+    if (ys > 0 && A * dt * ys > F.m_surface[i]) A = F.m_surface[i] / (dt * ys);
     if (!(A > 0)) continue;
     if (s->nf == s->capf) {
       s->capf = 2 * s->capf + 256;
@@ -549,11 +629,12 @@ PetscErrorCode sb_spray_sources(SbSpray s, SbGasSource ***Q, double t, double dt
 }
 
 static PetscErrorCode sb_spray_dryout(SbSpray s, SbParticles *p, int i, double t) {
+  const SbSprayFilm F = sb_spray_film(s, p);
   SbFilmState st = {
-      .t_wet = p->time_wetted[i], .water = p->water_received[i], .impacts = p->impacts[i]};
+      .t_wet = F.time_wetted[i], .water = F.water_received[i], .impacts = F.impacts[i]};
   SbDryout out;
   PetscFunctionBegin;
-  if (sb_track_film_update(&st, p->id[i], t, p->m_surface[i] / s->cg3, s->cfg.threshold, &out)) {
+  if (sb_track_film_update(&st, p->id[i], t, F.m_surface[i] / s->cg3, s->cfg.threshold, &out)) {
     s->tot.dryouts++;
     if (s->cfg.tracker) {
       PetscCall(SB_EV_BEGIN(SB_EV_TRACK));
@@ -561,16 +642,17 @@ static PetscErrorCode sb_spray_dryout(SbSpray s, SbParticles *p, int i, double t
       PetscCall(SB_EV_END(SB_EV_TRACK));
     }
   }
-  p->time_wetted[i] = st.t_wet;
-  p->water_received[i] = st.water;
-  p->impacts[i] = st.impacts;
-  p->wet[i] = sb_track_film_is_wet(&st);
+  F.time_wetted[i] = st.t_wet;
+  F.water_received[i] = st.water;
+  F.impacts[i] = st.impacts;
+  F.wet[i] = sb_track_film_is_wet(&st);
   PetscFunctionReturn(0);
 }
 
 /* Film mass and particle energy with the new gas: exactly what the gas received. */
 static PetscErrorCode sb_spray_film_update(SbSpray s, double t1) {
   SbParticles *p = sb_dem_particles(s->dem);
+  const SbSprayFilm F = sb_spray_film(s, p);
   const double dt = s->dt_last, L = s->liq.latent_heat, cl = s->liq.heat_capacity;
   PetscFunctionBegin;
   for (int k = 0; k < s->nf; k++) {
@@ -585,7 +667,7 @@ static PetscErrorCode sb_spray_film_update(SbSpray s, double t1) {
     double m = f->A * (f->ys - g.y) * dt;
     double C = sb_spray_cp(s, p, i), E = C * (p->temperature[i] - SB_T_REF);
     E -= m * L + f->m_pred * f->hv;
-    p->m_surface[i] -= m;
+    F.m_surface[i] -= m;
     p->temperature[i] = SB_T_REF + E / (C - m * cl);
     s->tot.water_evap_films += m;
     PetscCall(sb_spray_dryout(s, p, i, t1));
@@ -634,19 +716,20 @@ static PetscErrorCode sb_spray_bin(SbSpray s, const SbParticles *p) {
  * film state and the tracker's impact record. */
 static PetscErrorCode sb_spray_apply_impact(SbSpray s, SbParticles *p, int j,
                                             const SbRemoteImpact *ri) {
+  const SbSprayFilm F = sb_spray_film(s, p);
   PetscFunctionBegin;
   double C = sb_spray_cp(s, p, j), E = C * (p->temperature[j] - SB_T_REF);
   E += ri->energy;
-  p->m_surface[j] += ri->water;
-  p->m_solid[j] += ri->solids;
+  F.m_surface[j] += ri->water;
+  F.m_solid[j] += ri->solids;
   p->temperature[j] = SB_T_REF + E / sb_spray_cp(s, p, j);
   SbFilmState st = {
-      .t_wet = p->time_wetted[j], .water = p->water_received[j], .impacts = p->impacts[j]};
+      .t_wet = F.time_wetted[j], .water = F.water_received[j], .impacts = F.impacts[j]};
   int wetting = sb_track_film_deposit(&st, ri->t, ri->water);
-  p->time_wetted[j] = st.t_wet;
-  p->water_received[j] = st.water;
-  p->impacts[j] = st.impacts;
-  p->wet[j] = 1;
+  F.time_wetted[j] = st.t_wet;
+  F.water_received[j] = st.water;
+  F.impacts[j] = st.impacts;
+  F.wet[j] = 1;
   SbImpact ev = {.t = ri->t,
                  .particle = p->id[j],
                  .x_s = ri->x_s,
@@ -818,13 +901,14 @@ PetscErrorCode sb_spray_totals(SbSpray s, SbSprayTotals *t) {
 
 PetscErrorCode sb_spray_state(SbSpray s, SbSprayState *st) {
   SbParticles *p = sb_dem_particles(s->dem);
+  const SbSprayFilm F = sb_spray_film(s, p);
   PetscFunctionBegin;
   *st = (SbSprayState){0};
   for (int i = 0; i < p->n_owned; i++) {
-    st->water_films += p->m_surface[i];
-    st->solids_particles += p->m_solid[i];
+    st->water_films += F.m_surface[i];
+    st->solids_particles += F.m_solid[i];
     st->energy_particles += sb_spray_cp(s, p, i) * (p->temperature[i] - SB_T_REF);
-    st->wet_parcels += p->wet[i] != 0;
+    st->wet_parcels += F.wet[i] != 0;
   }
   for (int k = 0; k < s->nd; k++) {
     st->water_droplets += s->n_drop * s->d[k].m_w;
@@ -1016,22 +1100,23 @@ int sb_spray_droplets(SbSpray s, const SbDroplet **d) {
 
 long long sb_spray_open_films(SbSpray s) {
   SbParticles *p = sb_dem_particles(s->dem);
+  const SbSprayFilm F = sb_spray_film(s, p);
   long long n = 0;
   for (int i = 0; i < p->n_owned; i++)
-    n += p->wet[i] != 0;
-  (void)s;
+    n += F.wet[i] != 0;
   return n;
 }
 
 PetscErrorCode sb_spray_record_open_films(SbSpray s, SbTracker tr) {
   PetscFunctionBegin;
   SbParticles *p = sb_dem_particles(s->dem);
+  const SbSprayFilm F = sb_spray_film(s, p);
   for (int i = 0; i < p->n_owned; i++) {
-    if (!p->wet[i]) continue;
+    if (!F.wet[i]) continue;
     SbOpenFilm f = {.particle = p->id[i],
-                    .t_wet = p->time_wetted[i],
-                    .water = p->water_received[i],
-                    .impacts = p->impacts[i]};
+                    .t_wet = F.time_wetted[i],
+                    .water = F.water_received[i],
+                    .impacts = F.impacts[i]};
     PetscCall(sb_tracker_open_film(tr, &f));
   }
   PetscFunctionReturn(0);

@@ -131,5 +131,7 @@ void sb_spray_monitor_header(FILE *f);
 PetscErrorCode sb_spray_monitor_row(SbSpray s, FILE *f);
 /* This rank's droplets in flight (for tests and snapshots). */
 int sb_spray_droplets(SbSpray s, const SbDroplet **d);
-/* Heat capacity of particle i (J/K): m c_p + M_solid c_s + M_s c_l. */
-double sb_spray_heat_capacity(const SbParticles *p, int i, double cp_p, double c_s, double c_l);
+/* Heat capacity of a parcel (J/K): m c_p + M_solid c_s + M_s c_l, of its mass, deposited
+ * solids and surface water (the fields "m_solid" and "m_surface" the spray registers). */
+double sb_spray_heat_capacity(double mass, double m_solid, double m_surface, double cp_p,
+                              double c_s, double c_l);

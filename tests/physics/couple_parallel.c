@@ -8,7 +8,7 @@
  * PETSC_COMM_WORLD and on rank 0 alone; every EVERY steps positions and temperatures are compared
  * by id.
  *  - The decomposition machinery on one rank (PETSC_COMM_SELF: migration by id, the
- *    per-parcel coupling state carried in the store's aux values) gives bitwise the serial
+ *    per-parcel coupling state carried in the store's registered fields) gives bitwise the serial
  *    trajectories and temperatures.
  *  - On N ranks, the void fraction, drag and heat sources near a rank boundary are summed
  *    in another order (ghost contributions added to their owners) and the DEM forces too,
@@ -109,11 +109,13 @@ static void state_by_id(Bed *b, double *out) {
   MPI_Comm_rank(b->grid->comm, &rank);
   assert_int_equal(sb_dem_mpi_gather(b->mp, &g), 0);
   if (rank == 0) {
+    const double *T = sb_dem_gathered_scalar(&g, "temperature");
+    assert_non_null(T);
     assert_int_equal(g.n, NPART);
     for (int i = 0; i < g.n; i++) {
       assert_true(g.id[i] >= 0 && g.id[i] < NPART);
       memcpy(&out[4 * g.id[i]], &g.x[3 * i], 3 * sizeof(double));
-      out[4 * g.id[i] + 3] = g.temperature[i];
+      out[4 * g.id[i] + 3] = T[i];
     }
   }
   sb_dem_gathered_free(&g);

@@ -20,8 +20,8 @@
  *    within 20 %, contacts within 5 % (measured 1-2 % and < 0.5 %).
  *  - The bed is distributed by the boxes (checked by hand); particles did migrate and
  *    halos did exist, so that the comparison means something.
- *  - Owned entries and halo copies keep the spray and film fields of their id
- *    (temperature, m_surface, m_solid, time_wetted, wet, water_received, impacts).
+ *  - Owned entries and halo copies keep the registered fields of their id (dem/'s
+ *    temperature and three fields a client registers: doubles of width 2, int, int64).
  * Run under `mpirun -np 2` and `-np 4` (ctest physics/dem_parallel_np2, _np4); on one rank
  * the comparison is of the serial run with itself.
  */
@@ -116,33 +116,48 @@ static SbDemDecomp decomposition(int size, const PetscInt **ranges) {
 }
 
 /* Runs the bed decomposed over comm; rank 0 gets the positions at each check point. */
-/* The fields of the spray and film model, which a DEM-only run does not change, set from
- * each parcel's id: migration and halos must carry them (every field of the store). */
+/* Fields registered by a client (dem/sb_particles.h) after the bed exists, as the spray
+ * and the coupling register theirs, and dem/'s temperature, set from each parcel's id: a
+ * DEM-only run does not change them, and migration and halos must carry them (every moved
+ * field of the store's table: doubles of width 2, ints, 64-bit ints). */
+static SbField tag_d, tag_i, tag_l;
+
 static void set_tags(SbDem dem) {
   SbParticles *p = sb_dem_particles(dem);
+  const SbFieldSpec fd = {.name = "test_d", .type = SB_FIELD_DOUBLE, .width = 2, .unit = "kg",
+                          .flags = SB_FIELD_MOVE},
+                    fi = {.name = "test_i", .type = SB_FIELD_INT, .width = 1, .unit = "1",
+                          .flags = SB_FIELD_MOVE},
+                    fl = {.name = "test_l", .type = SB_FIELD_INT64, .width = 1, .unit = "1",
+                          .flags = SB_FIELD_MOVE};
+  assert_int_equal(sb_particles_register(p, &fd, &tag_d), 0);
+  assert_int_equal(sb_particles_register(p, &fi, &tag_i), 0);
+  assert_int_equal(sb_particles_register(p, &fl, &tag_l), 0);
+  double *d = sb_particles_field(p, tag_d);
+  int *w = sb_particles_field(p, tag_i);
+  int64_t *l = sb_particles_field(p, tag_l);
   for (int i = 0; i < p->n_owned; i++) {
     int64_t id = p->id[i];
     p->temperature[i] = 300 + 0.5 * (double)id;
-    p->m_surface[i] = 1e-9 * (double)(id + 1);
-    p->m_solid[i] = 2e-9 * (double)(id + 1);
-    p->time_wetted[i] = 1e-3 * (double)id;
-    p->wet[i] = (int)(id & 1);
-    p->water_received[i] = 3e-9 * (double)(id + 1);
-    p->impacts[i] = 7 * id + 1;
+    d[2 * i] = 1e-9 * (double)(id + 1);
+    d[2 * i + 1] = 2e-9 * (double)(id + 1);
+    w[i] = (int)(id & 1);
+    l[i] = 7 * id + 1;
   }
 }
 
 static void check_tags(SbDem dem) {
   SbParticles *p = sb_dem_particles(dem);
+  const double *d = sb_particles_field(p, tag_d);
+  const int *w = sb_particles_field(p, tag_i);
+  const int64_t *l = sb_particles_field(p, tag_l);
   for (int i = 0; i < p->n_owned + p->n_halo; i++) {
     int64_t id = p->id[i];
     assert_true(p->temperature[i] == 300 + 0.5 * (double)id);
-    assert_true(p->m_surface[i] == 1e-9 * (double)(id + 1));
-    assert_true(p->m_solid[i] == 2e-9 * (double)(id + 1));
-    assert_true(p->time_wetted[i] == 1e-3 * (double)id);
-    assert_int_equal(p->wet[i], (int)(id & 1));
-    assert_true(p->water_received[i] == 3e-9 * (double)(id + 1));
-    assert_true(p->impacts[i] == 7 * id + 1);
+    assert_true(d[2 * i] == 1e-9 * (double)(id + 1));
+    assert_true(d[2 * i + 1] == 2e-9 * (double)(id + 1));
+    assert_int_equal(w[i], (int)(id & 1));
+    assert_true(l[i] == 7 * id + 1);
   }
 }
 

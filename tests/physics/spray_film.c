@@ -75,9 +75,6 @@ static PetscErrorCode film_run(FilmResult *res) {
   SbParticles *p = sb_dem_particles(dem);
   p->temperature[0] = 330;
   double M0 = 20 * 1000 * M_PI * pow(d50, 3) / 6 * cg3 / 16; /* 1.25 droplets per particle */
-  p->m_surface[0] = M0;
-  p->time_wetted[0] = 0;
-  p->wet[0] = 1;
 
   SbSprayOptions so;
   memset(&so, 0, sizeof so);
@@ -98,6 +95,12 @@ static PetscErrorCode film_run(FilmResult *res) {
       .spray = &so, .liquid = &liq, .d_p = dp, .cg = cg, .cp_p = cp, .threshold = thr, .seed = 1};
   SbSpray spray;
   PetscCall(sb_spray_create(gas, dem, &sc, &spray));
+  /* the film: the spray's fields of the store (registered by sb_spray_create) */
+  double *ms = sb_particles_doubles(p, "m_surface");
+  int *wet = sb_particles_field(p, sb_particles_lookup(p, "wet"));
+  ms[0] = M0;
+  sb_particles_doubles(p, "time_wetted")[0] = 0;
+  wet[0] = 1;
 
   /* the reference: RK4 with 10 sub-steps per step on the step's gas */
   double M = M0, T = p->temperature[0], t = 0, worst = 0, worstT = 0, t_dry = -1;
@@ -105,16 +108,16 @@ static PetscErrorCode film_run(FilmResult *res) {
   SbGasMonitor g0, g1;
   PetscCall(sb_gas_monitor(gas, &g0));
   int n;
-  for (n = 1; n <= 8000 && p->wet[0]; n++) {
+  for (n = 1; n <= 8000 && wet[0]; n++) {
     SbGasSource ***Q;
     PetscCall(sb_gas_sources_zero(gas));
     PetscCall(sb_gas_sources_get(gas, &Q));
     PetscCall(sb_spray_sources(spray, Q, t, dt));
     PetscCall(sb_gas_sources_restore(gas, &Q));
     PetscCall(sb_gas_step(gas, dt));
-    double Ms_before = p->m_surface[0];
+    double Ms_before = ms[0];
     PetscCall(sb_spray_after_step(spray, t + dt));
-    gain += Ms_before - p->m_surface[0];
+    gain += Ms_before - ms[0];
     /* the gas of the parcel's cell after the step, as the film saw it */
     SbGasSample s;
     PetscInt c[3];
@@ -146,18 +149,18 @@ static PetscErrorCode film_run(FilmResult *res) {
       T += hk / 6 * (kT[0] + 2 * kT[1] + 2 * kT[2] + kT[3]);
     }
     t += dt;
-    double e = fabs(p->m_surface[0] - M) / M0, eT = fabs(p->temperature[0] - T);
+    double e = fabs(ms[0] - M) / M0, eT = fabs(p->temperature[0] - T);
     worst = fmax(worst, e), worstT = fmax(worstT, eT);
-    if (t_dry < 0 && !p->wet[0]) t_dry = t;
+    if (t_dry < 0 && !wet[0]) t_dry = t;
     if (n % 1000 == 0)
       printf("  t %.2f s: M_s %.6e kg (reference %.6e), T_p %.4f K (reference %.4f), gas y %.3e\n",
-             t, p->m_surface[0], M, p->temperature[0], T, g.y);
+             t, ms[0], M, p->temperature[0], T, g.y);
   }
   PetscCall(sb_gas_monitor(gas, &g1));
   double vap = g1.vapour_source - g0.vapour_source;
   printf("  after %.3f s: M_s %.4e kg = %.1f %% of M_0; largest |M_s - M_ref| / M_0 = %.2e, "
          "largest |T_p - T_ref| = %.2e K\n",
-         t, p->m_surface[0], 100 * p->m_surface[0] / M0, worst, worstT);
+         t, ms[0], 100 * ms[0] / M0, worst, worstT);
   printf("  dry (M_s/cg^3 < %.3e kg) at t = %.4f s; reference M/cg^3 at that time %.3e kg\n", thr,
          t_dry, M / cg3);
   printf("  water the film lost %.10e kg, vapour the gas gained %.10e kg (rel. %.1e)\n", gain, vap,
@@ -166,7 +169,7 @@ static PetscErrorCode film_run(FilmResult *res) {
                       .worst_T = worstT,
                       .vapour_rel = fabs(vap / gain - 1),
                       .t_dry = t_dry,
-                      .M_end_cg3 = p->m_surface[0] / cg3,
+                      .M_end_cg3 = ms[0] / cg3,
                       .M_ref_cg3 = M / cg3,
                       .threshold = thr};
   PetscCall(sb_spray_destroy(&spray));

@@ -17,56 +17,33 @@ typedef struct {
   SbField ug, sg, gp, beta, h, vs, ns;
 } SbCoupleFields;
 
+/* clang-format off */
 static PetscErrorCode sb_couple_fields_register(SbParticles *p, SbCoupleFields *h) {
   const unsigned mv = SB_FIELD_MOVE;
-  const SbFieldSpec f[7] = {{.name = "couple_ug",
-                             .type = SB_FIELD_DOUBLE,
-                             .width = 3,
-                             .unit = "m/s",
-                             .description = "the gas' exchange velocity u~ at the parcel",
-                             .flags = mv},
-                            {.name = "couple_sg",
-                             .type = SB_FIELD_DOUBLE,
-                             .width = 3,
-                             .unit = "1",
-                             .description = "the gas' exchange weights s at the parcel",
-                             .flags = mv},
-                            {.name = "couple_grad_p",
-                             .type = SB_FIELD_DOUBLE,
-                             .width = 3,
-                             .unit = "Pa/m",
-                             .description = "pressure gradient at the parcel",
-                             .flags = mv},
-                            {.name = "couple_beta",
-                             .type = SB_FIELD_DOUBLE,
-                             .width = 1,
-                             .unit = "kg/s",
-                             .description = "drag coefficient",
-                             .flags = mv},
-                            {.name = "couple_hA",
-                             .type = SB_FIELD_DOUBLE,
-                             .width = 1,
-                             .unit = "W/K",
-                             .description = "heat transfer coefficient times area",
-                             .flags = mv},
-                            {.name = "couple_v_sum",
-                             .type = SB_FIELD_DOUBLE,
-                             .width = 3,
-                             .unit = "m/s",
-                             .description = "sum of the velocities the drag saw in the step",
-                             .flags = mv},
-                            {.name = "couple_v_count",
-                             .type = SB_FIELD_DOUBLE,
-                             .width = 1,
-                             .unit = "1",
-                             .description = "their number",
-                             .flags = mv}};
-  SbField *hs[7] = {&h->ug, &h->sg, &h->gp, &h->beta, &h->h, &h->vs, &h->ns};
+  const struct {
+    SbFieldSpec s;
+    SbField *h;
+  } f[] = {
+      {{.name = "couple_ug", .type = SB_FIELD_DOUBLE, .width = 3, .unit = "m/s",
+        .description = "the gas' exchange velocity u~ at the parcel", .flags = mv}, &h->ug},
+      {{.name = "couple_sg", .type = SB_FIELD_DOUBLE, .width = 3, .unit = "1",
+        .description = "the gas' exchange weights s at the parcel", .flags = mv}, &h->sg},
+      {{.name = "couple_grad_p", .type = SB_FIELD_DOUBLE, .width = 3, .unit = "Pa/m",
+        .description = "pressure gradient at the parcel", .flags = mv}, &h->gp},
+      {{.name = "couple_beta", .type = SB_FIELD_DOUBLE, .width = 1, .unit = "kg/s",
+        .description = "drag coefficient", .flags = mv}, &h->beta},
+      {{.name = "couple_hA", .type = SB_FIELD_DOUBLE, .width = 1, .unit = "W/K",
+        .description = "heat transfer coefficient times area", .flags = mv}, &h->h},
+      {{.name = "couple_v_sum", .type = SB_FIELD_DOUBLE, .width = 3, .unit = "m/s",
+        .description = "sum of the velocities the drag saw in the step", .flags = mv}, &h->vs},
+      {{.name = "couple_v_count", .type = SB_FIELD_DOUBLE, .width = 1, .unit = "1",
+        .description = "their number", .flags = mv}, &h->ns}};
   PetscFunctionBegin;
-  for (int k = 0; k < 7; k++)
-    PetscCall(sb_particles_register(p, &f[k], hs[k]));
+  for (size_t k = 0; k < sizeof f / sizeof f[0]; k++)
+    PetscCall(sb_particles_register(p, &f[k].s, f[k].h));
   PetscFunctionReturn(0);
 }
+/* clang-format on */
 
 /* Their arrays now (they move when the store grows). */
 typedef struct {

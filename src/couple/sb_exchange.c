@@ -37,7 +37,8 @@ static PetscErrorCode sb_couple_fields_register(SbParticles *p, SbCoupleFields *
       {{.name = "couple_v_sum", .type = SB_FIELD_DOUBLE, .width = 3, .unit = "m/s",
         .description = "sum of the velocities the drag saw in the step", .flags = mv}, &h->vs},
       {{.name = "couple_v_count", .type = SB_FIELD_DOUBLE, .width = 1, .unit = "1",
-        .description = "their number", .flags = mv}, &h->ns}};
+        .description = "their number", .flags = mv}, &h->ns},
+  };
   PetscFunctionBegin;
   for (size_t k = 0; k < sizeof f / sizeof f[0]; k++)
     PetscCall(sb_particles_register(p, &f[k].s, f[k].h));

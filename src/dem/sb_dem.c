@@ -163,7 +163,8 @@ static PetscErrorCode dem_fields_register(SbParticles *p) {
       {{.name = "wall_hist", .type = SB_FIELD_STRUCT, .size = sizeof(SbWallHist),
         .width = SB_WALL_SLOTS, .init = &free_slot, .unit = "1",
         .description = "wall contact history (slots)", .flags = mc, .write = wall_hist_write,
-        .read = wall_hist_read}, offsetof(SbParticles, wall_hist)}};
+        .read = wall_hist_read}, offsetof(SbParticles, wall_hist)},
+  };
   SbField h;
   PetscFunctionBegin;
   for (size_t k = 0; k < sizeof f / sizeof f[0]; k++)

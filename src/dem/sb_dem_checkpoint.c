@@ -50,7 +50,10 @@ static PetscErrorCode fields_read(SbCheckpoint ck, SbParticles *p, size_t n) {
   PetscFunctionBegin;
   for (int k = 0; k < p->nfield; k++) {
     const SbFieldEntry *e = &p->field[k];
-    if (!(e->flags & SB_FIELD_CHECKPOINT)) continue;
+    if (!(e->flags & SB_FIELD_CHECKPOINT)) { /* its owner sets it again: the initial value */
+      sb_particles_field_default(p, k, 0, (int)n);
+      continue;
+    }
     const size_t m = n * (size_t)e->width;
     snprintf(name, sizeof name, "dem/%s", e->name);
     SB_USER_CHECK(sb_checkpoint_has(ck, name),

@@ -195,9 +195,9 @@ static void idmap_free(SbIdMap *mp) {
 }
 
 /* Halo refresh: position, velocity and spin of every halo copy from its owner: what a DEM
- * step changes.  The other fields (mass, radius, the spray and film fields) are copied
- * whole with the entry at every rebuild; nothing changes them between rebuilds of a
- * decomposed run (the coupled run, whose spray does, is serial). */
+ * step changes.  The other fields (mass, radius, every field registered with
+ * SB_FIELD_MOVE: the spray's films, the coupling's state) are copied whole with the entry
+ * at every rebuild and keep those values until the next one. */
 static PetscErrorCode refresh(SbDemMpi m) {
   SbParticles *p = sb_dem_particles(m->dem);
   double t0 = sb_wtime(), c0 = cpu_now();

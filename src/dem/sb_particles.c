@@ -122,6 +122,10 @@ void sb_particles_free(SbParticles *p) {
   p->cap = p->n_owned = p->n_halo = 0;
 }
 
+void sb_particles_field_default(SbParticles *p, SbField h, int lo, int hi) {
+  fill_default(&p->field[h], lo, hi);
+}
+
 void sb_particles_set_default(SbParticles *p, int i) {
   for (int k = 0; k < p->nfield; k++)
     fill_default(&p->field[k], i, i + 1);

@@ -120,6 +120,8 @@ PetscErrorCode sb_particles_reserve(SbParticles *p, int cap);
 void sb_particles_free(SbParticles *p);
 /* Entry i takes every field's initial value. */
 void sb_particles_set_default(SbParticles *p, int i);
+/* Entries [lo, hi) of field h take its initial value. */
+void sb_particles_field_default(SbParticles *p, SbField h, int lo, int hi);
 /* a[i] = a[perm[i]] for entries [0, n) of every field. */
 PetscErrorCode sb_particles_permute(SbParticles *p, const int *perm, int n);
 /* Copy entry `from` over entry `to` (every field). */

@@ -43,6 +43,43 @@ typedef struct {
   SbField m_surface, m_solid, time_wetted, wet, water_received, impacts;
 } SbSprayFields;
 
+/* The spray's per-parcel fields (dem/sb_particles.h), registered at create time: the film
+ * (surface water, deposited solids) and the film's tracking state (track/sb_film.h's
+ * SbFilmState of each parcel: when it was wetted, the water and deposits received since). */
+/* clang-format off */
+static PetscErrorCode sb_spray_fields_register(SbParticles *p, SbSprayFields *h) {
+  const unsigned mc = SB_FIELD_MOVE | SB_FIELD_CHECKPOINT, snap = SB_FIELD_SNAPSHOT;
+  const double dry = -1;
+  const struct {
+    SbFieldSpec s;
+    SbField *h;
+  } f[] = {
+      {{.name = "m_surface", .type = SB_FIELD_DOUBLE, .width = 1, .unit = "kg",
+        .description = "liquid water on the parcel's surface", .flags = mc | snap},
+       &h->m_surface},
+      {{.name = "m_solid", .type = SB_FIELD_DOUBLE, .width = 1, .unit = "kg",
+        .description = "solid deposited on the parcel from the sprayed liquid", .flags = mc | snap},
+       &h->m_solid},
+      {{.name = "time_wetted", .type = SB_FIELD_DOUBLE, .width = 1, .init = &dry, .unit = "s",
+        .description = "when the film appeared; -1 when dry", .flags = mc},
+       &h->time_wetted},
+      {{.name = "wet", .type = SB_FIELD_INT, .width = 1, .unit = "1",
+        .description = "0 dry, 1 wet", .flags = mc},
+       &h->wet},
+      {{.name = "water_received", .type = SB_FIELD_DOUBLE, .width = 1, .unit = "kg",
+        .description = "water deposited since time_wetted", .flags = mc},
+       &h->water_received},
+      {{.name = "impacts", .type = SB_FIELD_INT64, .width = 1, .unit = "1",
+        .description = "deposits received since time_wetted", .flags = mc},
+       &h->impacts},
+  };
+  PetscFunctionBegin;
+  for (size_t k = 0; k < sizeof f / sizeof f[0]; k++)
+    PetscCall(sb_particles_register(p, &f[k].s, f[k].h));
+  PetscFunctionReturn(0);
+}
+/* clang-format on */
+
 struct SbSpray_ {
   SbGas gas;
   SbSprayFields fld; /* handles of its per-parcel fields */
@@ -81,42 +118,6 @@ double sb_spray_heat_capacity(double mass, double m_solid, double m_surface, dou
                               double c_s, double c_l) {
   return mass * cp_p + m_solid * c_s + m_surface * c_l;
 }
-
-/* The spray's per-parcel fields (dem/sb_particles.h), registered at create time: the film
- * (surface water, deposited solids) and the film's tracking state (track/sb_film.h's
- * SbFilmState of each parcel: when it was wetted, the water and deposits received since). */
-/* clang-format off */
-static PetscErrorCode sb_spray_fields_register(SbParticles *p, SbSprayFields *h) {
-  const unsigned mc = SB_FIELD_MOVE | SB_FIELD_CHECKPOINT, snap = SB_FIELD_SNAPSHOT;
-  const double dry = -1;
-  const struct {
-    SbFieldSpec s;
-    SbField *h;
-  } f[] = {
-      {{.name = "m_surface", .type = SB_FIELD_DOUBLE, .width = 1, .unit = "kg",
-        .description = "liquid water on the parcel's surface", .flags = mc | snap},
-       &h->m_surface},
-      {{.name = "m_solid", .type = SB_FIELD_DOUBLE, .width = 1, .unit = "kg",
-        .description = "solid deposited on the parcel from the sprayed liquid", .flags = mc | snap},
-       &h->m_solid},
-      {{.name = "time_wetted", .type = SB_FIELD_DOUBLE, .width = 1, .init = &dry, .unit = "s",
-        .description = "when the film appeared; -1 when dry", .flags = mc},
-       &h->time_wetted},
-      {{.name = "wet", .type = SB_FIELD_INT, .width = 1, .unit = "1",
-        .description = "0 dry, 1 wet", .flags = mc},
-       &h->wet},
-      {{.name = "water_received", .type = SB_FIELD_DOUBLE, .width = 1, .unit = "kg",
-        .description = "water deposited since time_wetted", .flags = mc},
-       &h->water_received},
-      {{.name = "impacts", .type = SB_FIELD_INT64, .width = 1, .unit = "1",
-        .description = "deposits received since time_wetted", .flags = mc},
-       &h->impacts}};
-  PetscFunctionBegin;
-  for (size_t k = 0; k < sizeof f / sizeof f[0]; k++)
-    PetscCall(sb_particles_register(p, &f[k].s, f[k].h));
-  PetscFunctionReturn(0);
-}
-/* clang-format on */
 
 /* The arrays of the spray's fields now (they move when the store grows). */
 typedef struct {

@@ -6,6 +6,7 @@
 #include "dem/sb_dem_mpi.h"
 #include "grid/sb_grid.h"
 #include "io/sb_snapshot_particles.h"
+#include "spray/sb_spray.h"
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -37,6 +38,7 @@ PetscErrorCode sb_run_dem_build(const SbSetup *s, SbDem *dem) {
   }
   PetscCall(sb_dem_insert(*dem, &ins));
   SbParticles *p = sb_dem_particles(*dem);
+  PetscCall(sb_spray_fields_register(p)); /* dry films: every run's snapshots alike */
   for (int i = 0; i < p->n_owned; i++)
     p->temperature[i] = s->bed.initial_temperature;
   PetscFunctionReturn(0);

@@ -47,7 +47,7 @@ typedef struct {
  * (surface water, deposited solids) and the film's tracking state (track/sb_film.h's
  * SbFilmState of each parcel: when it was wetted, the water and deposits received since). */
 /* clang-format off */
-static PetscErrorCode sb_spray_fields_register(SbParticles *p, SbSprayFields *h) {
+static PetscErrorCode sb_spray_fields_handles(SbParticles *p, SbSprayFields *h) {
   const unsigned mc = SB_FIELD_MOVE | SB_FIELD_CHECKPOINT, snap = SB_FIELD_SNAPSHOT;
   const double dry = -1;
   const struct {
@@ -79,6 +79,13 @@ static PetscErrorCode sb_spray_fields_register(SbParticles *p, SbSprayFields *h)
   PetscFunctionReturn(0);
 }
 /* clang-format on */
+
+PetscErrorCode sb_spray_fields_register(SbParticles *p) {
+  SbSprayFields h;
+  PetscFunctionBegin;
+  PetscCall(sb_spray_fields_handles(p, &h));
+  PetscFunctionReturn(0);
+}
 
 struct SbSpray_ {
   SbGas gas;
@@ -228,7 +235,7 @@ PetscErrorCode sb_spray_create(SbGas gas, SbDem dem, const SbSprayConfig *cfg, S
   PetscFunctionBegin;
   PetscCall(sb_events_register());
   PetscCall(PetscNew(&s));
-  PetscErrorCode ierr = sb_spray_fields_register(sb_dem_particles(dem), &s->fld);
+  PetscErrorCode ierr = sb_spray_fields_handles(sb_dem_particles(dem), &s->fld);
   if (ierr) PetscCall(PetscFree(s));
   PetscCall(ierr);
   s->gas = gas;

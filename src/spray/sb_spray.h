@@ -131,6 +131,12 @@ void sb_spray_monitor_header(FILE *f);
 PetscErrorCode sb_spray_monitor_row(SbSpray s, FILE *f);
 /* This rank's droplets in flight (for tests and snapshots). */
 int sb_spray_droplets(SbSpray s, const SbDroplet **d);
+/* The spray's per-parcel fields in the particle store (dem/sb_particles.h): the film
+ * (m_surface, m_solid: snapshots and checkpoints) and its tracking state (time_wetted,
+ * wet, water_received, impacts: checkpoints).  sb_spray_create registers them; a run
+ * builds its bed with them too (sb_run_dem_build), so that a run without a spray writes
+ * the same snapshots and checkpoints with dry parcels (zero water and solids). */
+PetscErrorCode sb_spray_fields_register(SbParticles *p);
 /* Heat capacity of a parcel (J/K): m c_p + M_solid c_s + M_s c_l, of its mass, deposited
  * solids and surface water (the fields "m_solid" and "m_surface" the spray registers). */
 double sb_spray_heat_capacity(double mass, double m_solid, double m_surface, double cp_p,

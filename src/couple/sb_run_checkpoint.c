@@ -2,6 +2,10 @@
 #include "couple/sb_run_checkpoint.h"
 #include "core/sb_error.h"
 #include "core/sb_log.h"
+#include "dem/sb_dem_mpi.h"
+#include "dem/sb_dem_remap.h"
+#include "grid/sb_grid.h"
+#include "spray/sb_spray_checkpoint.h"
 #include <math.h>
 #include <signal.h>
 #include <stdlib.h>
@@ -325,5 +329,102 @@ PetscErrorCode sb_run_checkpoint_check_end(SbCheckpoint ck, const char *dir, lon
                 "the run in %s is finished: its checkpoint %s is at t = %g s, time.end = %g s; "
                 "to continue it, raise the end: spraybed run --restart %s --set time.end=\"T s\"",
                 dir, sb_checkpoint_path(ck), n * dt, total * dt, dir);
+  PetscFunctionReturn(0);
+}
+
+/* ---- a checkpoint of another rank count (docs/checkpoint.md) ---------------------- */
+
+PetscBool sb_run_checkpoint_other_ranks(SbCheckpoint ck) {
+  PetscMPIInt size = 1;
+  MPI_Comm_size(PETSC_COMM_WORLD, &size);
+  return sb_checkpoint_ranks(ck) != size ? PETSC_TRUE : PETSC_FALSE;
+}
+
+PetscErrorCode sb_run_checkpoint_remap_dem(SbCheckpoint ck, const SbSetup *s, SbDem dem,
+                                           SbDemMpi *mp) {
+  PetscMPIInt rank, size;
+  PetscFunctionBegin;
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
+  const int N = sb_checkpoint_ranks(ck);
+  sb_info("checkpoint %s was written on %d rank%s, this run has %d: the parcels, gas cells, "
+          "droplets and track files are redistributed; the run continues with the same state "
+          "but not bit for bit (docs/checkpoint.md)",
+          sb_checkpoint_path(ck), N, N == 1 ? "" : "s", (int)size);
+  /* this rank reads the parts w = rank, rank + size, ...; the migration of the
+   * decomposition then takes every parcel, with its pair history by id, to its owner */
+  int *parts, np = 0;
+  PetscCall(PetscMalloc1(N / size + 1, &parts));
+  for (int w = rank; w < N; w += size)
+    parts[np++] = w;
+  if (*mp) PetscCall(sb_dem_mpi_destroy(mp));
+  PetscErrorCode ierr = sb_dem_checkpoint_read_parts(dem, ck, parts, np);
+  PetscCall(PetscFree(parts));
+  PetscCall(sb_checkpoint_agree(PETSC_COMM_WORLD, ierr));
+  if (size == 1) {
+    PetscCall(sb_dem_remap_serial(dem));
+    PetscFunctionReturn(0);
+  }
+  /* the case's decomposition (the gas grid's, or -dem_processors), the entries held
+   * disjointly: they move to their owners now */
+  SbGrid grid;
+  PetscCall(sb_grid_create(PETSC_COMM_WORLD, &s->apparatus, s->gas.cell_size, &grid));
+  ierr = sb_dem_mpi_create_da(dem, grid->da, grid->origin, grid->h, 0, mp);
+  PetscCall(sb_grid_destroy(&grid));
+  PetscCall(ierr);
+  PetscCall(sb_dem_mpi_distribute(*mp));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_run_checkpoint_remap_coupled(SbCheckpoint ck, SbCouple cpl, SbSpray spray,
+                                               SbParticleSnapshot snap, SbGasSnapshot gsnap) {
+  PetscMPIInt rank;
+  PetscFunctionBegin;
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  /* the coupling's totals are sums over all ranks, the same in every part: rank 0's */
+  PetscCall(sb_checkpoint_agree(PETSC_COMM_WORLD, sb_couple_checkpoint_read(cpl, ck)));
+  PetscCall(sb_checkpoint_agree(PETSC_COMM_WORLD,
+                                sb_gas_checkpoint_read_parts(sb_couple_gas(cpl), ck)));
+  /* the snapshot series is rank 0's */
+  PetscErrorCode ierr = 0;
+  if (rank == 0) ierr = sb_snapshot_particles_checkpoint_read(snap, ck, "snapshots/particles");
+  if (rank == 0 && !ierr) ierr = sb_snapshot_gas_checkpoint_read(gsnap, ck, "snapshots/gas");
+  PetscCall(sb_checkpoint_agree(PETSC_COMM_WORLD, ierr));
+  if (spray)
+    PetscCall(sb_checkpoint_agree(PETSC_COMM_WORLD, sb_spray_checkpoint_read_parts(spray, ck)));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_run_checkpoint_snapshots(SbCheckpoint ck, SbParticleSnapshot snap) {
+  PetscMPIInt rank;
+  PetscFunctionBegin;
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  PetscErrorCode ierr = 0;
+  if (!sb_run_checkpoint_other_ranks(ck) || rank == 0)
+    ierr = sb_snapshot_particles_checkpoint_read(snap, ck, "snapshots/particles");
+  PetscCall(sb_checkpoint_agree(PETSC_COMM_WORLD, ierr));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_run_checkpoint_tracker(const SbTrackerSetup *ts, SbCheckpoint ck,
+                                         SbTracker *tr) {
+  PetscMPIInt rank;
+  PetscFunctionBegin;
+  if (!sb_run_checkpoint_other_ranks(ck)) {
+    PetscCall(sb_tracker_resume(ts, ck, tr));
+    PetscFunctionReturn(0);
+  }
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  /* the track files there are before any rank adds one: rank 0 counts them */
+  int nfiles = 0;
+  if (rank == 0) {
+    char path[PETSC_MAX_PATH_LEN + 32];
+    for (;; nfiles++) {
+      snprintf(path, sizeof path, "%s/track_%04d.h5", ts->rundir, nfiles);
+      if (access(path, F_OK)) break;
+    }
+  }
+  PetscCallMPI(MPI_Bcast(&nfiles, 1, MPI_INT, 0, PETSC_COMM_WORLD));
+  PetscCall(sb_checkpoint_agree(PETSC_COMM_WORLD, sb_tracker_resume_parts(ts, ck, nfiles, tr)));
   PetscFunctionReturn(0);
 }

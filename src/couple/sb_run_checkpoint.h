@@ -22,7 +22,13 @@
 #include "couple/sb_setup.h"
 #include "dem/sb_dem.h"
 #include "gas/sb_gas.h"
+#include "couple/sb_exchange.h"
+#include "dem/sb_dem_mpi.h"
 #include "io/sb_checkpoint.h"
+#include "io/sb_snapshot_gas.h"
+#include "io/sb_snapshot_particles.h"
+#include "spray/sb_spray.h"
+#include "track/sb_tracker.h"
 #include <stdio.h>
 
 typedef struct {
@@ -58,6 +64,28 @@ PetscErrorCode sb_run_checkpoint_begin(SbRunControl *rc, long long n, double t, 
 PetscErrorCode sb_run_checkpoint_end(SbRunControl *rc, SbCheckpoint *ck);
 /* The latest complete checkpoint of dir, its step and time. */
 PetscErrorCode sb_run_checkpoint_open(const char *dir, SbCheckpoint *ck, long long *n, double *t);
+
+/* A checkpoint of another rank count (docs/checkpoint.md, "Another rank count"): the
+ * state is redistributed, the run continues with the same state, not bit for bit.
+ * Whether ck was written on another rank count than run now. */
+PetscBool sb_run_checkpoint_other_ranks(SbCheckpoint ck);
+/* The DEM: this rank reads the parts rank, rank + size, ...; on several ranks *mp is made
+ * anew (the case's decomposition) and the parcels move to their owners with their pair
+ * history by id; on one rank the lists are rebuilt.  Before the spray is created (it
+ * keeps *mp).  Collective. */
+PetscErrorCode sb_run_checkpoint_remap_dem(SbCheckpoint ck, const SbSetup *s, SbDem dem,
+                                           SbDemMpi *mp);
+/* The coupling (rank 0's totals), the gas (each rank its box from the writers), the
+ * snapshot series (rank 0) and the spray (droplets by owner, totals onto rank 0), after
+ * sb_run_checkpoint_remap_dem.  Collective. */
+PetscErrorCode sb_run_checkpoint_remap_coupled(SbCheckpoint ck, SbCouple cpl, SbSpray spray,
+                                               SbParticleSnapshot snap, SbGasSnapshot gsnap);
+/* The particle snapshot series of a restart (on another rank count: rank 0's). */
+PetscErrorCode sb_run_checkpoint_snapshots(SbCheckpoint ck, SbParticleSnapshot snap);
+/* The tracker of a restart: sb_tracker_resume, or on another rank count
+ * sb_tracker_resume_parts.  Collective. */
+PetscErrorCode sb_run_checkpoint_tracker(const SbTrackerSetup *ts, SbCheckpoint ck,
+                                         SbTracker *tr);
 
 /* A user error unless ck was written on as many ranks as run now. */
 PetscErrorCode sb_run_checkpoint_check_ranks(SbCheckpoint ck);

@@ -146,7 +146,7 @@ static PetscErrorCode sb_run_spray_create(const SbSetup *s, const char *dir, SbG
                          .n_droplet = (double)s->spray.droplets_per_parcel,
                          .threshold = thr};
     if (ck)
-      PetscCall(sb_tracker_resume(&ts, ck, tr));
+      PetscCall(sb_run_checkpoint_tracker(&ts, ck, tr));
     else
       PetscCall(sb_tracker_create(&ts, tr));
   }
@@ -343,11 +343,15 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
     SbCheckpoint ck;
     double t_ck;
     PetscCall(sb_run_checkpoint_open(dir, &ck, &n0, &t_ck));
-    PetscCall(sb_run_checkpoint_check_ranks(ck));
+    PetscBool other = sb_run_checkpoint_other_ranks(ck); /* then redistributed */
     PetscCall(sb_run_checkpoint_check_end(ck, dir, n0, total, dt));
+    if (other) PetscCall(sb_run_checkpoint_remap_dem(ck, s, dem, &mp));
     PetscCall(sb_run_spray_create(s, dir, gas, dem, mp, ck, &tracker, &spray));
     if (spray) sb_couple_set_source_hook(cpl, sb_run_spray_hook, spray);
-    PetscCall(sb_run_coupled_restore(ck, cpl, mp, spray, snap, &gout));
+    if (other)
+      PetscCall(sb_run_checkpoint_remap_coupled(ck, cpl, spray, snap, gout.snap));
+    else
+      PetscCall(sb_run_coupled_restore(ck, cpl, mp, spray, snap, &gout));
     PetscCall(sb_checkpoint_close(&ck));
     PetscCall(sb_run_monitors_resume(path, t_ck, dt, &mon));
     nsnap = sb_snapshot_particles_count(snap); /* rank 0 keeps the series */
@@ -457,9 +461,11 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
     memset(&tb, 0, sizeof tb);
     why[0] = 0;
     ok = PETSC_TRUE;
-    if (rank == 0)
-      PetscCall(sb_track_check_run(dir, st.water_deposited, st.solids_deposited, 1e-9, &tb, &ok,
-                                   why, sizeof why));
+    PetscCall(sb_checkpoint_agree( /* a damaged file stops every rank, not rank 0 alone */
+        PETSC_COMM_WORLD, rank == 0 ? sb_track_check_run(dir, st.water_deposited,
+                                                         st.solids_deposited, 1e-9, &tb, &ok, why,
+                                                         sizeof why)
+                                    : 0));
     PetscCallMPI(MPI_Bcast(&ok, 1, MPIU_BOOL, 0, PETSC_COMM_WORLD));
     PetscCallMPI(MPI_Bcast(why, sizeof why, MPI_CHAR, 0, PETSC_COMM_WORLD));
     PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_PLIB, "tracked events inconsistent: %s", why);

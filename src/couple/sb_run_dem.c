@@ -285,12 +285,13 @@ PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, PetscBool restart,
     SbCheckpoint ck;
     double t_ck;
     PetscCall(sb_run_checkpoint_open(dir, &ck, &done, &t_ck));
-    PetscCall(sb_run_checkpoint_check_ranks(ck));
+    PetscBool other = sb_run_checkpoint_other_ranks(ck); /* then redistributed */
     PetscCall(sb_run_checkpoint_check_end(ck, dir, done, total, dt));
-    if (mp) PetscCall(sb_dem_mpi_distribute(mp)); /* then replaced by the checkpoint's */
-    PetscCall(sb_dem_checkpoint_read(dem, ck));
-    if (mp) PetscCall(sb_dem_mpi_checkpoint_read(mp, ck));
-    PetscCall(sb_snapshot_particles_checkpoint_read(snap, ck, "snapshots/particles"));
+    if (mp && !other) PetscCall(sb_dem_mpi_distribute(mp)); /* then replaced by the checkpoint's */
+    if (other) PetscCall(sb_run_checkpoint_remap_dem(ck, s, dem, &mp));
+    if (!other) PetscCall(sb_dem_checkpoint_read(dem, ck));
+    if (mp && !other) PetscCall(sb_dem_mpi_checkpoint_read(mp, ck));
+    PetscCall(sb_run_checkpoint_snapshots(ck, snap));
     PetscCall(sb_checkpoint_close(&ck));
     PetscCall(sb_run_monitors_resume(path, t_ck, dt, &mon));
     nsnap = sb_snapshot_particles_count(snap); /* rank 0 keeps the series */

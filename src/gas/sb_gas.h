@@ -191,6 +191,11 @@ double sb_gas_average_time(SbGas g);
  * Serial for now. */
 PetscErrorCode sb_gas_checkpoint_write(SbGas g, SbCheckpoint ck);
 PetscErrorCode sb_gas_checkpoint_read(SbGas g, SbCheckpoint ck);
+/* The same from a checkpoint written on another rank count (ck0: its rank-0 file, the
+ * parts opened from it): each rank reads the cells of its ghosted box from the writers
+ * that owned them (their boxes are stored: gas/box), the running totals of the monitor
+ * go to rank 0, the preconditioner is set up afresh at the next solve. */
+PetscErrorCode sb_gas_checkpoint_read_parts(SbGas g, SbCheckpoint ck0);
 /* A monitor as SB_GAS_MONITOR_N doubles and back (checkpoints of the coupling's totals). */
 #define SB_GAS_MONITOR_N 21
 void sb_gas_monitor_pack(const SbGasMonitor *m, double v[SB_GAS_MONITOR_N]);

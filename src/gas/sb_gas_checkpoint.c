@@ -157,6 +157,13 @@ PetscErrorCode sb_gas_checkpoint_write(SbGas g, SbCheckpoint ck) {
   if (!ierr) ierr = sb_checkpoint_write_doubles(ck, "gas/pc_matrix_vals", (size_t)nnz, val);
   PetscCall(PetscFree3(cnt, col, val));
   PetscCall(ierr);
+  /* this rank's box (owned and ghosted cells): a restart on another rank count reads the
+   * cells of its own box from the writers' arrays (sb_gas_checkpoint_read_parts) */
+  SbGrid gr = g->grid;
+  int64_t box[12];
+  for (int d = 0; d < 3; d++)
+    box[d] = gr->xs[d], box[3 + d] = gr->xm[d], box[6 + d] = gr->gxs[d], box[9 + d] = gr->gxm[d];
+  PetscCall(sb_checkpoint_write_int64(ck, "gas/box", 12, box));
   PetscFunctionReturn(0);
 }
 
@@ -245,6 +252,144 @@ PetscErrorCode sb_gas_checkpoint_read(SbGas g, SbCheckpoint ck) {
   }
   PetscCall(PetscFree3(cnt, col, val));
   PetscCall(ierr);
+  PetscFunctionReturn(0);
+}
+
+/* ---- restart on another rank count ------------------------------------------------ */
+
+typedef struct {
+  PetscInt s[3], m[3];
+} SbGasBox;
+
+static size_t sb_gas_box_cells(const SbGasBox *b) {
+  return (size_t)b->m[0] * (size_t)b->m[1] * (size_t)b->m[2];
+}
+
+/* The cells of `dst` that `own` holds, copied from `src` (laid out over box sb, dof values
+ * per cell, i fastest) into `out` (laid out over dst). */
+static void sb_gas_box_copy(const double *src, const SbGasBox *sb, const SbGasBox *own,
+                            double *out, const SbGasBox *dst, PetscInt dof) {
+  PetscInt lo[3], hi[3];
+  for (int d = 0; d < 3; d++) {
+    lo[d] = PetscMax(own->s[d], dst->s[d]);
+    hi[d] = PetscMin(own->s[d] + own->m[d], dst->s[d] + dst->m[d]);
+    if (hi[d] <= lo[d]) return;
+  }
+  for (PetscInt k = lo[2]; k < hi[2]; k++)
+    for (PetscInt j = lo[1]; j < hi[1]; j++) {
+      size_t a = ((size_t)(k - sb->s[2]) * sb->m[1] + (size_t)(j - sb->s[1])) * sb->m[0] +
+                 (size_t)(lo[0] - sb->s[0]);
+      size_t b = ((size_t)(k - dst->s[2]) * dst->m[1] + (size_t)(j - dst->s[1])) * dst->m[0] +
+                 (size_t)(lo[0] - dst->s[0]);
+      memcpy(&out[b * dof], &src[a * dof], (size_t)(hi[0] - lo[0]) * dof * sizeof(double));
+    }
+}
+
+static int sb_gas_box_meets(const SbGasBox *a, const SbGasBox *b) {
+  for (int d = 0; d < 3; d++)
+    if (a->s[d] + a->m[d] <= b->s[d] || b->s[d] + b->m[d] <= a->s[d]) return 0;
+  return 1;
+}
+
+/* The additive running totals of the packed monitor (sb_gas_monitor_pack): each rank's
+ * own share, summed by sb_gas_monitor. */
+static const int sb_gas_mon_local[9] = {1, 2, 3, 5, 6, 7, 9, 10, 11};
+
+PetscErrorCode sb_gas_checkpoint_read_parts(SbGas g, SbCheckpoint ck0) {
+  SbGasCkVec v[10];
+  SbGrid gr = g->grid;
+  const int nparts = sb_checkpoint_ranks(ck0);
+  int rank;
+  PetscFunctionBegin;
+  PetscCallMPI(MPI_Comm_rank(gr->comm, &rank));
+  SbGasBox own = {{gr->xs[0], gr->xs[1], gr->xs[2]}, {gr->xm[0], gr->xm[1], gr->xm[2]}};
+  SbGasBox ghost = {{gr->gxs[0], gr->gxs[1], gr->gxs[2]}, {gr->gxm[0], gr->gxm[1], gr->gxm[2]}};
+  int nv = sb_gas_ck_vecs(g, v);
+  /* in the order of sb_gas_ck_vecs: C, U, F, Ustar, Dcorr, Q, P, Pl, alpha, avg */
+  const PetscInt dof[10] = {SB_NCELL, 3, 3, 3, 3, SB_NSRC, 1, 1, 1, SB_NAVG};
+  const PetscBool ghosted[10] = {PETSC_TRUE,  PETSC_TRUE,  PETSC_TRUE, PETSC_TRUE,  PETSC_TRUE,
+                                 PETSC_FALSE, PETSC_FALSE, PETSC_TRUE, PETSC_FALSE, PETSC_FALSE};
+  PetscCheck(nv == 10, PETSC_COMM_SELF, PETSC_ERR_PLIB, "gas checkpoint vectors changed");
+  double msum[9] = {0}, mon[SB_GAS_MONITOR_N];
+  PetscErrorCode ierr = 0;
+  for (int w = 0; !ierr && w < nparts; w++) {
+    SbCheckpoint part = ck0;
+    if (w > 0) PetscCall(sb_checkpoint_open_part(ck0, w, &part));
+    int64_t b[12];
+    SB_USER_CHECK(sb_checkpoint_has(part, "gas/box"),
+                  "checkpoint %s holds no gas/box (written by an earlier spraybed): continue it "
+                  "on the %d ranks that wrote it",
+                  sb_checkpoint_path(part), nparts);
+    ierr = sb_checkpoint_read_int64(part, "gas/box", 12, b);
+    SbGasBox wo, wg;
+    for (int d = 0; d < 3; d++)
+      wo.s[d] = b[d], wo.m[d] = b[3 + d], wg.s[d] = b[6 + d], wg.m[d] = b[9 + d];
+    /* the running totals are sums over the ranks' parts: rank 0 takes them all */
+    if (!ierr) ierr = sb_checkpoint_read_doubles(part, "gas/monitor", SB_GAS_MONITOR_N, mon);
+    for (int k = 0; !ierr && k < 9; k++)
+      msum[k] += mon[sb_gas_mon_local[k]];
+    if (!ierr && sb_gas_box_meets(&wo, &ghost))
+      for (int q = 0; !ierr && q < nv; q++) {
+        const SbGasBox *sb = ghosted[q] ? &wg : &wo, *dst = ghosted[q] ? &ghost : &own;
+        size_t n = sb_gas_box_cells(sb) * (size_t)dof[q], have;
+        ierr = sb_checkpoint_size(part, v[q].name, &have);
+        if (!ierr && have != n)
+          ierr = PetscError(PETSC_COMM_SELF, __LINE__, PETSC_FUNCTION_NAME, __FILE__, SB_ERR_USER,
+                            PETSC_ERROR_INITIAL,
+                            "checkpoint %s: %s holds %zu values for a box of %zu; restart with the "
+                            "run's own case",
+                            sb_checkpoint_path(part), v[q].name, have, n);
+        double *buf = NULL;
+        if (!ierr) ierr = PetscMalloc1(n ? n : 1, &buf);
+        if (!ierr) ierr = sb_checkpoint_read_doubles(part, v[q].name, n, buf);
+        if (!ierr) {
+          PetscScalar *a;
+          PetscCall(VecGetArray(v[q].v, &a));
+          sb_gas_box_copy(buf, sb, &wo, a, dst, dof[q]);
+          PetscCall(VecRestoreArray(v[q].v, &a));
+        }
+        PetscCall(PetscFree(buf));
+      }
+    if (w > 0) PetscCall(sb_checkpoint_close(&part));
+  }
+  PetscCall(ierr);
+  /* the scalars, monitor and point sources are the same on every writer: rank 0's */
+  double sc[SB_GAS_CK_NSC];
+  PetscCall(sb_checkpoint_read_doubles(ck0, "gas/scalars", SB_GAS_CK_NSC, sc));
+  SB_USER_CHECK((PetscInt)sc[13] == g->nps,
+                "checkpoint %s holds %g gas point sources, the case makes %" PetscInt_FMT
+                "; restart with the run's own case",
+                sb_checkpoint_path(ck0), sc[13], g->nps);
+  g->time = sc[0];
+  g->phi_in = sc[1];
+  g->h_in = sc[2];
+  g->cfg.mass_flow = sc[3];
+  g->cfg.inlet_T = sc[4];
+  g->cfg.inlet_y = sc[5];
+  g->cfl_out = sc[6];
+  g->avg_time = sc[7];
+  g->averaging = sc[8] != 0 ? PETSC_TRUE : PETSC_FALSE;
+  g->warned = sc[9] != 0 ? PETSC_TRUE : PETSC_FALSE;
+  g->nsteps = (PetscInt)sc[10];
+  g->pc_age = 0; /* the preconditioner is set up afresh at the first solve */
+  g->pc_its0 = (PetscInt)sc[12];
+  PetscCall(sb_checkpoint_read_doubles(ck0, "gas/monitor", SB_GAS_MONITOR_N, mon));
+  for (int k = 0; k < 9; k++)
+    mon[sb_gas_mon_local[k]] = rank == 0 ? msum[k] : 0;
+  double ws = g->mon.wall_step, wp = g->mon.wall_pressure;
+  sb_gas_monitor_unpack(mon, &g->mon);
+  g->mon.wall_step = ws, g->mon.wall_pressure = wp;
+  if (g->nps > 0) {
+    SbGasPointSource *ps;
+    PetscCall(PetscMalloc1(g->nps, &ps));
+    PetscErrorCode e =
+        sb_checkpoint_read_doubles(ck0, "gas/point_sources", 10 * (size_t)g->nps, (double *)ps);
+    for (PetscInt q = 0; !e && q < g->nps; q++)
+      e = sb_gas_point_source_set(g, q, &ps[q]);
+    PetscCall(PetscFree(ps));
+    PetscCall(e);
+  }
+  PetscCall(MatDestroy(&g->Apc));
   PetscFunctionReturn(0);
 }
 

@@ -1083,3 +1083,75 @@ PetscErrorCode sb_spray_checkpoint_read(SbSpray s, SbCheckpoint ck) {
   s->nf = 0;
   PetscFunctionReturn(0);
 }
+
+/* A checkpoint of another rank count (sb_spray_checkpoint.h): the droplets in flight of
+ * every writer whose cell this rank owns, the totals of all writers on rank 0 (they are
+ * sums over ranks), the nozzles' budgets summed (only the rank owning the injection cell
+ * sprays; the next diameter from the writer that held the largest budget), the writer's
+ * random stream of the same rank (a rank beyond the writers keeps its own stream, 7 +
+ * rank, which no writer drew from). */
+PetscErrorCode sb_spray_checkpoint_read_parts(SbSpray s, SbCheckpoint ck0) {
+  double noz[2 * SB_MAX_NOZZLES], budget[SB_MAX_NOZZLES] = {0}, best[SB_MAX_NOZZLES];
+  double ref[11];
+  SbSprayTotals sum, t;
+  PetscFunctionBegin;
+  const int nparts = sb_checkpoint_ranks(ck0);
+  memset(&sum, 0, sizeof sum);
+  for (int k = 0; k < s->nn; k++)
+    best[k] = -1;
+  s->nd = 0;
+  for (int w = 0; w < nparts; w++) {
+    SbCheckpoint ck = ck0;
+    long long n;
+    if (w > 0) PetscCall(sb_checkpoint_open_part(ck0, w, &ck));
+    PetscCall(sb_checkpoint_read_long(ck, "spray/n", &n));
+    SB_USER_CHECK(n >= 0 && n < 1000000000LL, "checkpoint %s: %lld droplet parcels",
+                  sb_checkpoint_path(ck), n);
+    SbDroplet *d;
+    double *first;
+    PetscCall(PetscMalloc2(n ? n : 1, &d, n ? n : 1, &first));
+    PetscErrorCode ierr = sb_checkpoint_read_doubles(
+        ck, "spray/droplets", (size_t)n * sizeof(SbDroplet) / sizeof(double), (double *)d);
+    if (!ierr) ierr = sb_checkpoint_read_doubles(ck, "spray/first", (size_t)n, first);
+    for (long long q = 0; !ierr && q < n; q++) {
+      if (sb_spray_owner(s, d[q].x) != s->rank) continue;
+      ierr = sb_spray_reserve(s, s->nd + 1);
+      if (ierr) break;
+      s->d[s->nd] = d[q];
+      s->first[s->nd] = first[q];
+      s->nd++;
+    }
+    PetscCall(PetscFree2(d, first));
+    if (!ierr) ierr = sb_checkpoint_read_doubles(ck, "spray/nozzles", 2 * (size_t)s->nn, noz);
+    for (int k = 0; !ierr && k < s->nn; k++) {
+      budget[k] += noz[2 * k];
+      if (noz[2 * k] > best[k]) best[k] = noz[2 * k], s->noz[k].next_d = noz[2 * k + 1];
+    }
+    if (!ierr) ierr = sb_checkpoint_read_bytes(ck, "spray/totals", sizeof t, &t);
+    if (!ierr) {
+      double *a = (double *)&sum;
+      const double *b = (const double *)&t;
+      for (int k = 0; k < SB_TOT_ND; k++)
+        a[k] += b[k];
+      long long *c = &sum.parcels_injected;
+      const long long *e = &t.parcels_injected;
+      for (int k = 0; k < SB_TOT_NL; k++)
+        c[k] += e[k];
+    }
+    if (!ierr && w == s->rank) ierr = sb_checkpoint_read_bytes(ck, "spray/rng", sizeof s->rng, &s->rng);
+    if (w > 0) PetscCall(sb_checkpoint_close(&ck));
+    PetscCall(ierr);
+  }
+  for (int k = 0; k < s->nn; k++)
+    s->noz[k].budget = s->noz[k].mine ? budget[k] : 0;
+  if (s->rank == 0)
+    s->tot = sum;
+  else
+    memset(&s->tot, 0, sizeof s->tot);
+  PetscCall(sb_checkpoint_read_doubles(ck0, "spray/reference", 11, ref));
+  s->have_ref = ref[0] != 0, s->t0 = ref[1], s->E0 = ref[2], s->air0 = ref[3];
+  s->sprayed0 = ref[4], s->lost0 = ref[5], s->evap0 = ref[6], s->g0.energy_in = ref[7];
+  s->g0.energy_out = ref[8], s->g0.vapour_source = ref[9], s->dt_last = ref[10];
+  s->nf = 0;
+  PetscFunctionReturn(0);
+}

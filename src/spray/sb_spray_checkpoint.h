@@ -8,3 +8,6 @@
 
 PetscErrorCode sb_spray_checkpoint_write(SbSpray s, SbCheckpoint ck);
 PetscErrorCode sb_spray_checkpoint_read(SbSpray s, SbCheckpoint ck);
+/* The same from a checkpoint written on another rank count (ck0: its rank-0 file, the
+ * parts opened from it): droplets by owner, totals summed onto rank 0. */
+PetscErrorCode sb_spray_checkpoint_read_parts(SbSpray s, SbCheckpoint ck0);

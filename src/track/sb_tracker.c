@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 typedef struct {
   const char *name;
@@ -643,6 +644,79 @@ PetscErrorCode sb_tracker_resume(const SbTrackerSetup *s, SbCheckpoint ck, SbTra
   if (ierr) {
     tracker_free(tr);
     PetscCall(ierr);
+  }
+  *out = tr;
+  PetscFunctionReturn(0);
+}
+
+/* ---- a checkpoint of another rank count ------------------------------------------- */
+
+/* The number of files of the run, and its times (time.end may have moved): the same in
+ * every file, as the readers check. */
+static herr_t track_header(hid_t f, int nfiles, const SbTrackerSetup *s) {
+  herr_t e = sb_track_h5_put_int64(f, "nranks", nfiles);
+  if (e >= 0) e = sb_track_h5_put_doubles(f, "time", 2, (double[]){s->t_start, s->t_end});
+  return e;
+}
+
+static PetscErrorCode track_set_nranks(const char *path, int nfiles, const SbTrackerSetup *s) {
+  PetscFunctionBegin;
+  sb_track_h5_quiet();
+  hid_t f = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
+  SB_USER_CHECK(f >= 0, "%s: cannot open the track file to continue the run", path);
+  herr_t e = track_header(f, nfiles, s);
+  if (H5Fclose(f) < 0) e = -1;
+  SB_USER_CHECK(e >= 0, "cannot write the track file %s (disk full?)", path);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_tracker_resume_parts(const SbTrackerSetup *s, SbCheckpoint ck0, int nfiles,
+                                       SbTracker *out) {
+  PetscFunctionBegin;
+  *out = NULL;
+  const int N = sb_checkpoint_ranks(ck0), M = s->nranks > 0 ? s->nranks : 1, r = s->rank;
+  /* the files so far: the writers' and any an earlier restart added */
+  const int F0 = PetscMax(N, nfiles);
+  const int F = M > N ? F0 + (M - N) : F0;
+  /* the writers beyond the new rank count: their files are completed now, by rank w % M */
+  for (int w = M; w < N; w++) {
+    if (w % M != r) continue;
+    SbCheckpoint part;
+    SbTracker tw;
+    SbTrackerSetup sw = *s;
+    sw.rank = w;
+    sw.nranks = F;
+    PetscCall(sb_checkpoint_open_part(ck0, w, &part));
+    PetscErrorCode ierr = sb_tracker_resume(&sw, part, &tw);
+    sb_checkpoint_abandon(&part);
+    PetscCall(ierr);
+    if (track_header(tw->file, F, s) < 0) tracker_free(tw), tw = NULL;
+    SB_USER_CHECK(tw, "cannot write the track file of rank %d (disk full?)", w);
+    PetscCall(sb_tracker_destroy(&tw));
+  }
+  /* files of earlier restarts that no writer of this checkpoint holds: rank 0 counts them */
+  for (int i = N; i < F0 && r == 0; i++) {
+    char path[PETSC_MAX_PATH_LEN + 32];
+    snprintf(path, sizeof path, "%s/track_%04d.h5", s->rundir, i);
+    PetscCall(track_set_nranks(path, F, s));
+  }
+  SbTrackerSetup sr = *s;
+  sr.nranks = F;
+  SbTracker tr;
+  if (r < N) {
+    SbCheckpoint part = ck0;
+    if (r > 0) PetscCall(sb_checkpoint_open_part(ck0, r, &part));
+    PetscErrorCode ierr = sb_tracker_resume(&sr, part, &tr);
+    if (r > 0) sb_checkpoint_abandon(&part);
+    PetscCall(ierr);
+    if (track_header(tr->file, F, s) < 0) {
+      tracker_free(tr);
+      SB_USER_ERROR("cannot write the track file of rank %d (disk full?)", r);
+    }
+  } else {
+    /* a rank beyond the writers: a new file after those there are */
+    sr.rank = F0 + (r - N);
+    PetscCall(sb_tracker_create(&sr, &tr));
   }
   *out = tr;
   PetscFunctionReturn(0);

@@ -104,3 +104,12 @@ void sb_tracker_window(SbTracker tr, SbTrackQuantity q, double w[2]);
 typedef struct SbCheckpoint_ *SbCheckpoint;
 PetscErrorCode sb_tracker_checkpoint_write(SbTracker tr, SbCheckpoint ck);
 PetscErrorCode sb_tracker_resume(const SbTrackerSetup *setup, SbCheckpoint ck, SbTracker *tr);
+/* The same from a checkpoint written on N ranks other than setup->nranks = M
+ * (docs/checkpoint.md): rank r < N resumes track_<r>; the files of writers w >= M are
+ * completed (their buffered rows written, their summary closed) by rank w % M; a rank
+ * r >= N starts a new file after the ones in the directory.  Every file then names the
+ * number of track files in the directory (`nranks`), which the readers check.  ck0 is
+ * the checkpoint's rank-0 file (the parts are opened from it); nfiles the track files in
+ * the directory before any rank adds one (the same on every rank). */
+PetscErrorCode sb_tracker_resume_parts(const SbTrackerSetup *setup, SbCheckpoint ck0, int nfiles,
+                                       SbTracker *tr);

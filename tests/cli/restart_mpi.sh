@@ -6,8 +6,8 @@
 # run.json "interrupted", and the restart ends equal to the uninterrupted run; one rank
 # killed (SIGKILL) in the middle of writing a checkpoint leaves the previous one, which
 # the restart takes; a bit flipped in the newest checkpoint is found by its checksum,
-# the restart names the file it skips and continues from the older one; a checkpoint of
-# 2 ranks continued on 1 is refused in one line naming the rank count.
+# the restart names the file it skips and continues from the older one (a checkpoint of
+# 2 ranks continued on 1 and on 4: restart_ranks.sh).
 source "$(dirname "$0")/lib/prelude.bash"
 same() { cmp -s "$1" "$2"; }
 # mpirun (Open MPI 4.1), on SIGTERM, waits odls_base_sigkill_timeout seconds (default 1),
@@ -87,9 +87,5 @@ mpi run "$gf3" -o "$tmp/dn" "${dem[@]}" --set 'time.end=0.01 s' 2>/dev/null
 mpi run --restart "$tmp/dn" --set 'time.end=0.02 s' 2>/dev/null; rc=$?
 check "DEM only, 2 ranks: both ranks' final checkpoints, monitors.csv and particles_final.csv equal" \
   "[ $rc -eq 0 ] && same '$tmp/d2n/checkpoint_200.h5' '$tmp/dn/checkpoint_200.h5' && same '$tmp/d2n/checkpoint_200.rank1.h5' '$tmp/dn/checkpoint_200.rank1.h5' && same '$tmp/d2n/monitors.csv' '$tmp/dn/monitors.csv' && same '$tmp/d2n/particles_final.csv' '$tmp/dn/particles_final.csv'"
-
-"$SPRAYBED" run --restart "$tmp/a" --set 'time.end=0.03 s' 2>"$tmp/m.err"; rc=$?
-check "written on 2 ranks, continued on 1: refused in one line" \
-  "[ $rc -eq 2 ] && grep -q 'error: checkpoint .*checkpoint_40.h5 was written on 2 ranks: continue it with mpirun -np 2' '$tmp/m.err'"
 
 exit $fail

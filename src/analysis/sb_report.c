@@ -10,6 +10,7 @@
 #include "core/sb_jsonread.h"
 #include "io/sb_snapshot_particles.h"
 #include "track/sb_track_h5.h"
+#include "track/sb_track_read.h"
 #include <hdf5.h>
 #include <ctype.h>
 #include <float.h>
@@ -295,6 +296,12 @@ static PetscErrorCode tracked(Report *R) {
   }
   for (int r = 0; r < nrun; r++) {
     PetscErrorCode ierr = sb_stats_compute(R->in->runs[r], &o, &s[r]);
+    /* a run without a tracker has no tracked figures; a damaged track file stops the report */
+    if (ierr && sb_track_run_present(R->in->runs[r])) {
+      free(s);
+      free(ok);
+      PetscCall(ierr);
+    }
     if (ierr) {
       missing(R, "dist-*, moments", R->names[r], "no tracked quantities: %s", sb_error_message());
       sb_error_clear();

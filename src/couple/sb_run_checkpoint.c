@@ -383,8 +383,8 @@ PetscErrorCode sb_run_checkpoint_remap_coupled(SbCheckpoint ck, SbCouple cpl, Sb
   PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
   /* the coupling's totals are sums over all ranks, the same in every part: rank 0's */
   PetscCall(sb_checkpoint_agree(PETSC_COMM_WORLD, sb_couple_checkpoint_read(cpl, ck)));
-  PetscCall(sb_checkpoint_agree(PETSC_COMM_WORLD,
-                                sb_gas_checkpoint_read_parts(sb_couple_gas(cpl), ck)));
+  PetscCall(
+      sb_checkpoint_agree(PETSC_COMM_WORLD, sb_gas_checkpoint_read_parts(sb_couple_gas(cpl), ck)));
   /* the snapshot series is rank 0's */
   PetscErrorCode ierr = 0;
   if (rank == 0) ierr = sb_snapshot_particles_checkpoint_read(snap, ck, "snapshots/particles");
@@ -406,8 +406,7 @@ PetscErrorCode sb_run_checkpoint_snapshots(SbCheckpoint ck, SbParticleSnapshot s
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode sb_run_checkpoint_tracker(const SbTrackerSetup *ts, SbCheckpoint ck,
-                                         SbTracker *tr) {
+PetscErrorCode sb_run_checkpoint_tracker(const SbTrackerSetup *ts, SbCheckpoint ck, SbTracker *tr) {
   PetscMPIInt rank;
   PetscFunctionBegin;
   if (!sb_run_checkpoint_other_ranks(ck)) {

@@ -84,8 +84,7 @@ PetscErrorCode sb_run_checkpoint_remap_coupled(SbCheckpoint ck, SbCouple cpl, Sb
 PetscErrorCode sb_run_checkpoint_snapshots(SbCheckpoint ck, SbParticleSnapshot snap);
 /* The tracker of a restart: sb_tracker_resume, or on another rank count
  * sb_tracker_resume_parts.  Collective. */
-PetscErrorCode sb_run_checkpoint_tracker(const SbTrackerSetup *ts, SbCheckpoint ck,
-                                         SbTracker *tr);
+PetscErrorCode sb_run_checkpoint_tracker(const SbTrackerSetup *ts, SbCheckpoint ck, SbTracker *tr);
 
 /* A user error unless ck was written on as many ranks as run now. */
 PetscErrorCode sb_run_checkpoint_check_ranks(SbCheckpoint ck);

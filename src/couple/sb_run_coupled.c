@@ -461,11 +461,12 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
     memset(&tb, 0, sizeof tb);
     why[0] = 0;
     ok = PETSC_TRUE;
-    PetscCall(sb_checkpoint_agree( /* a damaged file stops every rank, not rank 0 alone */
-        PETSC_COMM_WORLD, rank == 0 ? sb_track_check_run(dir, st.water_deposited,
-                                                         st.solids_deposited, 1e-9, &tb, &ok, why,
-                                                         sizeof why)
-                                    : 0));
+    PetscCall(sb_checkpoint_agree(/* a damaged file stops every rank, not rank 0 alone */
+                                  PETSC_COMM_WORLD,
+                                  rank == 0 ? sb_track_check_run(dir, st.water_deposited,
+                                                                 st.solids_deposited, 1e-9, &tb,
+                                                                 &ok, why, sizeof why)
+                                            : 0));
     PetscCallMPI(MPI_Bcast(&ok, 1, MPIU_BOOL, 0, PETSC_COMM_WORLD));
     PetscCallMPI(MPI_Bcast(why, sizeof why, MPI_CHAR, 0, PETSC_COMM_WORLD));
     PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_PLIB, "tracked events inconsistent: %s", why);

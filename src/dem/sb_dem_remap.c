@@ -55,8 +55,8 @@ typedef struct {
 } SbRemapPair;
 
 static PetscErrorCode remap_read_part(SbCheckpoint ck, SbParticles *p, long long n, long long nh,
-                                      long long oo, long long oh, SbRemapPair **pairs,
-                                      long *np, long *cap) {
+                                      long long oo, long long oh, SbRemapPair **pairs, long *np,
+                                      long *cap) {
   PetscFunctionBegin;
   const size_t un = (size_t)(n + nh), ns = un * SB_WALL_SLOTS;
   char *buf;
@@ -125,9 +125,8 @@ static PetscErrorCode remap_read_part(SbCheckpoint ck, SbParticles *p, long long
         *cap = *cap ? 2 * *cap : 4096;
         SbRemapPair *t = realloc(*pairs, (size_t)*cap * sizeof **pairs);
         if (!t) {
-          ierr = PetscError(PETSC_COMM_SELF, __LINE__, PETSC_FUNCTION_NAME, __FILE__,
-                            PETSC_ERR_MEM, PETSC_ERROR_INITIAL, "out of memory for %ld pairs",
-                            *cap);
+          ierr = PetscError(PETSC_COMM_SELF, __LINE__, PETSC_FUNCTION_NAME, __FILE__, PETSC_ERR_MEM,
+                            PETSC_ERROR_INITIAL, "out of memory for %ld pairs", *cap);
           break;
         }
         *pairs = t;

@@ -267,8 +267,8 @@ static size_t sb_gas_box_cells(const SbGasBox *b) {
 
 /* The cells of `dst` that `own` holds, copied from `src` (laid out over box sb, dof values
  * per cell, i fastest) into `out` (laid out over dst). */
-static void sb_gas_box_copy(const double *src, const SbGasBox *sb, const SbGasBox *own,
-                            double *out, const SbGasBox *dst, PetscInt dof) {
+static void sb_gas_box_copy(const double *src, const SbGasBox *sb, const SbGasBox *own, double *out,
+                            const SbGasBox *dst, PetscInt dof) {
   PetscInt lo[3], hi[3];
   for (int d = 0; d < 3; d++) {
     lo[d] = PetscMax(own->s[d], dst->s[d]);

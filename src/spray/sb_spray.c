@@ -1138,7 +1138,8 @@ PetscErrorCode sb_spray_checkpoint_read_parts(SbSpray s, SbCheckpoint ck0) {
       for (int k = 0; k < SB_TOT_NL; k++)
         c[k] += e[k];
     }
-    if (!ierr && w == s->rank) ierr = sb_checkpoint_read_bytes(ck, "spray/rng", sizeof s->rng, &s->rng);
+    if (!ierr && w == s->rank)
+      ierr = sb_checkpoint_read_bytes(ck, "spray/rng", sizeof s->rng, &s->rng);
     if (w > 0) PetscCall(sb_checkpoint_close(&ck));
     PetscCall(ierr);
   }

@@ -1,4 +1,5 @@
 #include "track/sb_track_h5.h"
+#include "io/sb_checkpoint.h"
 #include "track/sb_tracker.h"
 #include <stddef.h>
 #include <string.h>
@@ -297,4 +298,11 @@ herr_t sb_track_h5_put_strings(hid_t obj, const char *name, int n, const char *c
   if (e >= 0) e = put(obj, name, t, (hsize_t)n, s);
   H5Tclose(t);
   return e;
+}
+
+uint64_t sb_track_h5_rows_sum(const unsigned char *rows, size_t size, uint64_t first, size_t n) {
+  uint64_t sum = 0;
+  for (size_t k = 0; k < n; k++)
+    sum += sb_checkpoint_checksum(rows + k * size, size) * (2 * (first + k) + 1);
+  return sum;
 }

@@ -66,6 +66,11 @@ void sb_track_h5_quiet(void);
 herr_t sb_track_h5_put_doubles(hid_t obj, const char *name, int n, const double *v);
 herr_t sb_track_h5_get_doubles(hid_t obj, const char *name, int n, double *v);
 herr_t sb_track_h5_put_int64(hid_t obj, const char *name, long long v);
+/* The checksum of a table's rows (attribute "sum" of the impacts and dry-outs tables,
+ * docs/tracking.md): the sum over rows k of checksum(row k) * (2 k + 1), mod 2^64, so
+ * that the rows can be summed in any chunks and a change of any one row always changes
+ * it.  n rows of `size` bytes, the first of which is row `first`. */
+uint64_t sb_track_h5_rows_sum(const unsigned char *rows, size_t size, uint64_t first, size_t n);
 herr_t sb_track_h5_get_int64(hid_t obj, const char *name, long long *v);
 herr_t sb_track_h5_put_string(hid_t obj, const char *name, const char *s);
 herr_t sb_track_h5_get_string(hid_t obj, const char *name, char *buf, size_t n);

@@ -157,6 +157,16 @@ static PetscErrorCode run_fill(SbTrackRun run, const char *rundir) {
   PetscFunctionReturn(0);
 }
 
+PetscBool sb_track_run_present(const char *rundir) {
+  DIR *d = opendir(rundir);
+  struct dirent *e;
+  PetscBool found = PETSC_FALSE;
+  while (d && !found && (e = readdir(d)))
+    if (is_track_name(e->d_name)) found = PETSC_TRUE;
+  if (d) closedir(d);
+  return found;
+}
+
 PetscErrorCode sb_track_run_open(const char *rundir, SbTrackRun *out) {
   PetscFunctionBegin;
   *out = NULL;
@@ -385,6 +395,12 @@ static PetscErrorCode read_table(SbTrackRun run, const char *name, size_t size, 
       bad = ft < 0 || H5Tequal(ft, rtype2) <= 0;
       if (ft >= 0) H5Tclose(ft);
     }
+    /* the rows' checksum (complete version-2 files that carry one: a file still being
+     * written may hold rows its sum does not count yet) */
+    long long want = 0;
+    int check = v2 && f->complete && d >= 0 && H5Aexists(d, "sum") > 0 &&
+                sb_track_h5_get_int64(d, "sum", &want) >= 0;
+    uint64_t sum = 0;
     for (hsize_t start = 0; start < n && !bad && !ierr; start += SB_TRACK_READ_CHUNK) {
       hsize_t count = PetscMin((hsize_t)SB_TRACK_READ_CHUNK, n - start);
       hid_t mspace = H5Screate_simple(1, &count, NULL);
@@ -393,6 +409,7 @@ static PetscErrorCode read_table(SbTrackRun run, const char *name, size_t size, 
           H5Sselect_hyperslab(fspace, H5S_SELECT_SET, &start, NULL, &count, NULL) < 0 ||
           H5Dread(d, v2 ? rtype2 : mtype1, mspace, fspace, H5P_DEFAULT, v2 ? (void *)raw : buf) < 0;
       if (mspace >= 0) H5Sclose(mspace);
+      if (!bad && check) sum += sb_track_h5_rows_sum(raw, rsize2, start, (size_t)count);
       if (!bad && v2)
         for (hsize_t k = 0; k < count; k++)
           unpack(raw + k * rsize2, buf + k * size);
@@ -400,6 +417,13 @@ static PetscErrorCode read_table(SbTrackRun run, const char *name, size_t size, 
     }
     if (fspace >= 0) H5Sclose(fspace);
     if (d >= 0) H5Dclose(d);
+    if (!bad && !ierr && check && sum != (uint64_t)want) {
+      free(buf);
+      free(raw);
+      SB_USER_ERROR("%s: table '%s' does not match its checksum: the track file is damaged; "
+                    "rerun the case or remove the file",
+                    f->path, name);
+    }
     if (bad && !ierr) {
       free(buf);
       free(raw);

@@ -17,6 +17,8 @@ typedef PetscErrorCode (*SbOpenFilmFn)(void *ctx, const SbOpenFilm *f, size_t n)
 /* Opens every track_*.h5 of the directory (a user error when there is none). */
 PetscErrorCode sb_track_run_open(const char *rundir, SbTrackRun *run);
 PetscErrorCode sb_track_run_close(SbTrackRun *run);
+/* Whether the directory holds any track_*.h5 (a run with a tracker). */
+PetscBool sb_track_run_present(const char *rundir);
 int sb_track_run_nfiles(SbTrackRun run);
 const char *sb_track_run_file(SbTrackRun run, int i);
 /* 1 when every file was closed by its tracker (summary present). */

@@ -15,6 +15,8 @@ typedef struct {
   size_t size, nbuf, cap;
   char *buf;
   hsize_t nfile;
+  uint64_t sum; /* of the rows in the file (attribute "sum", sb_track_h5_rows_sum) */
+  int nosum;    /* resumed from a checkpoint that did not keep the sum: none written */
 } SbTable;
 
 /* What is written, and the totals of every event (kept into the checkpoint). */
@@ -114,6 +116,8 @@ static herr_t table_describe(SbTracker tr, SbTable *tb) {
   double rec[2] = {imp ? tr->rec.imp0 : tr->rec.dry0, tr->rec.t_end};
   if (e >= 0) e = sb_track_h5_put_doubles(tb->dset, "recorded", 2, rec);
   if (e >= 0 && imp) e = sb_track_h5_put_int64(tb->dset, "stride", (long long)tr->rec.stride);
+  if (e >= 0 && !tb->nosum) e = sb_track_h5_put_int64(tb->dset, "sum", (long long)tb->sum);
+  if (e >= 0 && tb->nosum && H5Aexists(tb->dset, "sum") > 0) e = H5Adelete(tb->dset, "sum");
   return e;
 }
 
@@ -131,6 +135,8 @@ static PetscErrorCode table_flush(SbTracker tr, SbTable *tb) {
   if (mspace >= 0) H5Sclose(mspace);
   if (fspace >= 0) H5Sclose(fspace);
   SB_H5W(tr, e);
+  tb->sum += sb_track_h5_rows_sum((const unsigned char *)tb->buf, tb->size, tb->nfile, tb->nbuf);
+  if (!tb->nosum) SB_H5W(tr, sb_track_h5_put_int64(tb->dset, "sum", (long long)tb->sum));
   tb->nfile = n;
   tb->nbuf = 0;
   /* the file on disk stays readable up to this append if the run dies */
@@ -490,6 +496,8 @@ PetscErrorCode sb_tracker_checkpoint_write(SbTracker tr, SbCheckpoint ck) {
   PetscCall(ierr);
   int64_t cnt[4] = {(int64_t)tr->imp.nfile, (int64_t)tr->dry.nfile, tr->wettings, tr->open_films};
   PetscCall(sb_checkpoint_write_int64(ck, "track/counters", 4, cnt));
+  int64_t sums[2] = {(int64_t)tr->imp.sum, (int64_t)tr->dry.sum};
+  PetscCall(sb_checkpoint_write_int64(ck, "track/sums", 2, sums));
   const SbTrackRecord *r = &tr->rec;
   double rec[11] = {r->imp0,         r->dry0,          r->stride,       r->water[0],
                     r->water[1],     r->solids[0],     r->solids[1],    r->water_rec[0],
@@ -616,6 +624,13 @@ static PetscErrorCode tracker_resume(SbTracker tr, const SbTrackerSetup *s, SbCh
       table_reopen(tr, &tr->imp, SB_TRACK_IMPACTS, it, si, (size_t)o->buffer, (hsize_t)cnt[0]));
   PetscCall(
       table_reopen(tr, &tr->dry, SB_TRACK_DRYOUTS, dt, sd, (size_t)o->buffer, (hsize_t)cnt[1]));
+  /* the rows' checksums up to the checkpoint's rows */
+  if (sb_checkpoint_has(ck, "track/sums")) {
+    int64_t sums[2];
+    PetscCall(sb_checkpoint_read_int64(ck, "track/sums", 2, sums));
+    tr->imp.sum = (uint64_t)sums[0], tr->dry.sum = (uint64_t)sums[1];
+  } else
+    tr->imp.nosum = tr->dry.nosum = 1;
   SB_H5W(tr, table_describe(tr, &tr->imp)); /* time.end may have moved */
   SB_H5W(tr, table_describe(tr, &tr->dry));
   size_t bi, bd;

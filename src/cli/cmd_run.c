@@ -131,9 +131,17 @@ PetscErrorCode sb_cmd_run(int argc, char **argv) {
   else
     err = sb_run_dem(&s, sb_rundir_path(rd), rs, &res);
   if (err) {
-    PetscCall(sb_rundir_finish(rd, "failed", sb_error_message()));
+    /* the run's own error is the line to print, even when run.json cannot be updated (a
+     * full disk): say so in the same line */
+    char msg[2048], fmsg[2048] = "";
+    snprintf(msg, sizeof msg, "%s", sb_error_message());
+    PetscErrorCode fe = sb_rundir_finish(rd, "failed", msg);
+    if (fe) snprintf(fmsg, sizeof fmsg, "%s", sb_error_message());
     PetscCall(sb_rundir_destroy(&rd));
     PetscCall(sb_case_destroy(&c));
+    PetscCheck(!fe, PETSC_COMM_SELF, err,
+               "%s; and run.json could not be updated (%s): it still says \"running\"", msg, fmsg);
+    PetscCheck(!strcmp(msg, sb_error_message()), PETSC_COMM_SELF, err, "%s", msg);
     PetscCall(err);
   }
   int sig = s.gas.enabled ? cres.interrupted : res.interrupted;

@@ -294,7 +294,18 @@ static PetscErrorCode sb_rundir_write_json(SbRunDir rd, const char *status, cons
   sb_json_end_object(j);
   PetscCall(sb_json_destroy(&j));
   fclose(f);
-  PetscErrorCode ierr = sb_file_write_atomic(sb_rundir_file(rd, "run.json"), text, len);
+  const char *path = sb_rundir_file(rd, "run.json");
+  PetscErrorCode ierr = sb_file_write_atomic(path, text, len);
+  if (ierr) {
+    /* A full disk: no block for the new file.  run.json is small; rewritten in place it
+     * fits the block it already has (not atomic, but better than a stale "running"). */
+    int fd = open(path, O_WRONLY);
+    int bad = fd < 0;
+    if (!bad) bad = pwrite(fd, text, len, 0) != (ssize_t)len || ftruncate(fd, (off_t)len);
+    if (!bad) bad = fsync(fd) != 0;
+    if (fd >= 0 && close(fd)) bad = 1;
+    if (!bad) ierr = 0;
+  }
   free(text);
   PetscCall(ierr);
   PetscFunctionReturn(0);

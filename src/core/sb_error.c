@@ -13,8 +13,23 @@ static PetscErrorCode sb_error_handler(MPI_Comm comm, int line, const char *fun,
                                        PetscErrorCode n, PetscErrorType p, const char *mess,
                                        void *ctx) {
   if (p == PETSC_ERROR_INITIAL) {
-    sb_err_code = n;
     snprintf(sb_err_msg, sizeof sb_err_msg, "%s", mess ? mess : "");
+    /* PETSc's allocators (PetscMallocAlign, PetscReallocAlign, PetscTrMalloc...): the
+     * code of this PETSc build is not always PETSC_ERR_MEM (3.18: 4865) */
+    if (fun && (!strncmp(fun, "PetscMalloc", 11) || !strncmp(fun, "PetscRealloc", 12) ||
+                !strncmp(fun, "PetscTrMalloc", 13) || !strncmp(fun, "PetscTrRealloc", 14)))
+      n = PETSC_ERR_MEM;
+    sb_err_code = n;
+    if (n == PETSC_ERR_MEM)
+      /* the machine's limit, not a bug: what to reduce (docs/cluster.md, "Memory") */
+      snprintf(sb_err_msg, sizeof sb_err_msg,
+               "out of memory (an allocation in %s failed): the case needs more memory "
+               "than this process may use (ulimit -v, the node's memory); make it smaller "
+               "(bed.mass, a coarser gas.cell_size), or run it on more ranks or on a node with "
+               "more memory (about 60 MB a rank plus 2 kB a parcel, docs/cluster.md)",
+               mess && *mess ? mess
+               : fun         ? fun
+                             : "?");
     snprintf(sb_err_where, sizeof sb_err_where, "%s() at %s:%d", fun ? fun : "?", file ? file : "?",
              line);
   }
@@ -47,8 +62,10 @@ int sb_error_report(PetscErrorCode ierr) {
     if (rank == 0) fprintf(stderr, "spraybed: error: %s\n", sb_err_msg);
     return 2;
   }
-  if (ierr == PETSC_ERR_FILE_WRITE || sb_err_code == PETSC_ERR_FILE_WRITE) {
-    /* the environment (disk full, no permission), not a bug: one line, on the rank it hit */
+  if (ierr == PETSC_ERR_MEM || sb_err_code == PETSC_ERR_MEM || ierr == PETSC_ERR_FILE_WRITE ||
+      sb_err_code == PETSC_ERR_FILE_WRITE) {
+    /* the environment (disk full, no permission, out of memory), not a bug: one line, on
+     * the rank it hit */
     fprintf(stderr, "spraybed: error: %s\n", sb_err_msg);
     return 2;
   }

@@ -653,8 +653,16 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
   PetscCall(SB_EV_END(SB_EV_GAS_PSOLVE));
   KSPConvergedReason reason;
   PetscCall(KSPGetConvergedReason(g->ksp, &reason));
-  PetscCheck(reason >= 0, gr->comm, PETSC_ERR_NOT_CONVERGED,
-             "gas pressure solve diverged (%s) at t = %g s", KSPConvergedReasons[reason], g->time);
+  if (reason < 0) {
+    PetscInt its;
+    PetscCall(KSPGetIterationNumber(g->ksp, &its));
+    /* the same on every rank (the solve is collective): a user error, said once */
+    SB_USER_ERROR("t = %g s: the gas pressure solve did not converge (%s after %" PetscInt_FMT
+                  " iterations): the gas state became unphysical (temperatures or densities far "
+                  "from the case's: check the bed, inlet and spray temperatures) or gas.timestep "
+                  "= %g s is too long for it; reduce gas.timestep",
+                  g->time, KSPConvergedReasons[reason], its, dt);
+  }
   PetscCall(KSPGetIterationNumber(g->ksp, &g->mon.ksp_its));
   if (rebuild) {
     g->pc_age = 0, g->pc_its0 = g->mon.ksp_its;

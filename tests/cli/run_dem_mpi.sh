@@ -7,7 +7,7 @@
 # start equal (t = 0: the same bed) and the runs end in the same state to round-off grown by
 # 500 steps of chaos (kinetic energy within 5 %, bed height within 1 %; the trajectories to
 # round-off are tests/physics/dem_parallel.c); checkpoints are serial: none on 2 ranks (a
-# warning where asked for), --restart on 2 ranks refused; the guards and a blow-up stop
+# warning where asked for), a 1-rank checkpoint continued on 2 ranks; the guards and a blow-up stop
 # every rank with one line.
 source "$(dirname "$0")/lib/prelude.bash"
 case="$SRC/cases/gf3/gf3-ref.cfg"
@@ -24,15 +24,16 @@ mpirun --oversubscribe -np 4 "$SPRAYBED" run "$case" -o "$tmp/r4" "${sets[@]}" -
 check "4 ranks (-dem_processors 2,1,2) exit 0" "[ $rc -eq 0 ] && grep -q '\"ranks\": 4' '$tmp/r4/run.json'"
 check "4 ranks: every rank holds parcels, no warning" "grep -q 'decomposed over 4 ranks: [1-9]' '$tmp/err4' && ! grep -q 'dem_processors' '$tmp/err4'"
 # checkpoints on 2 ranks (docs/checkpoint.md): one part per rank; a 1-rank checkpoint is
-# not continued on 2 ranks
+# continued on 2 ranks (another rank count: redistributed)
 check "2 ranks: a checkpoint at the end, one file per rank" "ls '$tmp/r2' | grep -q '^checkpoint_[0-9]*.h5\$' && ls '$tmp/r2' | grep -q '^checkpoint_[0-9]*.rank1.h5\$'"
 mpirun --oversubscribe -np 2 "$SPRAYBED" run "$case" -o "$tmp/c2" "${sets[@]}" --set 'time.end=0.005 s' \
   --set 'time.checkpoint_interval=0.002 s' 2>"$tmp/errc"; rc=$?
 check "2 ranks with time.checkpoint_interval: finishes, no warning, checkpoints of both ranks" \
   "[ $rc -eq 0 ] && ! grep -q 'warning: checkpoints' '$tmp/errc' && [ \$(ls '$tmp/c2' | grep -c '^checkpoint_[0-9]*.rank1.h5\$') -eq 2 ]"
-mpirun --oversubscribe -np 2 "$SPRAYBED" run --restart "$tmp/r1" 2>"$tmp/errr"; rc=$?
-check "--restart of a 1-rank checkpoint on 2 ranks refused with one line" \
-  "[ $rc -eq 2 ] && [ \$(grep -c 'error:' '$tmp/errr') -eq 1 ] && grep -q 'was written on 1 rank: continue it' '$tmp/errr'"
+cp -r "$tmp/r1" "$tmp/r1c"
+mpirun --oversubscribe -np 2 "$SPRAYBED" run --restart "$tmp/r1c" --set 'time.end=0.052 s' 2>"$tmp/errr"; rc=$?
+check "--restart of a 1-rank checkpoint on 2 ranks continues it, redistributed (restart_ranks_dem.sh)" \
+  "[ $rc -eq 0 ] && ! grep -q 'error:' '$tmp/errr' && grep -q 'was written on 1 rank, this run has 2' '$tmp/errr' && grep -q '\"status\": \"finished\"' '$tmp/r1c/run.json'"
 # guards on several ranks stop every rank with one line (timeout: a rank left waiting hangs)
 timeout 300 mpirun --oversubscribe -np 2 "$SPRAYBED" run "$case" -o "$tmp/g1" "${sets[@]}" --set 'time.max_overlap=1e-4' \
   --set 'time.end=0.01 s' --set 'time.monitor_interval=0.002 s' 2>"$tmp/errg1" >/dev/null; rc=$?

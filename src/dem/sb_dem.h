@@ -177,3 +177,7 @@ PetscErrorCode sb_dem_particles_resize(SbDem dem, int n);
  * and counters under "dem/".  Read checks the walls and parameters of the run match. */
 PetscErrorCode sb_dem_checkpoint_write(SbDem dem, SbCheckpoint ck);
 PetscErrorCode sb_dem_checkpoint_read(SbDem dem, SbCheckpoint ck);
+/* One checkpointed field of the table (dataset "dem/<name>", n particles) into dst (n
+ * times its bytes per particle); a checkpoint without it is a user error naming it. */
+PetscErrorCode sb_dem_checkpoint_read_field(SbCheckpoint ck, const SbFieldEntry *e, size_t n,
+                                            void *dst);

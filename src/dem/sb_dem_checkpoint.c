@@ -45,8 +45,35 @@ static PetscErrorCode fields_write(SbCheckpoint ck, const SbParticles *p, size_t
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode fields_read(SbCheckpoint ck, SbParticles *p, size_t n) {
+PetscErrorCode sb_dem_checkpoint_read_field(SbCheckpoint ck, const SbFieldEntry *e, size_t n,
+                                            void *dst) {
   char name[64];
+  PetscFunctionBegin;
+  const size_t m = n * (size_t)e->width;
+  snprintf(name, sizeof name, "dem/%s", e->name);
+  SB_USER_CHECK(sb_checkpoint_has(ck, name),
+                "checkpoint %s has no particle field %s (%s, dataset %s) that this run "
+                "needs: it was written by a run without it; restart with the run's own case "
+                "and version",
+                sb_checkpoint_path(ck), e->name, e->description, name);
+  switch (e->type) {
+  case SB_FIELD_DOUBLE:
+    PetscCall(sb_checkpoint_read_doubles(ck, name, m, dst));
+    break;
+  case SB_FIELD_INT:
+    PetscCall(sb_checkpoint_read_ints(ck, name, m, dst));
+    break;
+  case SB_FIELD_INT64:
+    PetscCall(sb_checkpoint_read_int64(ck, name, m, dst));
+    break;
+  case SB_FIELD_STRUCT:
+    PetscCall(e->read(ck, name, m, dst));
+    break;
+  }
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode fields_read(SbCheckpoint ck, SbParticles *p, size_t n) {
   PetscFunctionBegin;
   for (int k = 0; k < p->nfield; k++) {
     const SbFieldEntry *e = &p->field[k];
@@ -54,27 +81,7 @@ static PetscErrorCode fields_read(SbCheckpoint ck, SbParticles *p, size_t n) {
       sb_particles_field_default(p, k, 0, (int)n);
       continue;
     }
-    const size_t m = n * (size_t)e->width;
-    snprintf(name, sizeof name, "dem/%s", e->name);
-    SB_USER_CHECK(sb_checkpoint_has(ck, name),
-                  "checkpoint %s has no particle field %s (%s, dataset %s) that this run "
-                  "needs: it was written by a run without it; restart with the run's own case "
-                  "and version",
-                  sb_checkpoint_path(ck), e->name, e->description, name);
-    switch (e->type) {
-    case SB_FIELD_DOUBLE:
-      PetscCall(sb_checkpoint_read_doubles(ck, name, m, e->data));
-      break;
-    case SB_FIELD_INT:
-      PetscCall(sb_checkpoint_read_ints(ck, name, m, e->data));
-      break;
-    case SB_FIELD_INT64:
-      PetscCall(sb_checkpoint_read_int64(ck, name, m, e->data));
-      break;
-    case SB_FIELD_STRUCT:
-      PetscCall(e->read(ck, name, m, e->data));
-      break;
-    }
+    PetscCall(sb_dem_checkpoint_read_field(ck, e, n, e->data));
   }
   PetscFunctionReturn(0);
 }

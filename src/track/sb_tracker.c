@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 typedef struct {
   const char *name;
@@ -14,6 +15,8 @@ typedef struct {
   size_t size, nbuf, cap;
   char *buf;
   hsize_t nfile;
+  uint64_t sum; /* of the rows in the file (attribute "sum", sb_track_h5_rows_sum) */
+  int nosum;    /* resumed from a checkpoint that did not keep the sum: none written */
 } SbTable;
 
 /* What is written, and the totals of every event (kept into the checkpoint). */
@@ -113,6 +116,8 @@ static herr_t table_describe(SbTracker tr, SbTable *tb) {
   double rec[2] = {imp ? tr->rec.imp0 : tr->rec.dry0, tr->rec.t_end};
   if (e >= 0) e = sb_track_h5_put_doubles(tb->dset, "recorded", 2, rec);
   if (e >= 0 && imp) e = sb_track_h5_put_int64(tb->dset, "stride", (long long)tr->rec.stride);
+  if (e >= 0 && !tb->nosum) e = sb_track_h5_put_int64(tb->dset, "sum", (long long)tb->sum);
+  if (e >= 0 && tb->nosum && H5Aexists(tb->dset, "sum") > 0) e = H5Adelete(tb->dset, "sum");
   return e;
 }
 
@@ -130,6 +135,8 @@ static PetscErrorCode table_flush(SbTracker tr, SbTable *tb) {
   if (mspace >= 0) H5Sclose(mspace);
   if (fspace >= 0) H5Sclose(fspace);
   SB_H5W(tr, e);
+  tb->sum += sb_track_h5_rows_sum((const unsigned char *)tb->buf, tb->size, tb->nfile, tb->nbuf);
+  if (!tb->nosum) SB_H5W(tr, sb_track_h5_put_int64(tb->dset, "sum", (long long)tb->sum));
   tb->nfile = n;
   tb->nbuf = 0;
   /* the file on disk stays readable up to this append if the run dies */
@@ -489,6 +496,8 @@ PetscErrorCode sb_tracker_checkpoint_write(SbTracker tr, SbCheckpoint ck) {
   PetscCall(ierr);
   int64_t cnt[4] = {(int64_t)tr->imp.nfile, (int64_t)tr->dry.nfile, tr->wettings, tr->open_films};
   PetscCall(sb_checkpoint_write_int64(ck, "track/counters", 4, cnt));
+  int64_t sums[2] = {(int64_t)tr->imp.sum, (int64_t)tr->dry.sum};
+  PetscCall(sb_checkpoint_write_int64(ck, "track/sums", 2, sums));
   const SbTrackRecord *r = &tr->rec;
   double rec[11] = {r->imp0,         r->dry0,          r->stride,       r->water[0],
                     r->water[1],     r->solids[0],     r->solids[1],    r->water_rec[0],
@@ -615,6 +624,13 @@ static PetscErrorCode tracker_resume(SbTracker tr, const SbTrackerSetup *s, SbCh
       table_reopen(tr, &tr->imp, SB_TRACK_IMPACTS, it, si, (size_t)o->buffer, (hsize_t)cnt[0]));
   PetscCall(
       table_reopen(tr, &tr->dry, SB_TRACK_DRYOUTS, dt, sd, (size_t)o->buffer, (hsize_t)cnt[1]));
+  /* the rows' checksums up to the checkpoint's rows */
+  if (sb_checkpoint_has(ck, "track/sums")) {
+    int64_t sums[2];
+    PetscCall(sb_checkpoint_read_int64(ck, "track/sums", 2, sums));
+    tr->imp.sum = (uint64_t)sums[0], tr->dry.sum = (uint64_t)sums[1];
+  } else
+    tr->imp.nosum = tr->dry.nosum = 1;
   SB_H5W(tr, table_describe(tr, &tr->imp)); /* time.end may have moved */
   SB_H5W(tr, table_describe(tr, &tr->dry));
   size_t bi, bd;
@@ -643,6 +659,79 @@ PetscErrorCode sb_tracker_resume(const SbTrackerSetup *s, SbCheckpoint ck, SbTra
   if (ierr) {
     tracker_free(tr);
     PetscCall(ierr);
+  }
+  *out = tr;
+  PetscFunctionReturn(0);
+}
+
+/* ---- a checkpoint of another rank count ------------------------------------------- */
+
+/* The number of files of the run, and its times (time.end may have moved): the same in
+ * every file, as the readers check. */
+static herr_t track_header(hid_t f, int nfiles, const SbTrackerSetup *s) {
+  herr_t e = sb_track_h5_put_int64(f, "nranks", nfiles);
+  if (e >= 0) e = sb_track_h5_put_doubles(f, "time", 2, (double[]){s->t_start, s->t_end});
+  return e;
+}
+
+static PetscErrorCode track_set_nranks(const char *path, int nfiles, const SbTrackerSetup *s) {
+  PetscFunctionBegin;
+  sb_track_h5_quiet();
+  hid_t f = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
+  SB_USER_CHECK(f >= 0, "%s: cannot open the track file to continue the run", path);
+  herr_t e = track_header(f, nfiles, s);
+  if (H5Fclose(f) < 0) e = -1;
+  SB_USER_CHECK(e >= 0, "cannot write the track file %s (disk full?)", path);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_tracker_resume_parts(const SbTrackerSetup *s, SbCheckpoint ck0, int nfiles,
+                                       SbTracker *out) {
+  PetscFunctionBegin;
+  *out = NULL;
+  const int N = sb_checkpoint_ranks(ck0), M = s->nranks > 0 ? s->nranks : 1, r = s->rank;
+  /* the files so far: the writers' and any an earlier restart added */
+  const int F0 = PetscMax(N, nfiles);
+  const int F = M > N ? F0 + (M - N) : F0;
+  /* the writers beyond the new rank count: their files are completed now, by rank w % M */
+  for (int w = M; w < N; w++) {
+    if (w % M != r) continue;
+    SbCheckpoint part;
+    SbTracker tw;
+    SbTrackerSetup sw = *s;
+    sw.rank = w;
+    sw.nranks = F;
+    PetscCall(sb_checkpoint_open_part(ck0, w, &part));
+    PetscErrorCode ierr = sb_tracker_resume(&sw, part, &tw);
+    sb_checkpoint_abandon(&part);
+    PetscCall(ierr);
+    if (track_header(tw->file, F, s) < 0) tracker_free(tw), tw = NULL;
+    SB_USER_CHECK(tw, "cannot write the track file of rank %d (disk full?)", w);
+    PetscCall(sb_tracker_destroy(&tw));
+  }
+  /* files of earlier restarts that no writer of this checkpoint holds: rank 0 counts them */
+  for (int i = N; i < F0 && r == 0; i++) {
+    char path[PETSC_MAX_PATH_LEN + 32];
+    snprintf(path, sizeof path, "%s/track_%04d.h5", s->rundir, i);
+    PetscCall(track_set_nranks(path, F, s));
+  }
+  SbTrackerSetup sr = *s;
+  sr.nranks = F;
+  SbTracker tr;
+  if (r < N) {
+    SbCheckpoint part = ck0;
+    if (r > 0) PetscCall(sb_checkpoint_open_part(ck0, r, &part));
+    PetscErrorCode ierr = sb_tracker_resume(&sr, part, &tr);
+    if (r > 0) sb_checkpoint_abandon(&part);
+    PetscCall(ierr);
+    if (track_header(tr->file, F, s) < 0) {
+      tracker_free(tr);
+      SB_USER_ERROR("cannot write the track file of rank %d (disk full?)", r);
+    }
+  } else {
+    /* a rank beyond the writers: a new file after those there are */
+    sr.rank = F0 + (r - N);
+    PetscCall(sb_tracker_create(&sr, &tr));
   }
   *out = tr;
   PetscFunctionReturn(0);

@@ -304,15 +304,16 @@ static PetscErrorCode sb_couple_heat(SbCouple c) {
 PetscErrorCode sb_couple_create(SbGas gas, SbDem dem, const SbCoupleConfig *cfg, SbCouple *out) {
   SbCouple c;
   PetscFunctionBegin;
+  /* the checks before anything is allocated: a refused configuration leaks nothing */
+  PetscCheck(cfg->drag, PETSC_COMM_SELF, PETSC_ERR_ARG_NULL, "no drag law");
+  PetscCheck(cfg->substeps >= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "substeps %d < 1",
+             cfg->substeps);
   PetscCall(sb_events_register());
   PetscCall(PetscNew(&c));
   c->gas = gas;
   c->dem = dem;
   c->grid = sb_gas_grid(gas);
   c->cfg = *cfg;
-  PetscCheck(cfg->drag, PETSC_COMM_SELF, PETSC_ERR_ARG_NULL, "no drag law");
-  PetscCheck(cfg->substeps >= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "substeps %d < 1",
-             cfg->substeps);
   for (int q = 0; q < F_N; q++)
     PetscCall(DMCreateLocalVector(c->grid->da, &c->f[q]));
   PetscCall(DMCreateGlobalVector(c->grid->da, &c->tmp));

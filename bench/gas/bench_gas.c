@@ -9,6 +9,7 @@
  * cost what it costs in a run.  Prints cell-steps per second (gas cells x steps / wall
  * time of sb_gas_step, after 5 warm-up steps) and the share of the pressure solve.
  */
+#include "closure/sb_closure.h"
 #include "core/sb_case.h"
 #include "core/sb_error.h"
 #include "gas/sb_gas.h"
@@ -56,7 +57,7 @@ int main(int argc, char **argv) {
   PetscCall(sb_case_load(path, &c));
   PetscCall(sb_apparatus_read(c, &app));
   PetscCall(sb_gas_read_options(c, &o));
-  sb_gas_config_from_options(&o, &cfg);
+  sb_gas_config_from_options(&o, SB_GRAVITY, &cfg);
   PetscCall(sb_grid_create(PETSC_COMM_WORLD, &app, o.cell_size, &grid));
   double s0[3] = {0, 0, 0}, s1[3] = {0, 0.03, 0};
   PetscCall(sb_grid_add_solid_cylinder(grid, s0, s1, 0.01));

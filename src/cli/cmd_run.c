@@ -3,9 +3,8 @@
 #include "core/sb_case.h"
 #include "core/sb_error.h"
 #include "core/sb_log.h"
-#include "couple/sb_run_coupled.h"
+#include "couple/sb_run.h"
 #include "couple/sb_run_checkpoint.h"
-#include "couple/sb_run_dem.h"
 #include "couple/sb_setup.h"
 #include "io/sb_rundir.h"
 #include <signal.h>
@@ -123,27 +122,21 @@ PetscErrorCode sb_cmd_run(int argc, char **argv) {
     PetscCall(sb_case_write(c, sb_rundir_file(rd, "restart.cfg"),
                             "the case as run (with its --set overrides): spraybed run --restart "
                             "reads it"));
-  SbRunDemResult res;
-  SbRunCoupledResult cres;
-  PetscBool rs = restart ? PETSC_TRUE : PETSC_FALSE;
-  if (s.gas.enabled)
-    err = sb_run_coupled(&s, sb_rundir_path(rd), rs, &cres);
-  else
-    err = sb_run_dem(&s, sb_rundir_path(rd), rs, &res);
+  SbRunResult res;
+  err = sb_run(&s, sb_rundir_path(rd), restart ? PETSC_TRUE : PETSC_FALSE, &res);
   if (err) {
     PetscCall(sb_rundir_finish(rd, "failed", sb_error_message()));
     PetscCall(sb_rundir_destroy(&rd));
     PetscCall(sb_case_destroy(&c));
     PetscCall(err);
   }
-  int sig = s.gas.enabled ? cres.interrupted : res.interrupted;
+  int sig = res.interrupted;
   if (sig) {
     char why[PETSC_MAX_PATH_LEN + 200];
     snprintf(why, sizeof why,
              "interrupted by %s at t = %g s; checkpoint_%lld.h5 written; continue with spraybed "
              "run --restart %s",
-             sb_run_signal_name(sig), s.gas.enabled ? cres.t_end : res.t_end,
-             s.gas.enabled ? cres.checkpoint : res.checkpoint, sb_rundir_path(rd));
+             sb_run_signal_name(sig), res.t_end, res.checkpoint, sb_rundir_path(rd));
     PetscCall(sb_rundir_finish(rd, "interrupted", why));
     PetscCall(sb_rundir_destroy(&rd));
     PetscCall(sb_case_destroy(&c));
@@ -151,19 +144,19 @@ PetscErrorCode sb_cmd_run(int argc, char **argv) {
   }
   PetscCall(sb_rundir_finish(rd, "finished", NULL));
   if (s.gas.enabled) {
-    double ns = cres.steps_run > 0 ? (double)cres.steps_run : 1;
+    double ns = res.steps_run > 0 ? (double)res.steps_run : 1;
     sb_info("finished %g s simulated in %.1f s: %lld parcels, %lld gas cells, %lld steps of "
             "%.3g ms (DEM %.3g, coupling %.3g, gas %.3g); bed dp %.4g Pa, mean T_p %.2f K, in %s",
-            cres.t_end, cres.wall, cres.parcels, cres.cells, cres.steps,
-            1e3 * (cres.t_dem + cres.t_couple + cres.t_gas) / ns, 1e3 * cres.t_dem / ns,
-            1e3 * cres.t_couple / ns, 1e3 * cres.t_gas / ns, cres.last.dp_bed - cres.last.dp_gas,
-            cres.last.T_p, sb_rundir_path(rd));
+            res.t_end, res.wall, res.parcels, res.cells, res.steps,
+            1e3 * (res.t_dem + res.t_couple + res.t_gas) / ns, 1e3 * res.t_dem / ns,
+            1e3 * res.t_couple / ns, 1e3 * res.t_gas / ns, res.last.dp_bed - res.last.dp_gas,
+            res.last.T_p, sb_rundir_path(rd));
   } else
     sb_info("finished %g s simulated in %.1f s: %lld parcels, %lld steps (%.3g particle-steps/s), "
             "bed height %.4g m, max overlap %.2f %% of d, %d snapshots in %s",
             res.t_end, res.wall, res.parcels, res.steps,
             res.wall > 0 ? (double)res.parcels * res.steps / res.wall : 0.0, res.bed_height,
-            100 * res.last.max_overlap_rel, res.snapshots, sb_rundir_path(rd));
+            100 * res.dem.max_overlap_rel, res.snapshots, sb_rundir_path(rd));
   PetscCall(sb_rundir_destroy(&rd));
   PetscCall(sb_case_destroy(&c));
   PetscFunctionReturn(0);

@@ -58,8 +58,6 @@ PetscErrorCode sb_run_control_setup(const SbSetup *s, const char *dir, double dt
   memset(rc, 0, sizeof *rc);
   snprintf(rc->dir, sizeof rc->dir, "%s", dir);
   rc->dt = dt;
-  rc->every = s->time.checkpoint_interval > 0 ? llround(s->time.checkpoint_interval / dt) : 0;
-  if (s->time.checkpoint_interval > 0 && rc->every < 1) rc->every = 1;
   rc->wall = s->time.checkpoint_wall;
   rc->keep = s->time.checkpoint_keep > 0 ? (int)s->time.checkpoint_keep : 2;
   rc->w_last = sb_wtime();
@@ -105,7 +103,7 @@ PetscErrorCode sb_run_control_due(SbRunControl *rc, long long n, int *due) {
     sb_agreed_signal = all[0], *due = 2;
   else if (all[2])
     sb_agreed_signal = SB_RUN_WALLTIME, *due = 2;
-  else if ((rc->every > 0 && n % rc->every == 0) || all[1])
+  else if (all[1])
     *due = 1;
   PetscFunctionReturn(0);
 }

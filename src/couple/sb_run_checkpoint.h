@@ -1,4 +1,4 @@
-/* Run control shared by both run loops: checkpoints on their schedules and on signals,
+/* Run control of the run driver (sb_run.h): checkpoints on their schedule and on signals,
  * the restart's bookkeeping, and the guards.
  *
  * Checkpoints (io/sb_checkpoint.h, docs/checkpoint.md) are written after step n when
@@ -27,8 +27,7 @@
 
 typedef struct {
   char dir[PETSC_MAX_PATH_LEN];
-  long long every; /* steps between scheduled checkpoints, 0: none */
-  double wall;     /* s of wall clock between checkpoints, 0: none */
+  double wall; /* s of wall clock between checkpoints, 0: none */
   int keep;
   double w_last;  /* wall clock of the last checkpoint (or the start) */
   long long last; /* step of the last checkpoint, -1: none */
@@ -45,8 +44,9 @@ typedef struct {
 #define SB_RUN_WALLTIME 1000
 
 PetscErrorCode sb_run_control_setup(const SbSetup *s, const char *dir, double dt, SbRunControl *rc);
-/* Why a checkpoint is due after step n: 0 none, 1 schedule or wall clock, 2 a signal or
- * the wall-time limit (then the run stops).  Collective: the same on every rank. */
+/* Why a checkpoint is due after step n besides the schedule of time.checkpoint_interval
+ * (sb_run.h): 0 none, 1 time.checkpoint_wall, 2 a signal or the wall-time limit (then the
+ * run stops).  Collective: the same on every rank. */
 PetscErrorCode sb_run_control_due(SbRunControl *rc, long long n, int *due);
 /* The margin kept before the wall-time limit, s. */
 double sb_run_walltime_margin(const SbRunControl *rc);

@@ -1,28 +1,16 @@
-#include "couple/sb_run_coupled.h"
-#include "core/sb_events.h"
 #include "core/sb_error.h"
-#include "core/sb_log.h"
-#include "couple/sb_run_checkpoint.h"
-#include "couple/sb_run_dem.h"
+#include "couple/sb_run_private.h"
 #include "dem/sb_dem_mpi.h"
 #include "io/sb_rundir.h"
-#include "io/sb_snapshot_gas.h"
-#include "io/sb_snapshot_particles.h"
-#include "spray/sb_spray.h"
-#include "spray/sb_spray_checkpoint.h"
 #include "track/sb_track_check.h"
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
-/* One gas snapshot (ParaView): pressure, temperature, vapour mass fraction, density,
- * void fraction, the cell-centred velocity and the cell types (io/sb_snapshot_gas.h). */
-typedef struct {
-  SbGasSnapshot snap;
-  DM dm3;
-  Vec sc[5], u;
-  int typed; /* the cell types given to the writer */
-} SbGasOut;
+/* The coupled run's part of sb_run.h: the grid of gas.cell_size over the apparatus with the
+ * nozzle shafts solid, the gas from the `gas` section, the bed of sb_run_dem_build(), the
+ * coupling (sb_exchange.h: gas.timestep / dem.timestep DEM sub-steps, an integer ratio)
+ * and the spray through its source hook. */
 
 static const struct {
   SbGasField f;
@@ -35,7 +23,7 @@ static const struct {
     {SB_GAS_FIELD_RHO, "density", "kg/m3", "gas density"},
     {SB_GAS_FIELD_ALPHA, "void_fraction", "1", "gas volume fraction alpha_g of the cell"}};
 
-static PetscErrorCode sb_gas_out_create(SbGrid grid, const char *dir, SbGasOut *o) {
+PetscErrorCode sb_gas_out_create(SbGrid grid, const char *dir, SbGasOut *o) {
   PetscFunctionBegin;
   o->typed = 0;
   PetscCall(
@@ -48,7 +36,7 @@ static PetscErrorCode sb_gas_out_create(SbGrid grid, const char *dir, SbGasOut *
 }
 
 /* The snapshot at time t (the step count times the gas step). */
-static PetscErrorCode sb_gas_out_write(SbGasOut *o, SbGas gas, double t) {
+PetscErrorCode sb_gas_out_write(SbGasOut *o, SbGas gas, double t) {
   SbSnapshotField f[6];
   PetscFunctionBegin;
   if (!o->typed) {
@@ -74,7 +62,7 @@ static PetscErrorCode sb_gas_out_write(SbGasOut *o, SbGas gas, double t) {
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode sb_gas_out_destroy(SbGasOut *o) {
+PetscErrorCode sb_gas_out_destroy(SbGasOut *o) {
   PetscFunctionBegin;
   for (int f = 0; f < 5; f++)
     PetscCall(VecDestroy(&o->sc[f]));
@@ -84,16 +72,25 @@ static PetscErrorCode sb_gas_out_destroy(SbGasOut *o) {
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode sb_run_monitor(FILE *f, SbCouple c, SbSpray spray, SbCoupleMonitor *m) {
+PetscErrorCode sb_run_coupled_monitor(SbRun *r, SbCoupleMonitor *m) {
+  FILE *f = r->mon; /* several ranks: rank 0 writes */
   PetscFunctionBegin;
-  PetscCall(sb_couple_monitor(c, m)); /* collective; several ranks: rank 0 writes (f) */
-  if (f) sb_couple_monitor_row(f, m, spray ? "" : "\n");
-  if (spray) {
-    PetscCall(sb_spray_monitor_row(spray, f));
+  PetscCall(sb_couple_monitor(r->cpl, m)); /* collective */
+  if (f) sb_couple_monitor_row(f, m, r->spray ? "" : "\n");
+  if (r->spray) {
+    PetscCall(sb_spray_monitor_row(r->spray, f));
     if (f) fputc('\n', f);
   }
   if (f) fflush(f);
   PetscFunctionReturn(0);
+}
+
+void sb_run_coupled_monitor_header(SbRun *r, FILE *f) {
+  sb_couple_monitor_header(f, r->spray ? "" : "\n");
+  if (r->spray) {
+    sb_spray_monitor_header(f);
+    fputc('\n', f);
+  }
 }
 
 /* The coupling's source hook: droplets and films add their gas sources. */
@@ -108,7 +105,7 @@ static PetscErrorCode sb_run_spray_hook(void *ctx, SbCouple c, SbGasSource ***Q,
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode sb_run_write_balance(SbSpray spray, const char *dir, double t) {
+PetscErrorCode sb_run_write_balance(SbSpray spray, const char *dir, double t) {
   char path[4200], *text = NULL;
   size_t len = 0;
   PetscFunctionBegin;
@@ -122,33 +119,27 @@ static PetscErrorCode sb_run_write_balance(SbSpray spray, const char *dir, doubl
   PetscFunctionReturn(0);
 }
 
-/* The spray of the case (NULL without active nozzles) and its tracker. */
-static PetscErrorCode sb_run_spray_create(const SbSetup *s, const char *dir, SbGas gas, SbDem dem,
-                                          SbDemMpi mp, SbCheckpoint ck, SbTracker *tr,
-                                          SbSpray *spray) {
-  int rank, size;
+/* The spray of the case (none without active nozzles) and its tracker (resumed from ck). */
+PetscErrorCode sb_run_coupled_spray(SbRun *r, SbCheckpoint ck) {
+  const SbSetup *s = r->s;
   PetscFunctionBegin;
-  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
-  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
-  *tr = NULL;
-  *spray = NULL;
   if (s->spray.n_active == 0) PetscFunctionReturn(0);
   const SbNozzle *nz0 = &s->spray.nozzles[s->spray.active[0]];
   double thr = sb_track_dry_threshold_mass(s->track.dry_threshold, nz0->droplet_median,
                                            s->liquid.density, s->spray.solids_fraction);
   if (s->spray.rate > 0 && s->track.enabled) {
-    SbTrackerSetup ts = {.rundir = dir,
-                         .rank = rank,
-                         .nranks = size,
+    SbTrackerSetup ts = {.rundir = r->dir,
+                         .rank = r->rank,
+                         .nranks = r->size,
                          .options = &s->track,
                          .t_start = 0,
                          .t_end = s->time.end,
                          .n_droplet = (double)s->spray.droplets_per_parcel,
                          .threshold = thr};
     if (ck)
-      PetscCall(sb_tracker_resume(&ts, ck, tr));
+      PetscCall(sb_tracker_resume(&ts, ck, &r->tracker));
     else
-      PetscCall(sb_tracker_create(&ts, tr));
+      PetscCall(sb_tracker_create(&ts, &r->tracker));
   }
   SbSprayConfig sc = {.spray = &s->spray,
                       .liquid = &s->liquid,
@@ -158,9 +149,10 @@ static PetscErrorCode sb_run_spray_create(const SbSetup *s, const char *dir, SbG
                       .gravity = {0, -s->dem.gravity, 0},
                       .threshold = thr,
                       .seed = (uint64_t)s->seed,
-                      .tracker = *tr,
-                      .mpi = mp};
-  PetscCall(sb_spray_create(gas, dem, &sc, spray));
+                      .tracker = r->tracker,
+                      .mpi = r->mp};
+  PetscCall(sb_spray_create(r->gas, r->dem, &sc, &r->spray));
+  sb_couple_set_source_hook(r->cpl, sb_run_spray_hook, r->spray);
   PetscFunctionReturn(0);
 }
 
@@ -189,72 +181,12 @@ static PetscErrorCode sb_run_print_balance(SbSpray spray, const char *dir) {
   PetscFunctionReturn(0);
 }
 
-/* Checkpoint after step n: DEM, coupling, gas, the snapshot series, spray and tracker. */
-static PetscErrorCode sb_run_coupled_checkpoint_fill(SbCheckpoint ck, SbCouple cpl, SbDemMpi mp,
-                                                     SbSpray spray, SbTracker tracker,
-                                                     SbParticleSnapshot snap, SbGasOut *gout) {
+PetscErrorCode sb_run_coupled_setup(SbRun *r) {
+  const SbSetup *s = r->s;
   PetscFunctionBegin;
-  PetscCall(sb_dem_checkpoint_write(sb_couple_dem(cpl), ck));
-  if (mp) PetscCall(sb_dem_mpi_checkpoint_write(mp, ck));
-  PetscCall(sb_couple_checkpoint_write(cpl, ck));
-  PetscCall(sb_gas_checkpoint_write(sb_couple_gas(cpl), ck));
-  PetscCall(sb_snapshot_particles_checkpoint_write(snap, ck, "snapshots/particles"));
-  PetscCall(sb_snapshot_gas_checkpoint_write(gout->snap, ck, "snapshots/gas"));
-  if (spray) PetscCall(sb_spray_checkpoint_write(spray, ck));
-  if (tracker) PetscCall(sb_tracker_checkpoint_write(tracker, ck));
-  PetscFunctionReturn(0);
-}
-
-static PetscErrorCode sb_run_coupled_checkpoint(SbRunControl *rc, SbCouple cpl, SbDemMpi mp,
-                                                SbSpray spray, SbTracker tracker,
-                                                SbParticleSnapshot snap, SbGasOut *gout,
-                                                long long n) {
-  SbCheckpoint ck;
-  PetscFunctionBegin;
-  PetscCall(sb_run_checkpoint_begin(rc, n, n * rc->dt, &ck));
-  PetscErrorCode ierr = sb_run_coupled_checkpoint_fill(ck, cpl, mp, spray, tracker, snap, gout);
-  ierr = sb_checkpoint_agree(PETSC_COMM_WORLD, ierr); /* a rank that failed fails them all */
-  if (ierr) sb_checkpoint_abandon(&ck);               /* no .tmp left, no open file at exit */
-  PetscCall(ierr);
-  if (spray) PetscCall(sb_run_write_balance(spray, rc->dir, n * rc->dt));
-  PetscCall(sb_run_checkpoint_end(rc, &ck));
-  PetscFunctionReturn(0);
-}
-
-/* The state of checkpoint ck into the freshly built run (DEM first: the coupling
- * recomputes the void fraction from its particles, then the gas takes its own). */
-static PetscErrorCode sb_run_coupled_restore(SbCheckpoint ck, SbCouple cpl, SbDemMpi mp,
-                                             SbSpray spray, SbParticleSnapshot snap,
-                                             SbGasOut *gout) {
-  PetscFunctionBegin;
-  PetscCall(sb_dem_checkpoint_read(sb_couple_dem(cpl), ck));
-  if (mp) PetscCall(sb_dem_mpi_checkpoint_read(mp, ck));
-  PetscCall(sb_couple_checkpoint_read(cpl, ck));
-  PetscCall(sb_gas_checkpoint_read(sb_couple_gas(cpl), ck));
-  PetscCall(sb_snapshot_particles_checkpoint_read(snap, ck, "snapshots/particles"));
-  PetscCall(sb_snapshot_gas_checkpoint_read(gout->snap, ck, "snapshots/gas"));
-  if (spray) PetscCall(sb_spray_checkpoint_read(spray, ck));
-  PetscFunctionReturn(0);
-}
-
-PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool restart,
-                              SbRunCoupledResult *res) {
-  SbGrid grid = NULL;
-  SbGas gas = NULL;
-  SbDem dem = NULL;
-  SbCouple cpl = NULL;
-  SbParticleSnapshot snap = NULL;
-  SbProgress pg = NULL;
-  SbSpray spray = NULL;
-  SbTracker tracker = NULL;
-  SbDemMpi mp = NULL;
-  char path[4200];
-  int rank, size, nsnap = 0;
-  PetscFunctionBegin;
-  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
-  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
-  const double dt = s->gas.timestep, dt_dem = s->dem.timestep;
-  long long sub = llround(dt / dt_dem);
+  /* the refusals that need nothing built come first */
+  const double dt = r->dt = s->gas.timestep, dt_dem = s->dem.timestep;
+  const long long sub = r->sub = llround(dt / dt_dem);
   SB_USER_CHECK(sub >= 1 && fabs(sub * dt_dem - dt) <= 1e-9 * dt,
                 "gas.timestep = %g s is not a whole multiple of dem.timestep = %g s; make it one "
                 "(Table 4: 5e-4 s and 1e-4 s)",
@@ -262,8 +194,15 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
   SbDragLaw drag = sb_closure_drag_find(s->gas.drag);
   SB_USER_CHECK(drag, "gas.drag = \"%s\" is not a drag law; use one of %s", s->gas.drag,
                 sb_closure_drag_names());
-  double w0 = sb_wtime();
-  PetscCall(sb_grid_create(PETSC_COMM_WORLD, &s->apparatus, s->gas.cell_size, &grid));
+  if (r->size > 1) {
+    /* the DEM's boxes are the gas grid's: a parcel and its cells live on one rank */
+    PetscBool set;
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-dem_processors", &set));
+    SB_USER_CHECK(!set, "-dem_processors is for DEM-only runs: the coupled run decomposes the "
+                        "particles with the gas grid (docs/parallel.md)");
+  }
+  PetscCall(sb_grid_create(PETSC_COMM_WORLD, &s->apparatus, s->gas.cell_size, &r->grid));
+  SbGrid grid = r->grid;
   for (int k = 0; k < s->spray.n_nozzles; k++) {
     const SbNozzle *nz = &s->spray.nozzles[k];
     if (nz->shaft_diameter <= 0) continue;
@@ -286,18 +225,12 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
       "grid has no outlet; set it so that the top row's centres lie below it, e.g. %.5g m",
       s->apparatus.height, grid->h, (floor(s->apparatus.height / grid->h) + 0.75) * grid->h);
   SbGasConfig gc;
-  sb_gas_config_from_options(&s->gas, &gc);
-  gc.gravity[1] = -s->dem.gravity;
-  PetscCall(sb_gas_create(grid, &gc, &gas));
-  PetscCall(sb_run_dem_build(s, &dem));
-  if (size > 1) {
-    /* the DEM's boxes are the gas grid's: a parcel and its cells live on one rank */
-    PetscBool set;
-    PetscCall(PetscOptionsHasName(NULL, NULL, "-dem_processors", &set));
-    SB_USER_CHECK(!set, "-dem_processors is for DEM-only runs: the coupled run decomposes the "
-                        "particles with the gas grid (docs/parallel.md)");
-    PetscCall(sb_dem_mpi_create_da(dem, grid->da, grid->origin, grid->h, 1, &mp));
-    PetscCall(sb_dem_mpi_distribute(mp));
+  sb_gas_config_from_options(&s->gas, s->dem.gravity, &gc); /* the gravity of the DEM */
+  PetscCall(sb_gas_create(grid, &gc, &r->gas));
+  PetscCall(sb_run_dem_build(s, &r->dem));
+  if (r->size > 1) {
+    PetscCall(sb_dem_mpi_create_da(r->dem, grid->da, grid->origin, grid->h, 1, &r->mp));
+    PetscCall(sb_dem_mpi_distribute(r->mp));
   }
   SbCoupleConfig cc = {.drag = drag,
                        .kernel = SB_KERNEL_CIC,
@@ -311,168 +244,103 @@ PetscErrorCode sb_run_coupled(const SbSetup *s, const char *dir, PetscBool resta
                        .substeps = (int)sub,
                        .heat = PETSC_TRUE,
                        .two_way = PETSC_TRUE};
-  PetscCall(sb_couple_create(gas, dem, &cc, &cpl));
-  res->parcels = sb_dem_particles(dem)->n_owned;
-  if (mp) PetscCall(sb_dem_mpi_count(mp, &res->parcels));
-  res->cells = grid->n_fluid;
+  PetscCall(sb_couple_create(r->gas, r->dem, &cc, &r->cpl));
+  long long parcels = sb_dem_particles(r->dem)->n_owned;
+  if (r->mp) PetscCall(sb_dem_mpi_count(r->mp, &parcels));
   sb_info("CFD-DEM: %lld parcels of %.3g mm, %lld gas cells of %.3g mm, dt %g s with %lld DEM "
           "sub-steps (%.2f of the Rayleigh step), drag %s",
-          res->parcels, 1e3 * sb_bed_parcel_diameter(&s->bed), res->cells, 1e3 * grid->h, dt, sub,
-          dt_dem / sb_dem_rayleigh_dt(dem), s->gas.drag);
-  if (mp) {
-    int no = sb_dem_particles(dem)->n_owned, mn, mx;
+          parcels, 1e3 * sb_bed_parcel_diameter(&s->bed), (long long)grid->n_fluid, 1e3 * grid->h,
+          dt, sub, dt_dem / sb_dem_rayleigh_dt(r->dem), s->gas.drag);
+  if (r->mp) {
+    int no = sb_dem_particles(r->dem)->n_owned, mn, mx;
     PetscCallMPI(MPI_Allreduce(&no, &mn, 1, MPI_INT, MPI_MIN, PETSC_COMM_WORLD));
     PetscCallMPI(MPI_Allreduce(&no, &mx, 1, MPI_INT, MPI_MAX, PETSC_COMM_WORLD));
-    sb_info("decomposed with the gas grid over %d ranks: %d to %d parcels per rank", size, mn, mx);
+    sb_info("decomposed with the gas grid over %d ranks: %d to %d parcels per rank", r->size, mn,
+            mx);
   }
+  PetscFunctionReturn(0);
+}
 
-  SbRunControl rc;
-  PetscCall(sb_run_control_setup(s, dir, dt, &rc));
-  snprintf(path, sizeof path, "%s/monitors.csv", dir);
-  FILE *mon = NULL;
-  PetscCall(sb_snapshot_particles_create(dir, "particles", &snap));
-  SbGasOut gout;
-  PetscCall(sb_gas_out_create(grid, dir, &gout));
-  long long total = llround(s->time.end / dt);
-  long long every_mon = llround(s->time.monitor_interval / dt);
-  long long every_snap =
-      s->time.snapshot_interval > 0 ? llround(s->time.snapshot_interval / dt) : 0;
-  if (every_mon < 1) every_mon = 1;
-  long long n0 = 0;
-  if (restart) {
-    SbCheckpoint ck;
-    double t_ck;
-    PetscCall(sb_run_checkpoint_open(dir, &ck, &n0, &t_ck));
-    PetscCall(sb_run_checkpoint_check_ranks(ck));
-    PetscCall(sb_run_checkpoint_check_end(ck, dir, n0, total, dt));
-    PetscCall(sb_run_spray_create(s, dir, gas, dem, mp, ck, &tracker, &spray));
-    if (spray) sb_couple_set_source_hook(cpl, sb_run_spray_hook, spray);
-    PetscCall(sb_run_coupled_restore(ck, cpl, mp, spray, snap, &gout));
-    PetscCall(sb_checkpoint_close(&ck));
-    PetscCall(sb_run_monitors_resume(path, t_ck, dt, &mon));
-    nsnap = sb_snapshot_particles_count(snap); /* rank 0 keeps the series */
-    PetscCallMPI(MPI_Bcast(&nsnap, 1, MPI_INT, 0, PETSC_COMM_WORLD));
-    rc.last = n0;
-  } else {
-    PetscCall(sb_run_spray_create(s, dir, gas, dem, mp, NULL, &tracker, &spray));
-    if (spray) sb_couple_set_source_hook(cpl, sb_run_spray_hook, spray);
-    PetscCall(sb_run_monitors_create(path, &mon));
-    if (mon) {
-      sb_couple_monitor_header(mon, spray ? "" : "\n");
-      if (spray) {
-        sb_spray_monitor_header(mon);
-        fputc('\n', mon);
-      }
-    }
-    PetscCall(sb_run_monitor(mon, cpl, spray, &res->last));
-    if (every_snap > 0) {
-      PetscCall(sb_run_dem_snapshot(snap, dem, mp, 0, &nsnap));
-      PetscCall(sb_gas_out_write(&gout, gas, 0));
-    }
-  }
-  PetscCall(sb_progress_create("cfd-dem", total * dt, "s simulated", &pg));
-  sb_run_signals_catch();
-  PetscErrorCode ierr = 0;
-  double t_after = 0, ev0[SB_EV_N];
-  PetscCall(sb_events_start()); /* timings.json's phases */
-  sb_events_snapshot(ev0);
-  res->interrupted = 0;
-  for (long long n = n0 + 1; !ierr && n <= total; n++) {
-    ierr = sb_couple_step(cpl);
-    double w_after = sb_wtime();
-    if (!ierr && spray) ierr = sb_spray_after_step(spray, n * dt);
-    t_after += sb_wtime() - w_after; /* the spray's films and deposition: coupling time */
-    if (!ierr && spray && n == 1) ierr = sb_spray_balance_reference(spray, n * dt);
-    if (!ierr) ierr = sb_run_dem_guard(&rc, dem, mp, n);
-    if (!ierr) ierr = sb_run_guard_gas(&rc, gas, n);
-    if (!ierr && (n % every_mon == 0 || n == total))
-      ierr = sb_run_monitor(mon, cpl, spray, &res->last);
-    if (!ierr && ((every_snap > 0 && n % every_snap == 0) ||
-                  (n == total && (every_snap == 0 || total % every_snap != 0)))) {
-      ierr = sb_run_dem_snapshot(snap, dem, mp, n * dt, &nsnap);
-      if (!ierr) ierr = sb_gas_out_write(&gout, gas, n * dt);
-    }
-    int due = 0;
-    if (!ierr) ierr = sb_run_control_due(&rc, n, &due); /* the same on every rank */
-    if (!ierr && (due || n == total))
-      ierr = sb_run_coupled_checkpoint(&rc, cpl, mp, spray, tracker, snap, &gout, n);
-    if (!ierr) ierr = sb_progress_update(pg, n * dt);
-    if (due == 2 && n < total) { /* a signal after the last step: the run is finished */
-      res->interrupted = sb_run_signal();
-      break;
-    }
-  }
-  sb_run_signals_restore();
-  if (mon) fclose(mon);
-  PetscCall(ierr);
-  PetscCall(sb_progress_destroy(&pg));
-  PetscCall(sb_gas_out_destroy(&gout));
-  res->checkpoint = rc.last;
+/* One coupled step (sb_couple_step), then the films and deposition of the spray. */
+PetscErrorCode sb_run_coupled_step(SbRun *r, long long n) {
+  PetscFunctionBegin;
+  PetscCall(sb_couple_step(r->cpl));
+  if (!r->spray) PetscFunctionReturn(0);
+  double w = sb_wtime();
+  PetscCall(sb_spray_after_step(r->spray, n * r->dt));
+  r->t_after += sb_wtime() - w; /* the spray's films and deposition: coupling time */
+  if (n == 1) PetscCall(sb_spray_balance_reference(r->spray, n * r->dt));
+  PetscFunctionReturn(0);
+}
+
+/* timings.json: wall seconds per coupled step (rank 0's) and the events' phases. */
+static PetscErrorCode sb_run_write_timings(SbRun *r, const SbRunResult *res) {
+  char path[PETSC_MAX_PATH_LEN + 32];
+  PetscFunctionBegin;
+  if (r->rank != 0) PetscFunctionReturn(0);
+  snprintf(path, sizeof path, "%s/timings.json", r->dir);
+  double ns = res->steps_run > 0 ? (double)res->steps_run : 1;
+  FILE *tj = fopen(path, "w");
+  PetscCheck(tj, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
+  fprintf(tj,
+          "{\"parcels\": %lld, \"gas_cells\": %lld, \"steps\": %lld, \"dem_substeps\": %lld, "
+          "\"simulated_s\": %.6g, \"wall_s\": %.6g, \"per_step_s\": {\"dem\": %.6g, \"coupling\": "
+          "%.6g, \"gas\": %.6g}, ",
+          res->parcels, res->cells, res->steps, r->sub, res->t_end, res->wall, res->t_dem / ns,
+          res->t_couple / ns, res->t_gas / ns);
+  sb_events_json(tj, r->ev0, ns);
+  fprintf(tj, "}\n");
+  fclose(tj);
+  PetscFunctionReturn(0);
+}
+
+/* The recorded events account for every deposit (the acceptance of issue 6): the tracker
+ * closed on every rank, rank 0 reads all their files. */
+static PetscErrorCode sb_run_check_tracks(SbRun *r) {
+  SbSprayTotals st;
+  SbTrackBalance tb;
+  PetscBool ok = PETSC_TRUE;
+  char why[512] = "";
+  PetscFunctionBegin;
+  PetscCall(sb_spray_totals(r->spray, &st));
+  PetscCall(sb_tracker_destroy(&r->tracker));
+  PetscCallMPI(MPI_Barrier(PETSC_COMM_WORLD));
+  memset(&tb, 0, sizeof tb);
+  if (r->rank == 0)
+    PetscCall(sb_track_check_run(r->dir, st.water_deposited, st.solids_deposited, 1e-9, &tb, &ok,
+                                 why, sizeof why));
+  PetscCallMPI(MPI_Bcast(&ok, 1, MPIU_BOOL, 0, PETSC_COMM_WORLD));
+  PetscCallMPI(MPI_Bcast(why, sizeof why, MPI_CHAR, 0, PETSC_COMM_WORLD));
+  PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_PLIB, "tracked events inconsistent: %s", why);
+  sb_info("tracked: %lld impacts (%lld wetting a dry particle), %lld dry-outs, %lld films open; "
+          "they account for the deposited water and solids",
+          tb.impacts, tb.wettings, tb.dryouts, tb.open_films);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_run_coupled_finish(SbRun *r, SbRunResult *res) {
   SbCoupleTotals tot;
-  sb_couple_totals(cpl, &tot);
+  PetscFunctionBegin;
+  sb_couple_totals(r->cpl, &tot);
   res->steps = tot.steps;
+  res->steps_run = tot.steps - r->n0; /* the wall-clock totals are this process' */
   res->t_end = tot.time;
   res->t_dem = tot.t_dem;
-  res->t_couple = tot.t_couple + t_after;
+  res->t_couple = tot.t_couple + r->t_after;
   res->t_gas = tot.t_gas;
-  /* the series' count (continued by a restart); several ranks: rank 0 writes, all count */
-  res->snapshots = mp ? nsnap : sb_snapshot_particles_count(snap);
-  res->wall = sb_wtime() - w0;
-  snprintf(path, sizeof path, "%s/timings.json", dir);
-  res->steps_run = tot.steps - n0; /* the wall-clock totals are rank 0's */
-  double ns = res->steps_run > 0 ? (double)res->steps_run : 1;
-  FILE *tj = rank == 0 ? fopen(path, "w") : NULL;
-  PetscCheck(tj || rank != 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
-  if (tj)
-    fprintf(
-        tj,
-        "{\"parcels\": %lld, \"gas_cells\": %lld, \"steps\": %lld, \"dem_substeps\": %lld, "
-        "\"simulated_s\": %.6g, \"wall_s\": %.6g, \"per_step_s\": {\"dem\": %.6g, \"coupling\": "
-        "%.6g, \"gas\": %.6g}, ",
-        res->parcels, res->cells, res->steps, sub, res->t_end, res->wall, tot.t_dem / ns,
-        res->t_couple / ns, tot.t_gas / ns);
-  if (tj) {
-    sb_events_json(tj, ev0, ns);
-    fprintf(tj, "}\n");
-  }
-  if (tj) fclose(tj);
+  res->cells = r->grid->n_fluid;
+  res->parcels = sb_dem_particles(r->dem)->n_owned;
+  if (r->mp) PetscCall(sb_dem_mpi_count(r->mp, &res->parcels));
+  PetscCall(sb_run_write_timings(r, res));
   /* interrupted: the checkpoint wrote balance.json; the events are checked at the end
    * of the continued run (a scheduler gives little time after its signal) */
-  if (spray && !res->interrupted) {
-    PetscCall(sb_run_write_balance(spray, dir, total * dt));
-    PetscCall(sb_run_print_balance(spray, dir));
-    if (tracker) PetscCall(sb_spray_record_open_films(spray, tracker));
+  if (!r->spray) PetscFunctionReturn(0);
+  if (!res->interrupted) {
+    PetscCall(sb_run_write_balance(r->spray, r->dir, r->sch.total * r->dt));
+    PetscCall(sb_run_print_balance(r->spray, r->dir));
+    if (r->tracker) PetscCall(sb_spray_record_open_films(r->spray, r->tracker));
   }
-  if (tracker && res->interrupted) PetscCall(sb_tracker_destroy(&tracker));
-  if (tracker) {
-    /* the recorded events account for every deposit (the acceptance of issue 6) */
-    SbSprayTotals st;
-    SbTrackBalance tb;
-    PetscBool ok;
-    char why[512];
-    PetscCall(sb_spray_totals(spray, &st));
-    PetscCall(sb_tracker_destroy(&tracker));
-    /* every rank's file closed; rank 0 reads them all */
-    PetscCallMPI(MPI_Barrier(PETSC_COMM_WORLD));
-    memset(&tb, 0, sizeof tb);
-    why[0] = 0;
-    ok = PETSC_TRUE;
-    if (rank == 0)
-      PetscCall(sb_track_check_run(dir, st.water_deposited, st.solids_deposited, 1e-9, &tb, &ok,
-                                   why, sizeof why));
-    PetscCallMPI(MPI_Bcast(&ok, 1, MPIU_BOOL, 0, PETSC_COMM_WORLD));
-    PetscCallMPI(MPI_Bcast(why, sizeof why, MPI_CHAR, 0, PETSC_COMM_WORLD));
-    PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_PLIB, "tracked events inconsistent: %s", why);
-    sb_info("tracked: %lld impacts (%lld wetting a dry particle), %lld dry-outs, %lld films open; "
-            "they account for the deposited water and solids",
-            tb.impacts, tb.wettings, tb.dryouts, tb.open_films);
-  }
-  PetscCall(sb_spray_destroy(&spray));
-  PetscCall(sb_snapshot_particles_destroy(&snap));
-  PetscCall(sb_couple_destroy(&cpl));
-  PetscCall(sb_dem_mpi_destroy(&mp));
-  PetscCall(sb_dem_destroy(&dem));
-  PetscCall(sb_gas_destroy(&gas));
-  PetscCall(sb_grid_destroy(&grid));
+  if (r->tracker && res->interrupted) PetscCall(sb_tracker_destroy(&r->tracker));
+  if (r->tracker) PetscCall(sb_run_check_tracks(r));
   PetscFunctionReturn(0);
 }

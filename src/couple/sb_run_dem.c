@@ -1,7 +1,5 @@
-#include "couple/sb_run_dem.h"
 #include "core/sb_error.h"
-#include "core/sb_log.h"
-#include "couple/sb_run_checkpoint.h"
+#include "couple/sb_run_private.h"
 #include "couple/sb_walls_build.h"
 #include "dem/sb_dem_mpi.h"
 #include "grid/sb_grid.h"
@@ -60,8 +58,9 @@ static PetscErrorCode decompose(const SbSetup *s, SbDem dem, SbDemMpi *mp) {
   PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
   if (size == 1) PetscFunctionReturn(0);
   PetscCall(sb_grid_create(PETSC_COMM_WORLD, &s->apparatus, s->gas.cell_size, &grid));
-  PetscCall(sb_dem_mpi_create_da(dem, grid->da, grid->origin, grid->h, 1, mp));
+  PetscErrorCode ierr = sb_dem_mpi_create_da(dem, grid->da, grid->origin, grid->h, 1, mp);
   PetscCall(sb_grid_destroy(&grid));
+  PetscCall(ierr);
   PetscFunctionReturn(0);
 }
 
@@ -188,22 +187,6 @@ static PetscErrorCode monitor_row(FILE *f, SbDem dem, SbDemMpi mp) {
   PetscFunctionReturn(0);
 }
 
-/* Checkpoint after step n: the DEM and the snapshot series (sb_run_checkpoint.h). */
-static PetscErrorCode dem_checkpoint(SbRunControl *rc, SbDem dem, SbDemMpi mp,
-                                     SbParticleSnapshot snap, long long n) {
-  SbCheckpoint ck;
-  PetscFunctionBegin;
-  PetscCall(sb_run_checkpoint_begin(rc, n, sb_dem_time(dem), &ck));
-  PetscErrorCode ierr = sb_dem_checkpoint_write(dem, ck);
-  if (!ierr && mp) ierr = sb_dem_mpi_checkpoint_write(mp, ck);
-  if (!ierr) ierr = sb_snapshot_particles_checkpoint_write(snap, ck, "snapshots/particles");
-  ierr = sb_checkpoint_agree(PETSC_COMM_WORLD, ierr);
-  if (ierr) sb_checkpoint_abandon(&ck); /* no .tmp left, no open file at exit */
-  PetscCall(ierr);
-  PetscCall(sb_run_checkpoint_end(rc, &ck));
-  PetscFunctionReturn(0);
-}
-
 /* The guards of sb_run_guard_dem on several ranks, after a stretch of steps: a particle
  * with a non-finite position or velocity, or an overlap above time.max_overlap, on any
  * rank stops every rank with the same one-line error (said once, by rank 0). */
@@ -249,122 +232,62 @@ PetscErrorCode sb_run_dem_guard(const SbRunControl *rc, SbDem dem, SbDemMpi mp, 
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode sb_run_dem(const SbSetup *s, const char *dir, PetscBool restart,
-                          SbRunDemResult *res) {
-  SbDem dem = NULL;
-  SbDemMpi mp = NULL;
-  SbParticleSnapshot snap = NULL;
-  SbProgress pg = NULL;
-  SbRunControl rc;
-  FILE *mon = NULL;
-  char path[4200];
-  int rank, size, nsnap = 0;
+PetscErrorCode sb_run_dem_setup(SbRun *r) {
+  const SbSetup *s = r->s;
   PetscFunctionBegin;
-  double w0 = sb_wtime();
-  memset(res, 0, sizeof *res);
-  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
-  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
-  PetscCall(sb_run_dem_build(s, &dem));
-  double dt = s->dem.timestep, t_end = s->time.end;
-  double dt_r = sb_dem_rayleigh_dt(dem);
+  PetscCall(sb_run_dem_build(s, &r->dem));
+  r->dt = s->dem.timestep;
   sb_info("DEM only: %d parcels of %.3g mm, dt %g s (%.2f of the Rayleigh step), %d walls, "
           "%d rank(s)",
-          sb_dem_particles(dem)->n_owned, 1e3 * sb_bed_parcel_diameter(&s->bed), dt, dt / dt_r,
-          sb_dem_n_walls(dem), size);
-  PetscCall(sb_run_control_setup(s, dir, dt, &rc));
-  PetscCall(decompose(s, dem, &mp));
-  snprintf(path, sizeof path, "%s/monitors.csv", dir);
-  PetscCall(sb_snapshot_particles_create(dir, "particles", &snap));
-  long long total = llround(t_end / dt);
-  long long every_mon = s->time.monitor_interval > 0 ? llround(s->time.monitor_interval / dt) : 0;
-  long long every_snap =
-      s->time.snapshot_interval > 0 ? llround(s->time.snapshot_interval / dt) : 0;
-  if (every_mon < 1) every_mon = total > 0 ? total : 1;
-  long long done = 0;
-  if (restart) {
-    SbCheckpoint ck;
-    double t_ck;
-    PetscCall(sb_run_checkpoint_open(dir, &ck, &done, &t_ck));
-    PetscCall(sb_run_checkpoint_check_ranks(ck));
-    PetscCall(sb_run_checkpoint_check_end(ck, dir, done, total, dt));
-    if (mp) PetscCall(sb_dem_mpi_distribute(mp)); /* then replaced by the checkpoint's */
-    PetscCall(sb_dem_checkpoint_read(dem, ck));
-    if (mp) PetscCall(sb_dem_mpi_checkpoint_read(mp, ck));
-    PetscCall(sb_snapshot_particles_checkpoint_read(snap, ck, "snapshots/particles"));
-    PetscCall(sb_checkpoint_close(&ck));
-    PetscCall(sb_run_monitors_resume(path, t_ck, dt, &mon));
-    nsnap = sb_snapshot_particles_count(snap); /* rank 0 keeps the series */
-    PetscCallMPI(MPI_Bcast(&nsnap, 1, MPI_INT, 0, PETSC_COMM_WORLD));
-    rc.last = done;
-  } else {
-    PetscCall(sb_run_monitors_create(path, &mon));
-    if (mon)
-      fprintf(mon, "time [s],kinetic_energy [J],contacts [-],wall_contacts [-],max_overlap [m],"
-                   "max_overlap_ratio [-],mean_overlap_ratio [-],bed_height [m],list_builds [-]\n");
-    PetscCall(sb_dem_run(dem, 0));
-    if (mp) {
-      SbParticles *p = sb_dem_particles(dem);
-      int mn, mx, no = p->n_owned;
-      long long all;
-      PetscCallMPI(MPI_Allreduce(&no, &mn, 1, MPI_INT, MPI_MIN, PETSC_COMM_WORLD));
-      PetscCallMPI(MPI_Allreduce(&no, &mx, 1, MPI_INT, MPI_MAX, PETSC_COMM_WORLD));
-      PetscCall(sb_dem_mpi_count(mp, &all));
-      sb_info("decomposed over %d ranks: %d to %d parcels per rank", size, mn, mx);
-      /* the gas grid's boxes may cut the tall domain above a settled bed (docs/parallel.md) */
-      if (mx > 1.5 * (double)all / size)
-        sb_warn("the busiest rank holds %d of %lld parcels (%.0f %% of the mean): the DEM runs "
-                "at its pace; cut across the bed with --petsc \"-dem_processors MX,MY,MZ\" "
-                "(docs/parallel.md)",
-                mx, all, 100.0 * mx * size / (double)all);
-    }
-    PetscCall(monitor_row(mon, dem, mp));
-    if (every_snap > 0) PetscCall(sb_run_dem_snapshot(snap, dem, mp, done * dt, &nsnap));
-  }
-  PetscCall(sb_progress_create("dem", t_end, "s simulated", &pg));
-  sb_run_signals_catch();
-  /* One step at a time: the guards, a signal and the wall-time limit act after the step
-   * they concern (on several ranks each step already synchronises the halos; the guards
-   * and the signal add two small reductions). */
-  PetscErrorCode ierr = 0;
-  while (!ierr && done < total) {
-    long long next = done + 1;
-    ierr = sb_dem_run(dem, next - done);
-    if (ierr) break;
-    done = next;
-    ierr = sb_run_dem_guard(&rc, dem, mp, done);
-    if (ierr) break;
-    if (done % every_mon == 0 || done == total) ierr = monitor_row(mon, dem, mp);
-    if (!ierr && every_snap > 0 && done % every_snap == 0)
-      ierr = sb_run_dem_snapshot(snap, dem, mp, done * dt, &nsnap);
-    if (!ierr && done == total && (every_snap == 0 || total % every_snap != 0))
-      ierr = sb_run_dem_snapshot(snap, dem, mp, done * dt, &nsnap);
-    int due = 0;
-    if (!ierr) ierr = sb_run_control_due(&rc, done, &due); /* the same on every rank */
-    if (!ierr && (due || done == total)) ierr = dem_checkpoint(&rc, dem, mp, snap, done);
-    if (!ierr) ierr = sb_progress_update(pg, sb_dem_time(dem));
-    if (due == 2 && done < total) { /* a signal after the last step: the run is finished */
-      res->interrupted = sb_run_signal();
-      break;
-    }
-  }
-  sb_run_signals_restore();
-  if (mon) fclose(mon);
-  PetscCall(ierr);
-  PetscCall(sb_progress_destroy(&pg));
+          sb_dem_particles(r->dem)->n_owned, 1e3 * sb_bed_parcel_diameter(&s->bed), r->dt,
+          r->dt / sb_dem_rayleigh_dt(r->dem), sb_dem_n_walls(r->dem), r->size);
+  PetscCall(decompose(s, r->dem, &r->mp));
+  PetscFunctionReturn(0);
+}
+
+void sb_run_dem_monitor_header(FILE *f) {
+  fprintf(f, "time [s],kinetic_energy [J],contacts [-],wall_contacts [-],max_overlap [m],"
+             "max_overlap_ratio [-],mean_overlap_ratio [-],bed_height [m],list_builds [-]\n");
+}
+
+PetscErrorCode sb_run_dem_monitor(SbRun *r) {
+  PetscFunctionBegin;
+  PetscCall(monitor_row(r->mon, r->dem, r->mp));
+  PetscFunctionReturn(0);
+}
+
+/* A fresh run: the forces of the inserted bed (on several ranks the first distribution). */
+PetscErrorCode sb_run_dem_begin(SbRun *r) {
+  PetscFunctionBegin;
+  PetscCall(sb_dem_run(r->dem, 0));
+  if (!r->mp) PetscFunctionReturn(0);
+  SbParticles *p = sb_dem_particles(r->dem);
+  int mn, mx, no = p->n_owned, size = r->size;
+  long long all;
+  PetscCallMPI(MPI_Allreduce(&no, &mn, 1, MPI_INT, MPI_MIN, PETSC_COMM_WORLD));
+  PetscCallMPI(MPI_Allreduce(&no, &mx, 1, MPI_INT, MPI_MAX, PETSC_COMM_WORLD));
+  PetscCall(sb_dem_mpi_count(r->mp, &all));
+  sb_info("decomposed over %d ranks: %d to %d parcels per rank", size, mn, mx);
+  /* the gas grid's boxes may cut the tall domain above a settled bed (docs/parallel.md) */
+  if (mx > 1.5 * (double)all / size)
+    sb_warn("the busiest rank holds %d of %lld parcels (%.0f %% of the mean): the DEM runs "
+            "at its pace; cut across the bed with --petsc \"-dem_processors MX,MY,MZ\" "
+            "(docs/parallel.md)",
+            mx, all, 100.0 * mx * size / (double)all);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_run_dem_finish(SbRun *r, SbRunResult *res) {
+  char path[PETSC_MAX_PATH_LEN + 32];
+  PetscFunctionBegin;
   if (!res->interrupted) {
-    snprintf(path, sizeof path, "%s/particles_final.csv", dir);
-    PetscCall(write_final_csv(dem, mp, path));
+    snprintf(path, sizeof path, "%s/particles_final.csv", r->dir);
+    PetscCall(write_final_csv(r->dem, r->mp, path));
   }
-  PetscCall(run_stats(dem, mp, &res->last, &res->bed_height, &res->parcels));
-  res->steps = sb_dem_steps(dem);
-  res->list_builds = sb_dem_list_builds(dem);
-  res->t_end = sb_dem_time(dem);
-  /* the series' count (continued by a restart); several ranks: rank 0 writes, all count */
-  res->snapshots = mp ? nsnap : sb_snapshot_particles_count(snap);
-  res->checkpoint = rc.last;
-  res->wall = sb_wtime() - w0;
-  PetscCall(sb_snapshot_particles_destroy(&snap));
-  PetscCall(sb_dem_mpi_destroy(&mp));
-  PetscCall(sb_dem_destroy(&dem));
+  PetscCall(run_stats(r->dem, r->mp, &res->dem, &res->bed_height, &res->parcels));
+  res->steps = sb_dem_steps(r->dem);
+  res->steps_run = res->steps - r->n0;
+  res->list_builds = sb_dem_list_builds(r->dem);
+  res->t_end = sb_dem_time(r->dem);
   PetscFunctionReturn(0);
 }

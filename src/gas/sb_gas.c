@@ -33,10 +33,10 @@ static int sb_face_fluid_sides(SbGrid gr, int d, PetscInt i, PetscInt j, PetscIn
          (sb_grid_cell_type(gr, lo[0], lo[1], lo[2]) == SB_CELL_FLUID);
 }
 
-void sb_gas_config_from_options(const SbGasOptions *o, SbGasConfig *c) {
+void sb_gas_config_from_options(const SbGasOptions *o, double gravity, SbGasConfig *c) {
   memset(c, 0, sizeof *c);
   c->pressure = o->pressure;
-  c->gravity[1] = -9.81;
+  c->gravity[1] = -gravity;
   c->mass_flow = o->mass_flow;
   c->inlet_T = o->inlet_temperature;
   c->inlet_y = o->inlet_humidity;

@@ -23,8 +23,8 @@
  *      pressure drop over its thickness);
  *   2. projection: u = u* - (alpha_f/a_f) grad p with div phi = S_m - (alpha^{n+1}
  *      rho_EOS(T^n, y^n) - m^n)/dt, an SPD system solved by KSP (prefix "gas_",
- *      default CG + BoomerAMG, -gas_pc_type pfmg HYPRE's PFMG); since the correction uses the full diagonal a_f, u
- *      solves the semi-implicit momentum equation exactly (no splitting error);
+ *      default CG + BoomerAMG, -gas_pc_type pfmg HYPRE's PFMG); since the correction uses the full
+ * diagonal a_f, u solves the semi-implicit momentum equation exactly (no splitting error);
  *   3. m^{n+1} = m^n + dt (S_m - div phi): mass is conserved to round-off whatever the
  *      solver tolerance, and m tracks alpha rho_EOS with one step of lag;
  *   4. y then T: conservative, first-order upwind, explicit diffusion, implicit sinks.
@@ -61,8 +61,9 @@ typedef struct {
   double ksp_rtol;   /* pressure solve; 0: the default 1e-9 */
 } SbGasConfig;
 
-/* Config from the case's gas options (gravity -9.81 m/s2 along y, Sc_t = Pr_t = 0.7). */
-void sb_gas_config_from_options(const SbGasOptions *o, SbGasConfig *c);
+/* Config from the case's gas options, gravity m/s2 along -y (the case's dem.gravity: one
+ * gravity for particles and gas), Sc_t = Pr_t = 0.7. */
+void sb_gas_config_from_options(const SbGasOptions *o, double gravity, SbGasConfig *c);
 
 /* Per-cell source fields, all per unit cell volume (the coupling deposits these). */
 typedef struct {

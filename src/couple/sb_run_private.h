@@ -1,0 +1,72 @@
+/* The state of one run (sb_run.h) and the parts its driver (sb_run.c) calls: the DEM's
+ * (sb_run_dem.c) and the coupled run's (sb_run_coupled.c).  Every handle starts NULL and
+ * sb_run_teardown destroys those that are set, so any part may fail half way. */
+#pragma once
+#include "core/sb_events.h"
+#include "core/sb_log.h"
+#include "couple/sb_run.h"
+#include "couple/sb_run_checkpoint.h"
+#include "couple/sb_run_dem.h"
+#include "io/sb_snapshot_gas.h"
+#include "spray/sb_spray.h"
+#include <stdio.h>
+
+/* The gas snapshot (ParaView): pressure, temperature, vapour, density, void fraction, the
+ * cell-centred velocity and the cell types (io/sb_snapshot_gas.h). */
+typedef struct {
+  SbGasSnapshot snap;
+  DM dm3;
+  Vec sc[5], u;
+  int typed; /* the cell types given to the writer */
+} SbGasOut;
+
+typedef struct {
+  const SbSetup *s;
+  const char *dir;
+  char monitors[PETSC_MAX_PATH_LEN + 16]; /* dir/monitors.csv */
+  double dt, w0;                          /* the step; the wall clock at the start */
+  long long sub;                          /* DEM sub-steps of a coupled step */
+  long long n0;                           /* the step the run starts from (a restart's) */
+  int rank, size;
+  SbRunSchedule sch;
+  SbRunControl rc;
+  /* built (NULL: not yet, or not in this run: grid, gas, cpl, spray, tracker are coupled) */
+  SbGrid grid;
+  SbGas gas;
+  SbDem dem;
+  SbDemMpi mp;
+  SbCouple cpl;
+  SbSpray spray;
+  SbTracker tracker;
+  SbParticleSnapshot snap;
+  SbGasOut gout;
+  SbCheckpoint ck; /* the checkpoint being read by a restart */
+  FILE *mon;       /* monitors.csv on rank 0 */
+  SbProgress pg;
+  int signals;         /* caught (sb_run_signals_catch) */
+  int nsnap;           /* particle snapshots of the series */
+  double t_after;      /* wall s of the spray's after-step (coupling time) */
+  double ev0[SB_EV_N]; /* the events at the start of the loop (timings.json) */
+} SbRun;
+
+/* DEM (sb_run_dem.c): the bed and the decomposition; monitors.csv's header and one row;
+ * the first step's preparation of a fresh run; the end (particles_final.csv, results). */
+PetscErrorCode sb_run_dem_setup(SbRun *r);
+void sb_run_dem_monitor_header(FILE *f);
+PetscErrorCode sb_run_dem_monitor(SbRun *r);
+PetscErrorCode sb_run_dem_begin(SbRun *r);
+PetscErrorCode sb_run_dem_finish(SbRun *r, SbRunResult *res);
+
+/* Coupled (sb_run_coupled.c): grid, gas, DEM, decomposition, coupling; the spray and its
+ * tracker (resumed from ck on a restart); the steps' after-step work; monitors; the gas
+ * snapshot; the spray's balance.json; the end (timings.json, balances, the tracker's check). */
+PetscErrorCode sb_run_coupled_setup(SbRun *r);
+PetscErrorCode sb_run_coupled_spray(SbRun *r, SbCheckpoint ck);
+PetscErrorCode sb_run_coupled_step(SbRun *r, long long n);
+void sb_run_coupled_monitor_header(SbRun *r, FILE *f);
+PetscErrorCode sb_run_coupled_monitor(SbRun *r, SbCoupleMonitor *m);
+PetscErrorCode sb_gas_out_create(SbGrid grid, const char *dir, SbGasOut *o);
+PetscErrorCode sb_gas_out_write(SbGasOut *o, SbGas gas, double t);
+PetscErrorCode sb_gas_out_destroy(SbGasOut *o);
+PetscErrorCode sb_run_write_balance(SbSpray spray, const char *dir, double t);
+PetscErrorCode sb_run_coupled_finish(SbRun *r, SbRunResult *res);

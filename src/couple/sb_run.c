@@ -6,7 +6,7 @@
 #include <math.h>
 #include <string.h>
 
-long long sb_run_steps(double t, double dt) {
+static long long sb_run_steps(double t, double dt) {
   if (!(t > 0)) return 0;
   long long n = llround(t / dt);
   return n < 1 ? 1 : n;
@@ -35,12 +35,6 @@ PetscBool sb_run_schedule_due(const SbRunSchedule *sch, SbRunAction a, long long
 
 static PetscBool due(const SbRun *r, SbRunAction a, long long n) {
   return sb_run_schedule_due(&r->sch, a, n);
-}
-
-static PetscErrorCode sb_run_monitor(SbRun *r, SbRunResult *res) {
-  PetscFunctionBegin;
-  PetscCall(r->cpl ? sb_run_coupled_monitor(r, &res->last) : sb_run_dem_monitor(r));
-  PetscFunctionReturn(0);
 }
 
 /* The snapshots at time t (the step count times the step): particles, coupled the gas. */
@@ -120,7 +114,8 @@ static PetscErrorCode sb_run_start(SbRun *r, PetscBool restart, SbRunResult *res
   if (r->mon && r->cpl) sb_run_coupled_monitor_header(r, r->mon);
   if (r->mon && !r->cpl) sb_run_dem_monitor_header(r->mon);
   if (!r->cpl) PetscCall(sb_run_dem_begin(r));
-  if (due(r, SB_RUN_MONITOR, 0)) PetscCall(sb_run_monitor(r, res));
+  if (due(r, SB_RUN_MONITOR, 0))
+    PetscCall((r->cpl ? sb_run_coupled_monitor : sb_run_dem_monitor)(r, res));
   if (due(r, SB_RUN_SNAPSHOT, 0)) PetscCall(sb_run_snapshot(r, 0));
   PetscFunctionReturn(0);
 }
@@ -140,9 +135,10 @@ static PetscErrorCode sb_run_loop(SbRun *r, SbRunResult *res) {
   }
   for (long long n = r->n0 + 1; n <= total; n++) {
     PetscCall(r->cpl ? sb_run_coupled_step(r, n) : sb_dem_run(r->dem, 1));
-    PetscCall(sb_run_dem_guard(&r->rc, r->dem, r->mp, n));
+    PetscCall(sb_run_guard_dem(&r->rc, r->dem, n));
     if (r->gas) PetscCall(sb_run_guard_gas(&r->rc, r->gas, n));
-    if (due(r, SB_RUN_MONITOR, n)) PetscCall(sb_run_monitor(r, res));
+    if (due(r, SB_RUN_MONITOR, n))
+      PetscCall((r->cpl ? sb_run_coupled_monitor : sb_run_dem_monitor)(r, res));
     if (due(r, SB_RUN_SNAPSHOT, n)) PetscCall(sb_run_snapshot(r, n * r->dt));
     int ctl = 0; /* 1: a wall-clock checkpoint, 2: a signal or the wall-time limit: stop */
     if (due(r, SB_RUN_CONTROL, n)) PetscCall(sb_run_control_due(&r->rc, n, &ctl));

@@ -1,43 +1,36 @@
-/* One run of a case, DEM-only (gas.enabled = false) or coupled CFD-DEM (gas.enabled =
- * true): build, restore, loop, finish (docs/architecture.md, "The run").
- *
- * build    the DEM of the case (sb_run_dem_build: walls, the bed, its temperature) and,
- *          coupled, the grid of gas.cell_size over the apparatus with the nozzle shafts
- *          solid, the gas, the coupling (sb_exchange.h) and with active nozzles the spray
- *          (spray/sb_spray.h) and its tracker; on several ranks the decomposition;
- * restore  with `restart`, the latest checkpoint of dir (same case): every module's state,
- *          monitors.csv and the snapshot series go on where it left them;
- * loop     one step after the other, then the periodic actions of the schedule below;
- * finish   the results, the final files, the checks of the whole run.
- * The two runs differ only in what one step does (a DEM step of dem.timestep; a coupled
- * step of gas.timestep with gas.timestep / dem.timestep DEM sub-steps, then the films)
- * and in what they monitor (DEM: kinetic energy, contacts, overlaps, bed height; coupled:
- * sb_monitor.h and the spray's columns).  On an error every part built so far is
- * destroyed (one teardown): a refused run leaks nothing.
- *
- * Files in dir: monitors.csv, particles_<k>.h5 + particles.xmf; coupled also gas_<k>.h5 +
- * gas.xmf, timings.json (wall time per coupled step split into DEM, coupling and gas) and
- * with a spray balance.json (water, solids, energy) and the track files (docs/tracking.md,
- * checked at the end: the recorded impacts account for the deposited water and solids);
- * DEM-only particles_final.csv.  Checkpoints, signals and guards: sb_run_checkpoint.h.
+/* One run of a case, DEM-only (gas.enabled = false) or coupled CFD-DEM: build, restore,
+ * loop, finish (docs/architecture.md, "The run").
+ *   build    the DEM (sb_run_dem_build) and, coupled, the grid of gas.cell_size with the
+ *            nozzle shafts solid, the gas, the coupling (sb_exchange.h), with active nozzles
+ *            the spray and its tracker; on several ranks the decomposition;
+ *   restore  with `restart`, the latest checkpoint of dir (same case): monitors.csv and the
+ *            snapshot series go on where it left them;
+ *   loop     a step (DEM-only: one of dem.timestep; coupled: one of gas.timestep with
+ *            gas.timestep / dem.timestep DEM sub-steps, then the films) and its guards,
+ *            then the periodic actions of the schedule below;
+ *   finish   the final files and the checks of the whole run.
+ * On an error every part built so far is destroyed: a refused run leaks nothing.
+ * Files in dir: monitors.csv (DEM-only: kinetic energy, contacts, overlaps, bed height;
+ * coupled: sb_monitor.h and the spray's columns), particles_<k>.h5 + particles.xmf;
+ * coupled also gas_<k>.h5 + gas.xmf, timings.json (wall s per step in DEM, coupling and
+ * gas) and with a spray balance.json and the track files (checked at the end: the
+ * recorded impacts account for the deposited water and solids); DEM-only
+ * particles_final.csv.  Checkpoints, signals and guards: sb_run_checkpoint.h.
  */
 #pragma once
 #include "couple/sb_monitor.h"
 #include "couple/sb_setup.h"
 
 /* The periodic actions, one schedule for every run.  Each is due after step n when its
- * interval in steps divides n, after step 0 of a fresh run when it starts the series,
- * and after the last step when it ends it.  An interval of t seconds is round(t / dt)
- * steps and at least one: an interval below the step means every step. */
+ * interval in steps divides n, after step 0 of a fresh run when it starts the series, and
+ * after the last step when it ends it.  An interval of t seconds is round(t / dt) steps
+ * and at least one: an interval below the step means every step. */
 typedef enum {
-  SB_RUN_MONITOR,    /* a row of monitors.csv: time.monitor_interval, at the start and end */
-  SB_RUN_SNAPSHOT,   /* particle (and gas) snapshots: time.snapshot_interval (0: the final
-                        state only); at the start when there is an interval, always at the end */
-  SB_RUN_CHECKPOINT, /* time.checkpoint_interval (0: none), always at the end */
-  SB_RUN_CONTROL,    /* the guards, then the signals, time.checkpoint_wall and time.walltime
-                        agreed over the ranks (a checkpoint when due): every step */
-  SB_RUN_PROGRESS,   /* the progress line (printed at most every 0.2 s on a terminal, else 10 s):
-                        every step */
+  SB_RUN_MONITOR,    /* a row of monitors.csv: time.monitor_interval; start, end */
+  SB_RUN_SNAPSHOT,   /* time.snapshot_interval (0: the final state only); start if > 0, end */
+  SB_RUN_CHECKPOINT, /* time.checkpoint_interval (0: none); end */
+  SB_RUN_CONTROL,    /* every step: signals, time.checkpoint_wall, time.walltime (ranks agree) */
+  SB_RUN_PROGRESS,   /* every step (printed at most every 0.2 s on a terminal, else 10 s) */
   SB_RUN_NACTIONS
 } SbRunAction;
 
@@ -56,8 +49,6 @@ typedef struct {
 void sb_run_schedule_make(const SbTimeOptions *t, double dt, SbRunSchedule *sch);
 /* Whether action a is due after step n (0: the start of a fresh run). */
 PetscBool sb_run_schedule_due(const SbRunSchedule *sch, SbRunAction a, long long n);
-/* Steps of an interval of t seconds: 0 when t = 0, else round(t / dt) and at least 1. */
-long long sb_run_steps(double t, double dt);
 
 typedef struct {
   long long parcels, steps; /* steps: DEM steps (DEM-only) or coupled steps */

@@ -199,36 +199,10 @@ PetscErrorCode sb_run_monitors_create(const char *path, FILE **f) {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode sb_run_guard_dem(const SbRunControl *rc, SbDem dem, long long n) {
-  SbParticles *p = sb_dem_particles(dem);
-  SbDemState st;
-  PetscFunctionBegin;
-  double sum = 0;
-  for (int i = 0; i < 3 * p->n_owned; i++)
-    sum += p->x[i] + p->v[i];
-  if (!isfinite(sum))
-    for (int i = 0; i < p->n_owned; i++)
-      for (int k = 0; k < 3; k++)
-        SB_USER_CHECK(isfinite(p->x[3 * i + k]) && isfinite(p->v[3 * i + k]),
-                      "step %lld (t = %g s): particle %lld has a non-finite %s; the integration "
-                      "is unstable: dem.timestep = %g s is %.2f of the Rayleigh step, reduce it",
-                      n, sb_dem_time(dem), (long long)p->id[i],
-                      isfinite(p->x[3 * i + k]) ? "velocity" : "position", sb_dem_params(dem)->dt,
-                      sb_dem_params(dem)->dt / sb_dem_rayleigh_dt(dem));
-  sb_dem_state_view(dem, &st);
-  if (st.max_overlap_rel <= rc->max_overlap) PetscFunctionReturn(0);
-  char who[SB_RUN_WHO_MAX];
-  sb_run_worst_contact(dem, who, sizeof who);
-  SB_USER_CHECK(st.max_overlap_rel <= rc->max_overlap,
-                "step %lld (t = %g s): %s overlap by %.3g of the diameter, above "
-                "time.max_overlap = %g; the contacts are too soft for the impacts or "
-                "dem.timestep = %g s (%.2f of the Rayleigh step) is too long: reduce it",
-                n, sb_dem_time(dem), who, st.max_overlap_rel, rc->max_overlap,
-                sb_dem_params(dem)->dt, sb_dem_params(dem)->dt / sb_dem_rayleigh_dt(dem));
-  PetscFunctionReturn(0);
-}
-
-double sb_run_worst_contact(SbDem dem, char *who, size_t len) {
+/* The deepest contact of this rank's owned parcels (with halo copies and walls), as a
+ * fraction of the smaller diameter; `who` names it: ids, contact point, normal approach
+ * speed (a scan of the contact list). */
+static double sb_run_worst_contact(SbDem dem, char *who, size_t len) {
   SbParticles *p = sb_dem_particles(dem);
   SbDemState st;
   sb_dem_state_view(dem, &st);
@@ -276,6 +250,53 @@ double sb_run_worst_contact(SbDem dem, char *who, size_t len) {
              "%.3g m/s)",
              a, b, at[0], at[1], at[2], vn);
   return worst;
+}
+
+/* On several ranks: `who` of the rank with the largest v, on every rank. */
+static PetscErrorCode sb_run_guard_name(const SbRunControl *rc, double v, char *who) {
+  struct {
+    double v;
+    int rank;
+  } mine = {v, 0}, top;
+  PetscFunctionBegin;
+  if (rc->serial) PetscFunctionReturn(0);
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &mine.rank));
+  PetscCallMPI(MPI_Allreduce(&mine, &top, 1, MPI_DOUBLE_INT, MPI_MAXLOC, PETSC_COMM_WORLD));
+  PetscCallMPI(MPI_Bcast(who, SB_RUN_WHO_MAX, MPI_CHAR, top.rank, PETSC_COMM_WORLD));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_run_guard_dem(const SbRunControl *rc, SbDem dem, long long n) {
+  SbParticles *p = sb_dem_particles(dem);
+  SbDemState st;
+  char who[SB_RUN_WHO_MAX] = "a particle";
+  PetscFunctionBegin;
+  double sum = 0;
+  for (int i = 0; i < 3 * p->n_owned; i++)
+    sum += p->x[i] + p->v[i];
+  sb_dem_state_view(dem, &st);
+  /* one reduction on several ranks: a non-finite particle anywhere, the deepest overlap */
+  double loc[2] = {isfinite(sum) ? 0.0 : 1.0, st.max_overlap_rel}, all[2] = {loc[0], loc[1]};
+  if (!rc->serial) PetscCallMPI(MPI_Allreduce(loc, all, 2, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD));
+  const double dt = sb_dem_params(dem)->dt, ray = dt / sb_dem_rayleigh_dt(dem),
+               t = sb_dem_time(dem);
+  if (all[0] > 0) {
+    for (int i = 0, found = 0; i < p->n_owned && loc[0] > 0 && !found; i++)
+      for (int k = 0; k < 3 && !found; k++)
+        if ((found = !isfinite(p->x[3 * i + k]) || !isfinite(p->v[3 * i + k])))
+          snprintf(who, sizeof who, "particle %lld has a non-finite %s", (long long)p->id[i],
+                   isfinite(p->x[3 * i + k]) ? "velocity" : "position");
+    PetscCall(sb_run_guard_name(rc, loc[0], who));
+    SB_USER_ERROR("step %lld (t = %g s): %s; the integration is unstable: dem.timestep = %g s is "
+                  "%.2f of the Rayleigh step, reduce it",
+                  n, t, who, dt, ray);
+  }
+  if (all[1] <= rc->max_overlap) PetscFunctionReturn(0);
+  PetscCall(sb_run_guard_name(rc, sb_run_worst_contact(dem, who, sizeof who), who));
+  SB_USER_ERROR("step %lld (t = %g s): %s overlap by %.3g of the diameter, above "
+                "time.max_overlap = %g; the contacts are too soft for the impacts or "
+                "dem.timestep = %g s (%.2f of the Rayleigh step) is too long: reduce it",
+                n, t, who, all[1], rc->max_overlap, dt, ray);
 }
 
 PetscErrorCode sb_run_guard_gas(const SbRunControl *rc, SbGas gas, long long n) {

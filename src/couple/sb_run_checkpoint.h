@@ -80,11 +80,8 @@ void sb_run_signals_restore(void);
 int sb_run_signal(void);
 const char *sb_run_signal_name(int sig);
 
-/* Guards after step n (user errors). */
+/* Guards after step n (user errors): on several ranks every rank together, the message
+ * naming the particle or the deepest contact (ids, contact point, approach speed). */
 PetscErrorCode sb_run_guard_dem(const SbRunControl *rc, SbDem dem, long long n);
-/* The deepest contact of this rank's owned parcels (with halo copies and walls), as a
- * fraction of the smaller diameter; `who` names it: ids, contact point, normal approach
- * speed (for the guards' messages; a scan of the contact list). */
 #define SB_RUN_WHO_MAX 200
-double sb_run_worst_contact(SbDem dem, char *who, size_t len);
 PetscErrorCode sb_run_guard_gas(const SbRunControl *rc, SbGas gas, long long n);

@@ -72,15 +72,13 @@ PetscErrorCode sb_gas_out_destroy(SbGasOut *o) {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode sb_run_coupled_monitor(SbRun *r, SbCoupleMonitor *m) {
+PetscErrorCode sb_run_coupled_monitor(SbRun *r, SbRunResult *res) {
   FILE *f = r->mon; /* several ranks: rank 0 writes */
   PetscFunctionBegin;
-  PetscCall(sb_couple_monitor(r->cpl, m)); /* collective */
-  if (f) sb_couple_monitor_row(f, m, r->spray ? "" : "\n");
-  if (r->spray) {
-    PetscCall(sb_spray_monitor_row(r->spray, f));
-    if (f) fputc('\n', f);
-  }
+  PetscCall(sb_couple_monitor(r->cpl, &res->last)); /* collective */
+  if (f) sb_couple_monitor_row(f, &res->last, r->spray ? "" : "\n");
+  if (r->spray) PetscCall(sb_spray_monitor_row(r->spray, f));
+  if (f && r->spray) fputc('\n', f);
   if (f) fflush(f);
   PetscFunctionReturn(0);
 }

@@ -10,15 +10,15 @@
 
 PetscErrorCode sb_run_dem_build(const SbSetup *s, SbDem *dem) {
   PetscFunctionBegin;
-  SbDemParams par = sb_dem_params_from_options(&s->dem);
-  PetscCall(sb_dem_create(&par, dem));
-  SbWallsGeometry g = {.apparatus = &s->apparatus, .spray = &s->spray};
-  PetscCall(sb_walls_build(&g, *dem));
   long long n = sb_bed_parcel_count(&s->bed);
   SB_USER_CHECK(n < 2000000000LL,
                 "bed.mass gives %lld parcels, more than one process holds; "
                 "raise bed.coarse_graining",
                 n);
+  SbDemParams par = sb_dem_params_from_options(&s->dem);
+  PetscCall(sb_dem_create(&par, dem));
+  SbWallsGeometry g = {.apparatus = &s->apparatus, .spray = &s->spray};
+  PetscCall(sb_walls_build(&g, *dem));
   double lo[3], hi[3];
   sb_apparatus_bounds(&s->apparatus, lo, hi);
   SbDemInsert ins = {.n = n,
@@ -37,30 +37,6 @@ PetscErrorCode sb_run_dem_build(const SbSetup *s, SbDem *dem) {
   SbParticles *p = sb_dem_particles(*dem);
   for (int i = 0; i < p->n_owned; i++)
     p->temperature[i] = s->bed.initial_temperature;
-  PetscFunctionReturn(0);
-}
-
-double sb_run_dem_bed_height(SbDem dem) {
-  SbParticles *p = sb_dem_particles(dem);
-  double sum = 0;
-  for (int i = 0; i < p->n_owned; i++)
-    sum += p->x[3 * i + 1];
-  return p->n_owned ? 2 * sum / p->n_owned : 0;
-}
-
-/* On several ranks: the DEM decomposed as the gas grid of the case would be (or as
- * -dem_processors says); every rank inserts the same bed and keeps its own parcels. */
-static PetscErrorCode decompose(const SbSetup *s, SbDem dem, SbDemMpi *mp) {
-  int size;
-  SbGrid grid = NULL;
-  PetscFunctionBegin;
-  *mp = NULL;
-  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
-  if (size == 1) PetscFunctionReturn(0);
-  PetscCall(sb_grid_create(PETSC_COMM_WORLD, &s->apparatus, s->gas.cell_size, &grid));
-  PetscErrorCode ierr = sb_dem_mpi_create_da(dem, grid->da, grid->origin, grid->h, 1, mp);
-  PetscCall(sb_grid_destroy(&grid));
-  PetscCall(ierr);
   PetscFunctionReturn(0);
 }
 
@@ -151,84 +127,23 @@ static PetscErrorCode write_final_csv(SbDem dem, SbDemMpi mp, const char *path) 
   PetscFunctionReturn(0);
 }
 
-/* Monitors over all ranks: statistics, bed height, parcel count. */
+/* Over all ranks: the statistics, the bed height (twice the mean parcel height), the
+ * parcel count. */
 static PetscErrorCode run_stats(SbDem dem, SbDemMpi mp, SbDemStats *st, double *bed_height,
                                 long long *parcels) {
-  PetscFunctionBegin;
-  if (!mp) {
-    sb_dem_stats(dem, st);
-    *bed_height = sb_run_dem_bed_height(dem);
-    *parcels = sb_dem_particles(dem)->n_owned;
-    PetscFunctionReturn(0);
-  }
   SbParticles *p = sb_dem_particles(dem);
-  double sum = 0, all;
+  double sum = 0;
+  PetscFunctionBegin;
   for (int i = 0; i < p->n_owned; i++)
     sum += p->x[3 * i + 1];
-  PetscCall(sb_dem_mpi_stats(mp, st));
-  PetscCall(sb_dem_mpi_count(mp, parcels));
-  PetscCallMPI(MPI_Allreduce(&sum, &all, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD));
-  *bed_height = *parcels ? 2 * all / *parcels : 0;
-  PetscFunctionReturn(0);
-}
-
-static PetscErrorCode monitor_row(FILE *f, SbDem dem, SbDemMpi mp) {
-  SbDemStats st;
-  double hb;
-  long long np;
-  PetscFunctionBegin;
-  PetscCall(run_stats(dem, mp, &st, &hb, &np));
-  if (f) {
-    fprintf(f, "%.9g,%.9g,%d,%d,%.9g,%.9g,%.9g,%.9g,%lld\n", sb_dem_time(dem), st.kinetic,
-            st.contacts, st.wall_contacts, st.max_overlap, st.max_overlap_rel, st.mean_overlap_rel,
-            hb, sb_dem_list_builds(dem));
-    fflush(f);
-  }
-  PetscFunctionReturn(0);
-}
-
-/* The guards of sb_run_guard_dem on several ranks, after a stretch of steps: a particle
- * with a non-finite position or velocity, or an overlap above time.max_overlap, on any
- * rank stops every rank with the same one-line error (said once, by rank 0). */
-static PetscErrorCode guard_ranks(const SbRunControl *rc, SbDem dem, long long n) {
-  SbParticles *p = sb_dem_particles(dem);
-  SbDemState st;
-  PetscFunctionBegin;
-  double sum = 0;
-  for (int i = 0; i < 3 * p->n_owned; i++)
-    sum += p->x[i] + p->v[i];
-  sb_dem_state_view(dem, &st);
-  double loc[2] = {isfinite(sum) ? 0.0 : 1.0, st.max_overlap_rel}, all[2];
-  PetscCallMPI(MPI_Allreduce(loc, all, 2, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD));
-  SB_USER_CHECK(all[0] == 0,
-                "step %lld (t = %g s): a particle has a non-finite position or velocity; the "
-                "integration is unstable: dem.timestep = %g s is %.2f of the Rayleigh step, "
-                "reduce it",
-                n, sb_dem_time(dem), sb_dem_params(dem)->dt,
-                sb_dem_params(dem)->dt / sb_dem_rayleigh_dt(dem));
-  if (all[1] <= rc->max_overlap) PetscFunctionReturn(0);
-  /* the rank holding the deepest contact names it to every rank */
-  char who[SB_RUN_WHO_MAX];
-  struct {
-    double v;
-    int rank;
-  } mine, top;
-  mine.v = sb_run_worst_contact(dem, who, sizeof who);
-  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &mine.rank));
-  PetscCallMPI(MPI_Allreduce(&mine, &top, 1, MPI_DOUBLE_INT, MPI_MAXLOC, PETSC_COMM_WORLD));
-  PetscCallMPI(MPI_Bcast(who, sizeof who, MPI_CHAR, top.rank, PETSC_COMM_WORLD));
-  SB_USER_CHECK(all[1] <= rc->max_overlap,
-                "step %lld (t = %g s): %s overlap by %.3g of the diameter, above "
-                "time.max_overlap = %g; the contacts are too soft for the impacts or "
-                "dem.timestep = %g s (%.2f of the Rayleigh step) is too long: reduce it",
-                n, sb_dem_time(dem), who, all[1], rc->max_overlap, sb_dem_params(dem)->dt,
-                sb_dem_params(dem)->dt / sb_dem_rayleigh_dt(dem));
-  PetscFunctionReturn(0);
-}
-
-PetscErrorCode sb_run_dem_guard(const SbRunControl *rc, SbDem dem, SbDemMpi mp, long long n) {
-  PetscFunctionBegin;
-  PetscCall(mp ? guard_ranks(rc, dem, n) : sb_run_guard_dem(rc, dem, n));
+  *parcels = p->n_owned;
+  if (mp) {
+    PetscCall(sb_dem_mpi_stats(mp, st));
+    PetscCall(sb_dem_mpi_count(mp, parcels));
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &sum, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD));
+  } else
+    sb_dem_stats(dem, st);
+  *bed_height = *parcels ? 2 * sum / *parcels : 0;
   PetscFunctionReturn(0);
 }
 
@@ -241,7 +156,11 @@ PetscErrorCode sb_run_dem_setup(SbRun *r) {
           "%d rank(s)",
           sb_dem_particles(r->dem)->n_owned, 1e3 * sb_bed_parcel_diameter(&s->bed), r->dt,
           r->dt / sb_dem_rayleigh_dt(r->dem), sb_dem_n_walls(r->dem), r->size);
-  PetscCall(decompose(s, r->dem, &r->mp));
+  if (r->size > 1) { /* decomposed as the gas grid of the case (or as -dem_processors says) */
+    PetscCall(sb_grid_create(PETSC_COMM_WORLD, &s->apparatus, s->gas.cell_size, &r->grid));
+    PetscCall(sb_dem_mpi_create_da(r->dem, r->grid->da, r->grid->origin, r->grid->h, 1, &r->mp));
+    PetscCall(sb_grid_destroy(&r->grid)); /* every rank inserted the bed: keeps its own */
+  }
   PetscFunctionReturn(0);
 }
 
@@ -250,9 +169,18 @@ void sb_run_dem_monitor_header(FILE *f) {
              "max_overlap_ratio [-],mean_overlap_ratio [-],bed_height [m],list_builds [-]\n");
 }
 
-PetscErrorCode sb_run_dem_monitor(SbRun *r) {
+PetscErrorCode sb_run_dem_monitor(SbRun *r, SbRunResult *res) {
+  SbDemStats st;
+  double hb;
+  long long np;
   PetscFunctionBegin;
-  PetscCall(monitor_row(r->mon, r->dem, r->mp));
+  PetscCall(run_stats(r->dem, r->mp, &st, &hb, &np));
+  if (r->mon) {
+    fprintf(r->mon, "%.9g,%.9g,%d,%d,%.9g,%.9g,%.9g,%.9g,%lld\n", sb_dem_time(r->dem), st.kinetic,
+            st.contacts, st.wall_contacts, st.max_overlap, st.max_overlap_rel, st.mean_overlap_rel,
+            hb, sb_dem_list_builds(r->dem));
+    fflush(r->mon);
+  }
   PetscFunctionReturn(0);
 }
 

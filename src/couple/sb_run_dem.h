@@ -23,7 +23,3 @@ PetscErrorCode sb_run_dem_build(const SbSetup *s, SbDem *dem);
  * *count + 1. */
 PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, SbDemMpi mp, double t,
                                    int *count);
-/* The guards of sb_run_guard_dem (sb_run_checkpoint.h), on every rank together with mp. */
-PetscErrorCode sb_run_dem_guard(const SbRunControl *rc, SbDem dem, SbDemMpi mp, long long n);
-/* Twice the mean parcel height, m (bed height of a uniform bed). */
-double sb_run_dem_bed_height(SbDem dem);

@@ -49,22 +49,19 @@ typedef struct {
   double ev0[SB_EV_N]; /* the events at the start of the loop (timings.json) */
 } SbRun;
 
-/* DEM (sb_run_dem.c): the bed and the decomposition; monitors.csv's header and one row;
- * the first step's preparation of a fresh run; the end (particles_final.csv, results). */
+/* The DEM-only run's parts (sb_run_dem.c) and the coupled run's (sb_run_coupled.c): build;
+ * the header of monitors.csv and a row; a fresh DEM run's first forces; the spray and its
+ * tracker (resumed from ck); a coupled step; the gas snapshots; balance.json; the end. */
 PetscErrorCode sb_run_dem_setup(SbRun *r);
 void sb_run_dem_monitor_header(FILE *f);
-PetscErrorCode sb_run_dem_monitor(SbRun *r);
+PetscErrorCode sb_run_dem_monitor(SbRun *r, SbRunResult *res);
 PetscErrorCode sb_run_dem_begin(SbRun *r);
 PetscErrorCode sb_run_dem_finish(SbRun *r, SbRunResult *res);
-
-/* Coupled (sb_run_coupled.c): grid, gas, DEM, decomposition, coupling; the spray and its
- * tracker (resumed from ck on a restart); the steps' after-step work; monitors; the gas
- * snapshot; the spray's balance.json; the end (timings.json, balances, the tracker's check). */
 PetscErrorCode sb_run_coupled_setup(SbRun *r);
+void sb_run_coupled_monitor_header(SbRun *r, FILE *f);
+PetscErrorCode sb_run_coupled_monitor(SbRun *r, SbRunResult *res);
 PetscErrorCode sb_run_coupled_spray(SbRun *r, SbCheckpoint ck);
 PetscErrorCode sb_run_coupled_step(SbRun *r, long long n);
-void sb_run_coupled_monitor_header(SbRun *r, FILE *f);
-PetscErrorCode sb_run_coupled_monitor(SbRun *r, SbCoupleMonitor *m);
 PetscErrorCode sb_gas_out_create(SbGrid grid, const char *dir, SbGasOut *o);
 PetscErrorCode sb_gas_out_write(SbGasOut *o, SbGas gas, double t);
 PetscErrorCode sb_gas_out_destroy(SbGasOut *o);

@@ -74,12 +74,13 @@ set_source_files_properties(src/dem/sb_dem.c PROPERTIES COMPILE_OPTIONS
 sb_module(track    sb_core sb_io PkgConfig::HDF5)
 sb_module(spray    sb_gas sb_dem sb_track sb_io)
 sb_module(couple   sb_spray sb_gas sb_dem sb_track sb_io)
+sb_module(workflow sb_couple)
 sb_module(analysis sb_track PkgConfig::GSL PkgConfig::PLPLOT z)
-sb_module(cli      sb_couple sb_analysis)
+sb_module(cli      sb_workflow sb_couple sb_analysis)
 
 # libspraybed: everything below the command line.
 add_library(spraybed_lib INTERFACE)
-target_link_libraries(spraybed_lib INTERFACE sb_couple sb_analysis)
+target_link_libraries(spraybed_lib INTERFACE sb_workflow sb_couple sb_analysis)
 
 add_executable(spraybed src/cli/main.c)
 target_link_libraries(spraybed PRIVATE sb_cli)

@@ -3,8 +3,8 @@
 #include "core/sb_case.h"
 #include "core/sb_error.h"
 #include "core/sb_log.h"
-#include "couple/sb_estimate.h"
 #include "thermo/sb_thermo.h"
+#include "workflow/sb_estimate.h"
 #include <math.h>
 #include <stdio.h>
 

@@ -3,7 +3,7 @@
 #include "core/sb_case.h"
 #include "core/sb_error.h"
 #include "core/sb_json.h"
-#include "couple/sb_estimate.h"
+#include "workflow/sb_estimate.h"
 #include <stdio.h>
 
 PetscErrorCode sb_cmd_estimate(int argc, char **argv) {

@@ -2,8 +2,8 @@
 #include "cli/sb_commands.h"
 #include "core/sb_error.h"
 #include "core/sb_log.h"
-#include "couple/sb_scaleup.h"
 #include "couple/sb_setup.h"
+#include "workflow/sb_scaleup.h"
 #include <errno.h>
 #include <libgen.h>
 #include <stdio.h>

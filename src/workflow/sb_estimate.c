@@ -1,4 +1,4 @@
-#include "couple/sb_estimate.h"
+#include "workflow/sb_estimate.h"
 #include "closure/sb_closure.h"
 #include "closure/sb_contact.h"
 #include "core/sb_log.h"

@@ -1,4 +1,4 @@
-#include "couple/sb_scaleup.h"
+#include "workflow/sb_scaleup.h"
 #include "core/sb_error.h"
 #include "couple/sb_setup.h"
 #include <math.h>

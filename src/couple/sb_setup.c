@@ -11,20 +11,24 @@ static PetscErrorCode sb_setup_read_time(SbCase c, SbTimeOptions *t) {
                                   .range = SB_POSITIVE,
                                   .help = "simulated time at which the run ends"},
                          &t->end));
-  PetscCall(sb_case_real(c,
-                         &(SbKey){.key = "time.monitor_interval",
-                                  .unit = "s",
-                                  .def = "0.01 s",
-                                  .range = SB_POSITIVE,
-                                  .help = "interval of the rows of monitors.csv"},
-                         &t->monitor_interval));
-  PetscCall(sb_case_real(c,
-                         &(SbKey){.key = "time.snapshot_interval",
-                                  .unit = "s",
-                                  .def = "0 s",
-                                  .range = SB_NONNEG,
-                                  .help = "interval of HDF5/XDMF snapshots; 0: none"},
-                         &t->snapshot_interval));
+  PetscCall(sb_case_real(
+      c,
+      &(SbKey){.key = "time.monitor_interval",
+               .unit = "s",
+               .def = "0.01 s",
+               .range = SB_POSITIVE,
+               .help = "interval of the rows of monitors.csv (one below the step: every "
+                       "step), also at the start and the end"},
+      &t->monitor_interval));
+  PetscCall(sb_case_real(
+      c,
+      &(SbKey){.key = "time.snapshot_interval",
+               .unit = "s",
+               .def = "0 s",
+               .range = SB_NONNEG,
+               .help = "interval of HDF5/XDMF snapshots (one below the step: every step), "
+                       "also at the start and the end; 0: only the final state"},
+      &t->snapshot_interval));
   PetscCall(sb_case_real(
       c,
       &(SbKey){.key = "time.checkpoint_interval",

@@ -137,6 +137,7 @@ static PetscErrorCode sb_run_loop(SbRun *r, SbRunResult *res) {
     PetscCall(r->cpl ? sb_run_coupled_step(r, n) : sb_dem_run(r->dem, 1));
     PetscCall(sb_run_guard_dem(&r->rc, r->dem, n));
     if (r->gas) PetscCall(sb_run_guard_gas(&r->rc, r->gas, n));
+    /* a module's own work after each step (e.g. time averages) goes here */
     if (due(r, SB_RUN_MONITOR, n))
       PetscCall((r->cpl ? sb_run_coupled_monitor : sb_run_dem_monitor)(r, res));
     if (due(r, SB_RUN_SNAPSHOT, n)) PetscCall(sb_run_snapshot(r, n * r->dt));

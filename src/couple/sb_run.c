@@ -152,8 +152,6 @@ static PetscErrorCode sb_run_loop(SbRun *r, SbRunResult *res) {
   }
   sb_run_signals_restore();
   r->signals = 0;
-  if (r->mon) fclose(r->mon);
-  r->mon = NULL;
   PetscCall(sb_progress_destroy(&r->pg));
   PetscFunctionReturn(0);
 }
@@ -201,13 +199,9 @@ static PetscErrorCode sb_run_all(SbRun *r, PetscBool restart, SbRunResult *res) 
 }
 
 PetscErrorCode sb_run(const SbSetup *s, const char *dir, PetscBool restart, SbRunResult *res) {
-  SbRun r;
+  SbRun r = {.s = s, .dir = dir, .w0 = sb_wtime()}; /* every handle NULL */
   PetscFunctionBegin;
   memset(res, 0, sizeof *res);
-  memset(&r, 0, sizeof r);
-  r.s = s;
-  r.dir = dir;
-  r.w0 = sb_wtime();
   PetscErrorCode ierr = sb_run_all(&r, restart, res);
   PetscErrorCode ierr_down = sb_run_teardown(&r); /* on every path, the error's too */
   PetscCall(ierr);

@@ -57,16 +57,14 @@ typedef struct {
   double t_end;             /* s simulated */
   double wall;              /* s */
   int snapshots;
-  int interrupted;      /* the signal that stopped the run (a checkpoint was written), 0: none */
-  long long checkpoint; /* step of the last checkpoint written, -1: none */
-  /* DEM-only */
-  long long list_builds;
-  double bed_height; /* m, twice the mean parcel height */
-  SbDemStats dem;    /* at the end */
-  /* coupled */
-  double t_dem, t_couple, t_gas; /* s of wall time in the three parts (this process; the
-                                    coupling includes the spray: sources, films, deposition) */
-  SbCoupleMonitor last;          /* the last row of monitors.csv */
+  int interrupted;       /* the signal that stopped the run (a checkpoint was written), 0: none */
+  long long checkpoint;  /* step of the last checkpoint written, -1: none */
+  long long list_builds; /* DEM-only; the bed height (m, twice the mean parcel height), */
+  double bed_height;     /* the statistics at the end */
+  SbDemStats dem;
+  double t_dem, t_couple, t_gas; /* coupled: wall s in the three parts (this process; the
+                                    coupling includes the spray's sources, films, deposits) */
+  SbCoupleMonitor last;          /* coupled: the last row of monitors.csv */
 } SbRunResult;
 
 PetscErrorCode sb_run(const SbSetup *s, const char *dir, PetscBool restart, SbRunResult *res);

@@ -25,7 +25,6 @@ static const struct {
 
 PetscErrorCode sb_gas_out_create(SbGrid grid, const char *dir, SbGasOut *o) {
   PetscFunctionBegin;
-  o->typed = 0;
   PetscCall(
       sb_snapshot_gas_create(grid->comm, dir, "gas", grid->n, grid->origin, grid->h, &o->snap));
   for (int f = 0; f < 5; f++)
@@ -85,10 +84,8 @@ PetscErrorCode sb_run_coupled_monitor(SbRun *r, SbRunResult *res) {
 
 void sb_run_coupled_monitor_header(SbRun *r, FILE *f) {
   sb_couple_monitor_header(f, r->spray ? "" : "\n");
-  if (r->spray) {
-    sb_spray_monitor_header(f);
-    fputc('\n', f);
-  }
+  if (r->spray) sb_spray_monitor_header(f);
+  if (r->spray) fputc('\n', f);
 }
 
 /* The coupling's source hook: droplets and films add their gas sources. */
@@ -106,8 +103,8 @@ static PetscErrorCode sb_run_spray_hook(void *ctx, SbCouple c, SbGasSource ***Q,
 PetscErrorCode sb_run_write_balance(SbSpray spray, const char *dir, double t) {
   char path[4200], *text = NULL;
   size_t len = 0;
-  PetscFunctionBegin;
   int rank;
+  PetscFunctionBegin;
   PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
   PetscCall(sb_spray_balance_json(spray, t, &text, &len)); /* collective */
   snprintf(path, sizeof path, "%s/balance.json", dir);

@@ -1,10 +1,7 @@
-/* The DEM's part of a run (sb_run.h): the bed of a case, particle snapshots, the guards
- * on every rank.  A DEM-only run (gas.enabled = false) integrates the bed to time.end with
- * gravity, walls and contacts only (settling; with dem.agitation > 0 the parcels start
- * with random velocities of that speed); its monitors.csv has the columns time, kinetic
- * energy, contacts, wall contacts, maximum overlap (m and of the diameter), mean overlap,
- * bed height and list builds.  sb_run_dem_build() is also the coupled run's bed.
- */
+/* The DEM's part of a run (sb_run.h): the bed of a case, particle snapshots.  A DEM-only
+ * run (gas.enabled = false) integrates the bed with gravity, walls and contacts only
+ * (settling; with dem.agitation > 0 the parcels start with random velocities of that
+ * speed).  sb_run_dem_build() is also the coupled run's bed. */
 #pragma once
 #include "couple/sb_setup.h"
 #include "couple/sb_run_checkpoint.h"

@@ -25,8 +25,7 @@ typedef struct {
   const char *dir;
   char monitors[PETSC_MAX_PATH_LEN + 16]; /* dir/monitors.csv */
   double dt, w0;                          /* the step; the wall clock at the start */
-  long long sub;                          /* DEM sub-steps of a coupled step */
-  long long n0;                           /* the step the run starts from (a restart's) */
+  long long sub, n0; /* DEM sub-steps of a coupled step; the step a restart starts from */
   int rank, size;
   SbRunSchedule sch;
   SbRunControl rc;
@@ -40,11 +39,10 @@ typedef struct {
   SbTracker tracker;
   SbParticleSnapshot snap;
   SbGasOut gout;
-  SbCheckpoint ck; /* the checkpoint being read by a restart */
+  SbCheckpoint ck; /* the checkpoint a restart reads */
   FILE *mon;       /* monitors.csv on rank 0 */
   SbProgress pg;
-  int signals;         /* caught (sb_run_signals_catch) */
-  int nsnap;           /* particle snapshots of the series */
+  int signals, nsnap;  /* signals caught (sb_run_signals_catch); particle snapshots so far */
   double t_after;      /* wall s of the spray's after-step (coupling time) */
   double ev0[SB_EV_N]; /* the events at the start of the loop (timings.json) */
 } SbRun;

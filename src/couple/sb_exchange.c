@@ -347,6 +347,10 @@ static PetscErrorCode sb_couple_heat(SbCouple c) {
 PetscErrorCode sb_couple_create(SbGas gas, SbDem dem, const SbCoupleConfig *cfg, SbCouple *out) {
   SbCouple c;
   PetscFunctionBegin;
+  /* the checks before anything is allocated: a refused configuration leaks nothing */
+  PetscCheck(cfg->drag, PETSC_COMM_SELF, PETSC_ERR_ARG_NULL, "no drag law");
+  PetscCheck(cfg->substeps >= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "substeps %d < 1",
+             cfg->substeps);
   SbCoupleFields fld;
   PetscCall(sb_events_register());
   PetscCall(sb_couple_fields_register(sb_dem_particles(dem), &fld));
@@ -356,9 +360,6 @@ PetscErrorCode sb_couple_create(SbGas gas, SbDem dem, const SbCoupleConfig *cfg,
   c->dem = dem;
   c->grid = sb_gas_grid(gas);
   c->cfg = *cfg;
-  PetscCheck(cfg->drag, PETSC_COMM_SELF, PETSC_ERR_ARG_NULL, "no drag law");
-  PetscCheck(cfg->substeps >= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "substeps %d < 1",
-             cfg->substeps);
   for (int q = 0; q < F_N; q++)
     PetscCall(DMCreateLocalVector(c->grid->da, &c->f[q]));
   PetscCall(DMCreateGlobalVector(c->grid->da, &c->tmp));

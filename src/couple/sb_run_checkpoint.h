@@ -1,4 +1,4 @@
-/* Run control shared by both run loops: checkpoints on their schedules and on signals,
+/* Run control of the run driver (sb_run.h): checkpoints on their schedule and on signals,
  * the restart's bookkeeping, and the guards.
  *
  * Checkpoints (io/sb_checkpoint.h, docs/checkpoint.md) are written after step n when
@@ -33,8 +33,7 @@
 
 typedef struct {
   char dir[PETSC_MAX_PATH_LEN];
-  long long every; /* steps between scheduled checkpoints, 0: none */
-  double wall;     /* s of wall clock between checkpoints, 0: none */
+  double wall; /* s of wall clock between checkpoints, 0: none */
   int keep;
   double w_last;  /* wall clock of the last checkpoint (or the start) */
   long long last; /* step of the last checkpoint, -1: none */
@@ -51,8 +50,9 @@ typedef struct {
 #define SB_RUN_WALLTIME 1000
 
 PetscErrorCode sb_run_control_setup(const SbSetup *s, const char *dir, double dt, SbRunControl *rc);
-/* Why a checkpoint is due after step n: 0 none, 1 schedule or wall clock, 2 a signal or
- * the wall-time limit (then the run stops).  Collective: the same on every rank. */
+/* Why a checkpoint is due after step n besides the schedule of time.checkpoint_interval
+ * (sb_run.h): 0 none, 1 time.checkpoint_wall, 2 a signal or the wall-time limit (then the
+ * run stops).  Collective: the same on every rank. */
 PetscErrorCode sb_run_control_due(SbRunControl *rc, long long n, int *due);
 /* The margin kept before the wall-time limit, s. */
 double sb_run_walltime_margin(const SbRunControl *rc);
@@ -86,8 +86,6 @@ PetscErrorCode sb_run_checkpoint_snapshots(SbCheckpoint ck, SbParticleSnapshot s
  * sb_tracker_resume_parts.  Collective. */
 PetscErrorCode sb_run_checkpoint_tracker(const SbTrackerSetup *ts, SbCheckpoint ck, SbTracker *tr);
 
-/* A user error unless ck was written on as many ranks as run now. */
-PetscErrorCode sb_run_checkpoint_check_ranks(SbCheckpoint ck);
 /* A user error when checkpoint step n is the end of the run (total steps): a restart of a
  * finished run names time.end. */
 PetscErrorCode sb_run_checkpoint_check_end(SbCheckpoint ck, const char *dir, long long n,
@@ -107,11 +105,8 @@ void sb_run_signals_restore(void);
 int sb_run_signal(void);
 const char *sb_run_signal_name(int sig);
 
-/* Guards after step n (user errors). */
+/* Guards after step n (user errors): on several ranks every rank together, the message
+ * naming the particle or the deepest contact (ids, contact point, approach speed). */
 PetscErrorCode sb_run_guard_dem(const SbRunControl *rc, SbDem dem, long long n);
-/* The deepest contact of this rank's owned parcels (with halo copies and walls), as a
- * fraction of the smaller diameter; `who` names it: ids, contact point, normal approach
- * speed (for the guards' messages; a scan of the contact list). */
 #define SB_RUN_WHO_MAX 200
-double sb_run_worst_contact(SbDem dem, char *who, size_t len);
 PetscErrorCode sb_run_guard_gas(const SbRunControl *rc, SbGas gas, long long n);

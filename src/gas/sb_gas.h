@@ -61,8 +61,9 @@ typedef struct {
   double ksp_rtol;   /* pressure solve; 0: the default 1e-9 */
 } SbGasConfig;
 
-/* Config from the case's gas options (gravity -9.81 m/s2 along y, Sc_t = Pr_t = 0.7). */
-void sb_gas_config_from_options(const SbGasOptions *o, SbGasConfig *c);
+/* Config from the case's gas options, gravity m/s2 along -y (the case's dem.gravity: one
+ * gravity for particles and gas), Sc_t = Pr_t = 0.7. */
+void sb_gas_config_from_options(const SbGasOptions *o, double gravity, SbGasConfig *c);
 
 /* Per-cell source fields, all per unit cell volume (the coupling deposits these). */
 typedef struct {

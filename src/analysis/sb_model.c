@@ -563,12 +563,56 @@ PetscErrorCode sb_model_write(SbJson j, const SbFitTable *t, const SbRegProblem 
     sb_json_number(j, "rss", f->rss);
     sb_json_number(j, "sigma2", f->sigma2);
     sb_json_int(j, "dof", f->dof);
-    if (info->has_cal_sampling) {
-      sb_json_number(j, "sampling_var_calibration", info->cal_sampling_var);
-      sb_json_string(j, "sampling_var_calibration_note",
-                     "mean over the calibration runs of their own sampling variance of the fitted "
-                     "predictor (blocking of the track files; docs/mapping.md), a part of sigma2");
+  }
+  if (!f->has_stats && info->boot) {
+    /* the Lasso's residual variance with its degrees of freedom, the number of non-zero
+     * terms (Zou, Hastie & Tibshirani 2007) */
+    int q = k + (f->intercept ? 1 : 0), dof = t->n - q;
+    double rss = 0;
+    for (int g = 0; g < t->n; g++)
+      rss += (t->y[g] - yhat[g]) * (t->y[g] - yhat[g]);
+    sb_json_number(j, "rss", rss);
+    if (dof >= 1) {
+      sb_json_number(j, "sigma2", rss / dof);
+      sb_json_int(j, "dof", dof);
     }
+  }
+  int lasso_dof = t->n - k - (f->intercept ? 1 : 0);
+  if (info->has_cal_sampling && (f->has_stats || lasso_dof >= 1)) {
+    sb_json_number(j, "sampling_var_calibration", info->cal_sampling_var);
+    sb_json_string(j, "sampling_var_calibration_note",
+                   "mean over the calibration runs of their own sampling variance of the fitted "
+                   "predictor (blocking of the track files; docs/mapping.md), a part of sigma2");
+  }
+  if (info->boot && (f->has_stats || lasso_dof >= 1)) {
+    /* the bootstrap's covariance of (w0, w) over all candidates, standardised */
+    const SbBootstrap *bs = info->boot;
+    sb_json_string(j, "covariance_method", "pairs bootstrap of the whole fit");
+    sb_json_begin_array(j, "covariance_terms");
+    for (int c = 0; c < p; c++)
+      sb_json_string(j, NULL, P->names[c]);
+    sb_json_end_array(j);
+    sb_json_begin_array(j, "covariance_std");
+    for (int r = 0; r <= p; r++) {
+      sb_json_begin_array(j, NULL);
+      for (int c = 0; c <= p; c++)
+        sb_json_number(j, NULL, bs->cov[r * (p + 1) + c]);
+      sb_json_end_array(j);
+    }
+    sb_json_end_array(j);
+    sb_json_begin_object(j, "bootstrap");
+    sb_json_string(j, "method",
+                   "pairs (operating points with replacement), lambda chosen again in each");
+    sb_json_int(j, "resamples", bs->B);
+    sb_json_int(j, "seed", (long long)bs->seed);
+    sb_json_int(j, "redrawn", bs->redrawn);
+    sb_json_int(j, "unconverged_descents", bs->unconverged);
+    sb_json_begin_object(j, "selected");
+    for (int c = 0; c < p; c++)
+      sb_json_number(j, P->names[c], bs->selected[c]);
+    sb_json_end_object(j);
+    sb_json_end_object(j);
+  } else if (f->has_stats) {
     /* covariance of (w0, w_sel) in standardised units, for prediction intervals */
     sb_json_begin_array(j, "covariance_std");
     for (int r = -1; r < k; r++) {
@@ -715,10 +759,26 @@ static PetscErrorCode sb_model_fill(const SbJv *root, SbModel *M) {
   PetscCall(sb_optstr(root, "target_unit", &M->target_unit));
   PetscCall(sb_optstr(root, "note", &M->note));
   PetscCall(sb_optstr(root, "range_note", &M->range_note));
-  int p = feat->n;
-  PetscCall(PetscCalloc1(p, &M->names));
-  M->p = p;
-  PetscCall(PetscCalloc1(p, &M->coef));
+  /* a bootstrap's covariance may hold candidates the model dropped: they follow the
+   * model's features, with coefficient 0 */
+  const SbJv *terms = sb_jv_get(root, "covariance_terms");
+  if (terms && terms->type == SB_JV_NULL) terms = NULL;
+  if (terms) PetscCall(sb_jv_member(root, "covariance_terms", SB_JV_ARRAY, 1, &terms));
+  int p = feat->n, pall = p;
+  for (int r = 0; terms && r < terms->n; r++) {
+    const SbJv *s = terms->item[r];
+    SB_USER_CHECK(s->type == SB_JV_STRING && s->string[0],
+                  "%s:%d: 'covariance_terms' must list feature names (strings); element %d is %s",
+                  path, s->line, r + 1, sb_jv_type_name(s->type));
+    int in = 0;
+    for (int j = 0; j < p; j++)
+      in |= feat->item[j]->type == SB_JV_STRING && !strcmp(feat->item[j]->string, s->string);
+    pall += !in;
+  }
+  PetscCall(PetscCalloc1(pall, &M->names));
+  M->p = pall;
+  M->p_model = p;
+  PetscCall(PetscCalloc1(pall, &M->coef));
   for (int j = 0; j < p; j++) {
     const SbJv *s = feat->item[j];
     SB_USER_CHECK(s->type == SB_JV_STRING && s->string[0],
@@ -731,15 +791,33 @@ static PetscErrorCode sb_model_fill(const SbJv *root, SbModel *M) {
     PetscCall(PetscStrallocpy(s->string, &M->names[j]));
     PetscCall(sb_named_number(coef, "coefficients", s->string, &M->coef[j]));
   }
+  int cidx[pall + 1]; /* covariance row r + 1 -> term index + 1 */
+  cidx[0] = 0;
+  for (int r = 0, q = p; r < (terms ? terms->n : p); r++) {
+    int at = -1;
+    const char *nm = terms ? terms->item[r]->string : M->names[r];
+    for (int j = 0; j < q; j++)
+      if (!strcmp(M->names[j], nm)) at = j;
+    if (at < 0) {
+      PetscCall(PetscStrallocpy(nm, &M->names[q]));
+      at = q++;
+    } else if (terms)
+      for (int k = 0; k < r; k++)
+        SB_USER_CHECK(strcmp(terms->item[k]->string, nm),
+                      "%s:%d: '%s' is listed twice in covariance_terms", path, terms->item[r]->line,
+                      nm);
+    cidx[r + 1] = at + 1;
+  }
+  int nterm = terms ? terms->n : p;
   const SbJv *std = sb_jv_get(root, "standardisation");
   if (std && std->type != SB_JV_NULL) {
     const SbJv *mean, *sd;
     PetscCall(sb_jv_member(root, "standardisation", SB_JV_OBJECT, 1, &std));
     PetscCall(sb_jv_member(std, "mean", SB_JV_OBJECT, 1, &mean));
     PetscCall(sb_jv_member(std, "std", SB_JV_OBJECT, 1, &sd));
-    PetscCall(PetscMalloc1(p, &M->mean));
-    PetscCall(PetscMalloc1(p, &M->sd));
-    for (int j = 0; j < p; j++) {
+    PetscCall(PetscMalloc1(pall, &M->mean));
+    PetscCall(PetscMalloc1(pall, &M->sd));
+    for (int j = 0; j < pall; j++) {
       PetscCall(sb_named_number(mean, "standardisation mean", M->names[j], &M->mean[j]));
       PetscCall(sb_named_number(sd, "standardisation std", M->names[j], &M->sd[j]));
       SB_USER_CHECK(M->sd[j] > 0, "%s:%d: standard deviation of '%s' is %g; it must be > 0", path,
@@ -750,9 +828,9 @@ static PetscErrorCode sb_model_fill(const SbJv *root, SbModel *M) {
   const SbJv *range = sb_jv_get(root, "range");
   if (range && range->type != SB_JV_NULL) {
     PetscCall(sb_jv_member(root, "range", SB_JV_OBJECT, 1, &range));
-    PetscCall(PetscMalloc1(p, &M->lo));
-    PetscCall(PetscMalloc1(p, &M->hi));
-    for (int j = 0; j < p; j++) {
+    PetscCall(PetscMalloc1(pall, &M->lo));
+    PetscCall(PetscMalloc1(pall, &M->hi));
+    for (int j = 0; j < pall; j++) {
       const SbJv *r;
       char what[300];
       snprintf(what, sizeof what, "range of '%s'", M->names[j]);
@@ -773,23 +851,24 @@ static PetscErrorCode sb_model_fill(const SbJv *root, SbModel *M) {
                   "%s: dof %d and sigma2 %g: need dof >= 1 and "
                   "sigma2 >= 0",
                   path, M->dof, M->sigma2);
-    SB_USER_CHECK(cov->n == p + 1,
+    SB_USER_CHECK(cov->n == nterm + 1,
                   "%s:%d: covariance_std has %d rows for %d terms (intercept "
-                  "and features); fix it",
-                  path, cov->line, cov->n, p + 1);
-    PetscCall(PetscMalloc1((size_t)(p + 1) * (p + 1), &M->cov));
-    for (int r = 0; r <= p; r++) {
+                  "and %s); fix it",
+                  path, cov->line, cov->n, nterm + 1, terms ? "covariance_terms" : "features");
+    SB_USER_CHECK(nterm == pall, "%s: covariance_terms must include every feature; fix it", path);
+    PetscCall(PetscCalloc1((size_t)(pall + 1) * (pall + 1), &M->cov));
+    for (int r = 0; r <= nterm; r++) {
       const SbJv *row = cov->item[r];
-      SB_USER_CHECK(row->type == SB_JV_ARRAY && row->n == p + 1,
+      SB_USER_CHECK(row->type == SB_JV_ARRAY && row->n == nterm + 1,
                     "%s:%d: row %d of "
                     "covariance_std must be an array of %d numbers",
-                    path, row->line, r + 1, p + 1);
-      for (int s = 0; s <= p; s++) {
+                    path, row->line, r + 1, nterm + 1);
+      for (int s = 0; s <= nterm; s++) {
         SB_USER_CHECK(row->item[s]->type == SB_JV_NUMBER,
                       "%s:%d: covariance_std[%d][%d] is "
                       "%s; it must be a number",
                       path, row->item[s]->line, r, s, sb_jv_type_name(row->item[s]->type));
-        M->cov[r * (p + 1) + s] = row->item[s]->number;
+        M->cov[cidx[r] * (pall + 1) + cidx[s]] = row->item[s]->number;
       }
     }
     M->has_interval = 1;
@@ -879,7 +958,7 @@ PetscErrorCode sb_model_predict(const SbModel *m, const double *x, double level,
   pred->nout = 0;
   for (int j = 0; j < p; j++) {
     pred->out[j] = 0;
-    if (!m->has_range) continue;
+    if (!m->has_range || j >= m->p_model) continue; /* coefficient 0: the value ignores it */
     double tol = 1e-9 * (m->hi[j] - m->lo[j]);
     if (x[j] < m->lo[j] - tol || x[j] > m->hi[j] + tol) {
       pred->out[j] = 1;

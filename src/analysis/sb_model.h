@@ -89,6 +89,7 @@ typedef struct {
   int has_cal_sampling;      /* fit --runs with track files: sampling_var_calibration */
   double cal_sampling_var;
   int cal_runs;
+  const SbBootstrap *boot; /* Lasso: the pairs bootstrap of the whole fit (NULL: none) */
 } SbFitInfo;
 
 /* The model object (fit --json and the model file are the same document). */
@@ -97,7 +98,8 @@ PetscErrorCode sb_model_write(SbJson j, const SbFitTable *t, const SbRegProblem 
 
 typedef struct {
   char *path, *method, *target, *target_unit, *note;
-  int p;        /* features the model uses */
+  int p;        /* features: the model's, then those only its covariance has */
+  int p_model;  /* the model's own (`features`); names[p_model..p-1] have coef 0 */
   char **names; /* p */
   double intercept, *coef;
   int has_std; /* standardisation known */

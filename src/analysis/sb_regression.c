@@ -431,6 +431,14 @@ static double sb_soft(double z, double g) {
   return z > g ? z - g : z < -g ? z + g : 0.0;
 }
 
+/* Inside a bootstrap (sb_regression_bootstrap): resamples with duplicated rows can be
+ * degenerate at small lambda, where descent is slow; there it stops at a tenth of the
+ * sweeps and counts instead of warning, converges to 1e-10 of the target's spread
+ * instead of 1e-13 (the coefficients' spread over resamples is many orders larger), and
+ * the cross-validation skips the all-rows path that only counts non-zeros. */
+static int sb_boot_active;
+static long sb_boot_unconverged;
+
 /* Coordinate descent from the given w to convergence at lambda; returns the intercept. */
 static PetscErrorCode sb_lasso_cd(SbLassoWork *W, double lambda, double *w, double *w0,
                                   int *sweeps) {
@@ -445,8 +453,8 @@ static PetscErrorCode sb_lasso_cd(SbLassoWork *W, double lambda, double *w, doub
     ys += W->yc[i] * W->yc[i];
   }
   ys = sqrt(ys / n);
-  const double tol = 1e-13 * (ys > 0 ? ys : 1.0);
-  const int maxit = 200000;
+  const double tol = (sb_boot_active ? 1e-10 : 1e-13) * (ys > 0 ? ys : 1.0);
+  const int maxit = sb_boot_active ? 20000 : 200000;
   int it;
   for (it = 1; it <= maxit; it++) {
     double dmax = 0;
@@ -471,7 +479,9 @@ static PetscErrorCode sb_lasso_cd(SbLassoWork *W, double lambda, double *w, doub
     }
     if (dmax <= tol) break;
   }
-  if (it > maxit)
+  if (it > maxit && sb_boot_active)
+    sb_boot_unconverged++;
+  else if (it > maxit)
     sb_warn("Lasso coordinate descent did not converge in %d sweeps at lambda %g", maxit, lambda);
   double b0 = W->ym;
   for (int j = 0; j < p; j++)
@@ -625,8 +635,10 @@ PetscErrorCode sb_regression_lasso_cv(const SbRegProblem *P, int intercept,
     PetscCall(sb_lasso_work_destroy(&W));
   }
   PetscCall(PetscFree2(At, yt));
-  /* the all-rows path, for the number of non-zeros at each lambda */
-  {
+  /* the all-rows path, for the number of non-zeros at each lambda (not in a bootstrap) */
+  for (int l = 0; sb_boot_active && l < L; l++)
+    cv->nnz[l] = -1;
+  if (!sb_boot_active) {
     SbLassoWork W;
     PetscCall(sb_lasso_work_create(n, p, intercept, A, P->y, &W));
     double w[p], w0;
@@ -703,4 +715,139 @@ double sb_regression_predict(const SbRegFit *f, const double *x) {
   for (int j = 0; j < f->p; j++)
     if (f->active[j]) y += f->b[j] * x[j];
   return y;
+}
+
+PetscErrorCode sb_regression_lasso_whole(const SbRegProblem *P, const SbLassoSpec *s, SbRegFit *f,
+                                         SbLassoCV **cvout, double *lambda_out, int *kept,
+                                         int *removed, double *removed_p, int *nremoved) {
+  SbLassoCV *cv = NULL;
+  PetscFunctionBegin;
+  double lambda = s->lambda;
+  if (nremoved) *nremoved = 0;
+  if (!s->given) {
+    SbLassoCVOptions o = s->cv;
+    if (o.folds > P->n) o.folds = P->n;
+    PetscCall(sb_regression_lasso_cv(P, s->intercept, &o, &cv));
+    lambda = cv->lambda[s->select_1se ? cv->i1se : cv->imin];
+  }
+  PetscCall(sb_regression_lasso(P, s->intercept, lambda, 0, f));
+  if (kept) memcpy(kept, f->active, sizeof(int) * P->p);
+  if (s->refit && f->nactive > 0) {
+    int sel[P->p], rm[P->p + 1], nrm;
+    double rmp[P->p + 1];
+    memcpy(sel, f->active, sizeof sel);
+    if (s->eliminate >= 0) {
+      PetscCall(sb_regression_eliminate(P, sel, s->intercept, s->eliminate, f,
+                                        removed ? removed : rm, removed_p ? removed_p : rmp,
+                                        nremoved ? nremoved : &nrm));
+    } else
+      PetscCall(sb_regression_ols(P, sel, s->intercept, f));
+  }
+  if (lambda_out) *lambda_out = lambda;
+  if (cvout)
+    *cvout = cv;
+  else
+    PetscCall(sb_regression_lasso_cv_destroy(&cv));
+  PetscFunctionReturn(0);
+}
+
+/* One resample fitted: 0 and the mapped coefficients u, or a user error (cleared). */
+static PetscErrorCode sb_boot_one(const SbRegProblem *P, const SbLassoSpec *s, const int *rows,
+                                  double *Xb, double *yb, double *u, int *active, int *ok) {
+  int n = P->n, p = P->p;
+  SbRegProblem *Q = NULL;
+  SbRegFit *f = NULL;
+  PetscFunctionBegin;
+  for (int i = 0; i < n; i++) {
+    memcpy(Xb + (size_t)i * p, P->X + (size_t)rows[i] * p, sizeof(double) * p);
+    yb[i] = P->y[rows[i]];
+  }
+  *ok = 0;
+  PetscErrorCode ierr =
+      sb_regression_problem_create(n, p, Xb, yb, (const char *const *)P->names, &Q);
+  if (!ierr) {
+    PetscCall(sb_regression_fit_create(p, &f));
+    ierr = sb_regression_lasso_whole(Q, s, f, NULL, NULL, NULL, NULL, NULL, NULL);
+  }
+  if (ierr == SB_ERR_USER) {
+    sb_error_clear();
+  } else if (!ierr) {
+    u[0] = f->b0;
+    for (int j = 0; j < p; j++) {
+      double b = f->active[j] ? f->b[j] : 0.0;
+      u[0] += b * P->mean[j];
+      u[j + 1] = b * P->sd[j];
+      active[j] = f->active[j] && b != 0;
+    }
+    *ok = 1;
+  }
+  PetscCall(sb_regression_fit_destroy(&f));
+  PetscCall(sb_regression_problem_destroy(&Q));
+  PetscCall(ierr == SB_ERR_USER ? 0 : ierr);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_regression_bootstrap(const SbRegProblem *P, const SbLassoSpec *s, int B,
+                                       unsigned long long seed, SbBootstrap *bs) {
+  int n = P->n, p = P->p;
+  PetscFunctionBegin;
+  memset(bs, 0, sizeof *bs);
+  SB_USER_CHECK(B >= 2, "a bootstrap needs at least 2 resamples (give >= 1000)");
+  bs->B = B;
+  bs->p = p;
+  bs->seed = seed;
+  PetscCall(PetscCalloc1((size_t)(p + 1) * (p + 1), &bs->cov));
+  PetscCall(PetscCalloc1(p, &bs->selected));
+  double *Xb, *yb, *mean, *u;
+  int *rows, *active;
+  PetscCall(PetscMalloc4((size_t)n * p, &Xb, n, &yb, p + 1, &mean, p + 1, &u));
+  PetscCall(PetscMalloc2(n, &rows, p, &active));
+  for (int r = 0; r <= p; r++)
+    mean[r] = 0;
+  unsigned long long st = seed;
+  sb_boot_active = 1;
+  sb_boot_unconverged = 0;
+  /* Welford's running mean and co-moment, one resample at a time */
+  for (int b = 0; b < B;) {
+    for (int i = 0; i < n; i++)
+      rows[i] = (int)(sb_splitmix64(&st) % (unsigned long long)n);
+    int ok;
+    PetscErrorCode ierr = sb_boot_one(P, s, rows, Xb, yb, u, active, &ok);
+    if (ierr) sb_boot_active = 0;
+    PetscCall(ierr);
+    if (!ok) {
+      if (bs->redrawn + 1 > B) sb_boot_active = 0;
+      SB_USER_CHECK(++bs->redrawn <= B,
+                    "the bootstrap could not fit %d resamples of the %d operating points "
+                    "(constant or duplicated features in a resample): too few operating points "
+                    "for a bootstrap; give more, or --bootstrap 0",
+                    bs->redrawn, n);
+      continue;
+    }
+    b++;
+    for (int j = 0; j < p; j++)
+      bs->selected[j] += active[j];
+    double d[p + 1];
+    for (int r = 0; r <= p; r++) {
+      d[r] = u[r] - mean[r];
+      mean[r] += d[r] / b;
+    }
+    for (int r = 0; r <= p; r++)
+      for (int c = 0; c <= p; c++)
+        bs->cov[r * (p + 1) + c] += d[r] * (u[c] - mean[c]);
+  }
+  sb_boot_active = 0;
+  bs->unconverged = sb_boot_unconverged;
+  for (int k = 0; k < (p + 1) * (p + 1); k++)
+    bs->cov[k] /= B - 1;
+  for (int j = 0; j < p; j++)
+    bs->selected[j] /= B;
+  PetscCall(PetscFree4(Xb, yb, mean, u));
+  PetscCall(PetscFree2(rows, active));
+  PetscFunctionReturn(0);
+}
+
+void sb_regression_bootstrap_free(SbBootstrap *bs) {
+  PetscFree(bs->cov);
+  PetscFree(bs->selected);
 }

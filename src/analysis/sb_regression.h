@@ -122,3 +122,49 @@ double sb_regression_lasso_kkt(const SbRegProblem *P, const SbRegFit *f);
 
 /* Prediction in raw units. */
 double sb_regression_predict(const SbRegFit *f, const double *x);
+
+/* The whole Lasso fit as `spraybed fit --method lasso` makes it: lambda given, or chosen
+ * by cross-validation (folds > rows: leave-one-out) and the rule min/1se; the fit on all
+ * rows at that lambda; with `refit`, OLS on the features kept (with backward elimination
+ * at p > eliminate when eliminate >= 0; a resample that keeps nothing gets the constant
+ * model).  Outputs, each NULL when not wanted: cv the cross-validation, lambda the value
+ * used, kept[p] the features the Lasso kept (before the refit), removed/removed_p/nremoved
+ * the elimination's (as sb_regression_eliminate). */
+typedef struct {
+  int intercept;
+  int given; /* 1: fit at `lambda`, no cross-validation */
+  double lambda;
+  SbLassoCVOptions cv;
+  int select_1se;
+  int refit;
+  double eliminate; /* < 0: no elimination (with refit) */
+} SbLassoSpec;
+
+PetscErrorCode sb_regression_lasso_whole(const SbRegProblem *P, const SbLassoSpec *s, SbRegFit *f,
+                                         SbLassoCV **cv, double *lambda, int *kept, int *removed,
+                                         double *removed_p, int *nremoved);
+
+/* A pairs bootstrap of the whole fit (Efron & Tibshirani 1993, ch. 9): B resamples of
+ * the rows (operating points) with replacement, splitmix64 seeded by `seed`; each is
+ * standardised on its own and fitted by sb_regression_lasso_whole (lambda chosen again);
+ * its raw coefficients (b0, b) are mapped into P's standardisation,
+ *   u0 = b0 + sum_j b_j m_j,  u_j = b_j s_j   (m, s of P),
+ * and `cov` is their sample covariance (1/(B-1)), (p+1)^2 over (intercept, features) in
+ * P's order, so that var(y_hat(x)) = g^T cov g with g = (1, (x - m)/s) as for OLS.  A
+ * resample that cannot be fitted (a constant or duplicated feature, too few distinct
+ * rows) is drawn again and counted in `redrawn`; more than B redraws is a user error.
+ * selected[j]: the fraction of resamples with a non-zero coefficient of feature j.
+ * Coordinate descent in a resample stops at 20000 sweeps (duplicated rows can make it
+ * degenerate at the path's small lambdas) and is counted in `unconverged`, not warned. */
+typedef struct {
+  int B, p;
+  unsigned long long seed;
+  int redrawn;
+  long unconverged; /* descents stopped at 20000 sweeps (degenerate resamples) */
+  double *cov;      /* (p+1)^2 */
+  double *selected; /* p */
+} SbBootstrap;
+
+PetscErrorCode sb_regression_bootstrap(const SbRegProblem *P, const SbLassoSpec *s, int B,
+                                       unsigned long long seed, SbBootstrap *bs);
+void sb_regression_bootstrap_free(SbBootstrap *bs);

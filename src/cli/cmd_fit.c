@@ -24,9 +24,11 @@ typedef struct {
   const char *features[SB_FIT_MAXLIST];
   int nfeatures;
   double eliminate; /* < 0: none */
-  int intercept, folds, folds_given, shuffle, refit, json, have_lambda;
+  int intercept, folds, folds_given, shuffle, refit, json, have_lambda, boot_given;
   unsigned long long seed;
   double lambda;
+  int bootstrap; /* resamples of the pairs bootstrap (lasso), 0: none */
+  unsigned long long boot_seed;
 } SbFitArgs;
 
 static PetscErrorCode sb_fit_split(SbFitArgs *a, const char *list) {
@@ -56,6 +58,8 @@ static PetscErrorCode sb_fit_parse(int argc, char **argv, SbFitArgs *a) {
   a->eliminate = -1;
   a->intercept = 1;
   a->folds = 5;
+  a->bootstrap = 1000;
+  a->boot_seed = 1;
   for (int i = 1; i < argc; i++) {
     const char *v;
     if (sb_arg_value(argc, argv, &i, "--target", &v)) {
@@ -108,6 +112,24 @@ static PetscErrorCode sb_fit_parse(int argc, char **argv, SbFitArgs *a) {
                     "number >= 0",
                     v);
       a->have_lambda = 1;
+    } else if (sb_arg_value(argc, argv, &i, "--bootstrap", &v)) {
+      SB_ARG_NEED("fit", "--bootstrap", v);
+      double b;
+      SB_USER_CHECK(sb_parse_double(v, &b) && b == floor(b) && (b == 0 || (b >= 100 && b <= 1e7)),
+                    "--bootstrap %s: give the number of resamples, >= 100 (1000 or more for a "
+                    "95 %% interval), or 0 for none",
+                    v);
+      a->bootstrap = (int)b;
+      a->boot_given = 1;
+    } else if (sb_arg_value(argc, argv, &i, "--bootstrap-seed", &v)) {
+      SB_ARG_NEED("fit", "--bootstrap-seed", v);
+      char *end;
+      errno = 0;
+      unsigned long long s = strtoull(v, &end, 10);
+      SB_USER_CHECK(*v && !*end && !errno && v[0] != '-',
+                    "--bootstrap-seed %s: give a seed, a non-negative integer", v);
+      a->boot_seed = s;
+      a->boot_given = 1;
     } else if (sb_arg_value(argc, argv, &i, "--select", &v)) {
       SB_ARG_NEED("fit", "--select", v);
       SB_USER_CHECK(!strcmp(v, "min") || !strcmp(v, "1se"), "--select %s: give min or 1se", v);
@@ -149,8 +171,9 @@ static PetscErrorCode sb_fit_parse(int argc, char **argv, SbFitArgs *a) {
   }
   int lasso = !strcmp(a->method, "lasso");
   SB_USER_CHECK(lasso || !(a->have_lambda || a->folds_given || a->shuffle || a->refit ||
-                           strcmp(a->select, "min")),
-                "--lambda, --folds, --shuffle, --select and --refit go with --method lasso");
+                           a->boot_given || strcmp(a->select, "min")),
+                "--lambda, --folds, --shuffle, --select, --refit and --bootstrap go with --method "
+                "lasso");
   SB_USER_CHECK(!lasso || a->eliminate < 0 || a->refit, "--eliminate with --method lasso needs "
                                                         "--refit (elimination is an OLS step)");
   SB_USER_CHECK(!(a->have_lambda && (a->folds_given || a->shuffle || strcmp(a->select, "min"))),
@@ -214,6 +237,11 @@ static void sb_fit_print(const SbFitTable *t, const SbRegProblem *P, const SbReg
       if (!f->active[j]) printf("%s %s", k++ ? "," : "", P->names[j]);
     printf("\n");
   }
+  if (info->boot)
+    printf("bootstrap: %d pairs resamples (seed %llu) of the whole fit, lambda chosen again in "
+           "each; their covariance of the coefficients is the model's part of predict's "
+           "interval\n",
+           info->boot->B, info->boot->seed);
   const char *u = a->target_unit;
   if (f->has_stats) printf("R^2 %.4f, adjusted R^2 %.4f, dof %d\n", f->r2, f->r2_adj, f->dof);
   printf("residual (33) %.4g, irreducible (34) %.4g, of the medians %.4g%s%s%s\n", res, irr, resm,
@@ -227,6 +255,7 @@ PetscErrorCode sb_cmd_fit(int argc, char **argv) {
   SbRegProblem *P = NULL;
   SbRegFit *f = NULL;
   SbLassoCV *cv = NULL;
+  SbBootstrap boot = {0};
   PetscFunctionBegin;
   PetscCall(sb_fit_parse(argc, argv, &a));
   const char *const *feat = a.nfeatures ? a.features : NULL;
@@ -262,39 +291,53 @@ PetscErrorCode sb_cmd_fit(int argc, char **argv) {
       PetscCall(sb_regression_ols(P, NULL, a.intercept, f));
   } else {
     PetscCall(sb_regression_lasso_lambda_max(P, a.intercept, &info.lambda_max));
-    double lambda = a.lambda;
-    if (!a.have_lambda) {
-      SbLassoCVOptions o = {
-          .folds = a.folds, .shuffle = a.shuffle, .seed = a.seed, .nlambda = 100, .ratio = 1e-3};
-      if (!a.folds_given && t->n < o.folds) {
-        o.folds = t->n;
-        sb_info("%d operating points: leave-one-out cross-validation (%d folds)", t->n, t->n);
-      }
-      PetscCall(sb_regression_lasso_cv(P, a.intercept, &o, &cv));
-      lambda = cv->lambda[!strcmp(a.select, "1se") ? cv->i1se : cv->imin];
-      info.cv = cv;
-    }
-    PetscCall(sb_regression_lasso(P, a.intercept, lambda, 0, f));
+    SbLassoSpec spec = {.intercept = a.intercept,
+                        .given = a.have_lambda,
+                        .lambda = a.lambda,
+                        .cv = {.folds = a.folds,
+                               .shuffle = a.shuffle,
+                               .seed = a.seed,
+                               .nlambda = 100,
+                               .ratio = 1e-3},
+                        .select_1se = !strcmp(a.select, "1se"),
+                        .refit = a.refit,
+                        .eliminate = a.eliminate};
+    if (!a.have_lambda && !a.folds_given && t->n < spec.cv.folds)
+      sb_info("%d operating points: leave-one-out cross-validation (%d folds)", t->n, t->n);
+    if (a.folds_given) /* as given, so that too many folds is the user's error */
+      SB_USER_CHECK(a.have_lambda || a.folds <= t->n,
+                    "--folds %d with %d operating points; give 2 <= k <= %d", a.folds, t->n, t->n);
+    double lambda;
+    PetscCall(sb_regression_lasso_whole(P, &spec, f, &cv, &lambda, lasso_sel, removed, removed_p,
+                                        &nremoved));
+    info.cv = cv;
     info.lambda = lambda;
+    int kept = 0;
+    for (int c = 0; c < t->p; c++)
+      kept += lasso_sel[c];
     if (a.refit) {
-      SB_USER_CHECK(f->nactive > 0,
+      SB_USER_CHECK(kept > 0,
                     "the Lasso kept no feature at lambda %g; nothing to refit "
                     "(choose a smaller --lambda or drop --refit)",
                     lambda);
-      memcpy(lasso_sel, f->active, sizeof lasso_sel);
       info.lasso_selected = lasso_sel;
       info.method = "lasso+ols";
-      if (a.eliminate >= 0)
-        PetscCall(sb_regression_eliminate(P, lasso_sel, a.intercept, a.eliminate, f, removed,
-                                          removed_p, &nremoved));
-      else
-        PetscCall(sb_regression_ols(P, lasso_sel, a.intercept, f));
     } else if (!f->nactive)
       sb_warn("the Lasso kept no feature at lambda %g: the model is the constant %g", lambda,
               f->b0);
+    if (a.bootstrap > 0) {
+      PetscCall(sb_regression_bootstrap(P, &spec, a.bootstrap, a.boot_seed, &boot));
+      info.boot = &boot;
+      if (boot.redrawn || boot.unconverged)
+        sb_info("bootstrap: %d resample%s drawn again (not fittable), %ld coordinate descent%s "
+                "stopped at 20000 sweeps (degenerate resamples at small lambda)",
+                boot.redrawn, boot.redrawn == 1 ? "" : "s", boot.unconverged,
+                boot.unconverged == 1 ? "" : "s");
+    }
   }
   info.nremoved = nremoved;
-  if (a.nruns && f->has_stats) { /* the calibration runs' own sampling, from their tracks */
+  if (a.nruns &&
+      (f->has_stats || info.boot)) { /* the calibration runs' own sampling, from their tracks */
     double v = 0;
     int ok = 1;
     for (int r = 0; r < a.nruns && ok; r++) {
@@ -334,6 +377,7 @@ PetscErrorCode sb_cmd_fit(int argc, char **argv) {
   } else
     sb_fit_print(t, P, f, &info, &a);
   PetscCall(sb_regression_lasso_cv_destroy(&cv));
+  sb_regression_bootstrap_free(&boot);
   PetscCall(sb_regression_fit_destroy(&f));
   PetscCall(sb_regression_problem_destroy(&P));
   PetscCall(sb_fittable_destroy(&t));

@@ -133,6 +133,24 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
   SB_USER_CHECK(table || nruns, "nothing to predict for; give run directories or --table CSV");
   SB_USER_CHECK(!(table && nruns), "give either run directories or --table CSV, not both");
   PetscCall(sb_model_read(model, &m));
+  if (table && m->p > m->p_model) {
+    /* the bootstrap's covariance holds candidates the model dropped: without their
+     * columns the model's part cannot be computed */
+    SbCsv *c;
+    PetscCall(sb_csv_read(table, 1, &c));
+    const char *miss = NULL;
+    for (int j = m->p_model; j < m->p && !miss; j++)
+      if (sb_csv_column(c, m->names[j]) < 0) miss = m->names[j];
+    if (miss) {
+      sb_warn("%s has no column '%s' (a candidate of the fit with coefficient 0 that the "
+              "bootstrap's covariance holds): the model's part of the interval is left out; "
+              "add the fit's candidate columns for it",
+              table, miss);
+      m->p = m->p_model;
+      m->has_interval = 0;
+    }
+    PetscCall(sb_csv_destroy(&c));
+  }
   if (table)
     PetscCall(sb_featrows_read_csv(table, id, m->p, (const char *const *)m->names, &rows));
   else

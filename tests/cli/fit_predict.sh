@@ -113,16 +113,83 @@ grep -q 'calibrated range unknown' "$tmp/err" && ! grep -q 'outside the calibrat
 check paper-range-unknown $? "$(cat "$tmp/err")"
 
 # --- Lasso ----------------------------------------------------------------------------
-"$SPRAYBED" fit "$tmp/calib.csv" --method lasso --folds 4 --json >"$tmp/lj" 2>"$tmp/err"
+"$SPRAYBED" fit "$tmp/calib.csv" --method lasso --folds 4 --bootstrap 0 --json >"$tmp/lj" 2>"$tmp/err"
 check lasso-rc $? "$(cat "$tmp/err")"
 for key in lambda cv_error lambda_min lambda_1se cv_path; do
   grep -q "\"$key\":" "$tmp/lj"
   check "lasso-json-key-$key" $? "missing"
 done
-"$SPRAYBED" fit "$tmp/calib.csv" --method lasso --shuffle 3 --select 1se --refit -o "$tmp/l.json" >"$tmp/out" 2>"$tmp/err"
+"$SPRAYBED" fit "$tmp/calib.csv" --method lasso --shuffle 3 --select 1se --refit --bootstrap 100 -o "$tmp/l.json" >"$tmp/out" 2>"$tmp/err"
 check lasso-refit-rc $? "$(cat "$tmp/err")"
-grep -q '"method": "lasso+ols"' "$tmp/l.json" && grep -q '"p_values":' "$tmp/l.json"
+grep -q '"method": "lasso+ols"' "$tmp/l.json" && grep -q '"p_values":' "$tmp/l.json" && grep -q '"resamples": 100' "$tmp/l.json"
 check lasso-refit-model $? "method"
+
+# --- Lasso: the pairs bootstrap of the whole fit, its covariance the model's part ---------
+"$SPRAYBED" fit "$tmp/calib.csv" --method lasso --folds 4 --bootstrap 200 --bootstrap-seed 3 \
+  -o "$tmp/lb.json" >"$tmp/out" 2>"$tmp/err"
+check lasso-boot-rc $? "$(cat "$tmp/err")"
+grep -q 'bootstrap: 200 pairs resamples (seed 3)' "$tmp/out"
+check lasso-boot-text $? "$(cat "$tmp/out")"
+"$SPRAYBED" fit "$tmp/calib.csv" --method lasso --folds 4 --bootstrap 200 --bootstrap-seed 3 \
+  -o "$tmp/lb2.json" >/dev/null 2>&1
+cmp -s "$tmp/lb.json" "$tmp/lb2.json"
+check lasso-boot-same-seed $? "two fits with seed 3 differ"
+"$SPRAYBED" fit "$tmp/calib.csv" --method lasso --folds 4 --bootstrap 200 --bootstrap-seed 4 \
+  -o "$tmp/lb4.json" >/dev/null 2>&1
+! cmp -s "$tmp/lb.json" "$tmp/lb4.json"
+check lasso-boot-other-seed $? "seeds 3 and 4 give the same file"
+"$SPRAYBED" predict "$tmp/lb.json" --table "$tmp/calib.csv" --json >"$tmp/lbp" 2>"$tmp/err"
+check lasso-boot-predict-rc $? "$(cat "$tmp/err")"
+# the model's part from the file by hand: t(0.975, dof) sqrt(g' C g + sigma2), g over the
+# intercept and every candidate (covariance_terms), standardised with the file's mean/std
+python3 - "$tmp/lb.json" "$tmp/lbp" "$tmp/calib.csv" <<'PY'
+import csv, json, math, sys
+m = json.load(open(sys.argv[1])); pj = json.load(open(sys.argv[2]))
+rows = {r["id"]: r for r in csv.DictReader(open(sys.argv[3]))}
+b = m["bootstrap"]; terms = m["covariance_terms"]; C = m["covariance_std"]
+assert b["resamples"] == 200 and b["seed"] == 3, b
+assert terms == m["candidates"] and len(C) == len(terms) + 1, terms
+assert m["dof"] == m["n"] - len(m["features"]) - 1, (m["dof"], m["n"])
+import statistics
+# Student's t quantile by bisection on the regularised incomplete beta (no scipy needed)
+def tcdf(t, nu):
+    x = nu / (nu + t * t)
+    # continued fraction for I_x(a, b)
+    def betacf(a, b, x):
+        qab, qap, qam = a + b, a + 1, a - 1; c, d = 1.0, 1 - qab * x / qap; d = 1 / d; h = d
+        for k in range(1, 300):
+            m2 = 2 * k; aa = k * (b - k) * x / ((qam + m2) * (a + m2))
+            d = 1 + aa * d; c = 1 + aa / c; d = 1 / d; h *= d * c
+            aa = -(a + k) * (qab + k) * x / ((a + m2) * (qap + m2))
+            d = 1 + aa * d; c = 1 + aa / c; d = 1 / d; h *= d * c
+        return h
+    a, bb = nu / 2, 0.5
+    lbt = math.lgamma(a + bb) - math.lgamma(a) - math.lgamma(bb) + a * math.log(x) + bb * math.log(1 - x)
+    I = math.exp(lbt) * betacf(a, bb, x) / a if x < (a + 1) / (a + bb + 2) else 1 - math.exp(lbt) * betacf(bb, a, 1 - x) / bb
+    return 1 - 0.5 * I if t > 0 else 0.5 * I
+lo, hi = 0.0, 50.0
+for _ in range(200):
+    mid = 0.5 * (lo + hi)
+    lo, hi = (mid, hi) if tcdf(mid, m["dof"]) < 0.975 else (lo, mid)
+tq = 0.5 * (lo + hi)
+worst, n = 0, 0
+for p in pj["predictions"]:
+    r = rows[p["id"]]
+    g = [1] + [(float(r[t]) - m["standardisation"]["mean"][t]) / m["standardisation"]["std"][t] for t in terms]
+    v = sum(g[i] * C[i][j] * g[j] for i in range(len(g)) for j in range(len(g))) + m["sigma2"]
+    h = tq * math.sqrt(v); got = p["parts"]["model"]["half_width"]
+    worst = max(worst, abs(got - h) / h); n += 1
+print("  Lasso bootstrap: model half-widths of %d rows from the file by hand, worst rel. difference %.2e" % (n, worst))
+sys.exit(0 if worst < 1e-9 else 1)
+PY
+check lasso-boot-model-part $? "the model's part differs from g' C g + sigma2"
+"$SPRAYBED" predict "$tmp/lb.json" --table "$tmp/new.csv" >"$tmp/out" 2>"$tmp/err"
+grep -q "no column 'mu0_v_imp' (a candidate of the fit" "$tmp/err"
+check lasso-boot-missing-candidate $? "$(cat "$tmp/err")"
+"$SPRAYBED" fit "$tmp/calib.csv" --method lasso --folds 4 --bootstrap 0 -o "$tmp/lb0.json" >/dev/null 2>&1 &&
+  "$SPRAYBED" predict "$tmp/lb0.json" --table "$tmp/calib.csv" --json >"$tmp/lbp0" 2>/dev/null
+grep -q '"model_interval": false' "$tmp/lbp0" && ! grep -q '"bootstrap"' "$tmp/lb0.json"
+check lasso-boot-none $? "--bootstrap 0 still has a model interval"
 
 # --- run directories ------------------------------------------------------------------
 mkdir -p "$tmp/runA" "$tmp/runB" "$tmp/runC"
@@ -238,6 +305,9 @@ expect unknown-feature  "no column 'zz'"          fit "$(t uf 'id,Sa,a\nx,1,2\ny
 expect bad-method       "give ols or lasso"       fit "$tmp/calib.csv" --method ridge
 expect lambda-option    "go with --method lasso"  fit "$tmp/calib.csv" --lambda 0.1
 expect folds-too-many   "--folds 40 with 12"      fit "$tmp/calib.csv" --method lasso --folds 40
+expect boot-few         "--bootstrap 5: give the number of resamples, >= 100" \
+                                                 fit "$tmp/calib.csv" --method lasso --bootstrap 5
+expect boot-ols         "--bootstrap go with --method lasso" fit "$tmp/calib.csv" --bootstrap 1000
 expect predict-missing  "no column 'mu0_x_s_imp'"   predict "$SRC/models/paper-eq32.json" --table "$(t pm 'id,mu0_t_evap\nx,1\n')"
 expect predict-no-stats "not a run directory"     predict "$SRC/models/paper-eq32.json" "$tmp/nosuchdir"
 expect predict-bad-model "JSON syntax"            predict "$(t badm '{"target": "Sa",,}')" --table "$tmp/new.csv"

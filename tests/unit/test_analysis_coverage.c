@@ -18,14 +18,21 @@
  *   combined  the 95 % interval of the fitted model covers the new measurement;
  *   run only  with the true coefficients (a published model without covariance), the
  *             run's 95 % sampling interval covers the truth at the run's point.
+ *   Lasso     a third candidate, mu0(v_imp), with no part in the truth; the whole fit
+ *             as fit --method lasso makes it (5-fold CV, lambda_min) and its pairs
+ *             bootstrap (sb_regression_bootstrap, BOOTS resamples); the model's part is
+ *             g' C_boot g over every candidate plus the Lasso's residual RSS/(n - nnz - 1)
+ *             less the calibration sampling, with n - nnz - 1 degrees of freedom; the
+ *             combined interval covers the new measurement.
  * Each must cover in a binomial band about 0.95: the acceptance band of issue 22 is
  * 93-97 % for 1000 trials, +-2.9 binomial SDs; the same 2.9 SDs for T trials:
  * 0.95 +- 2.9 sqrt(0.95 0.05 / T) (200 trials: 90.5-99.5 %).
  *
- * Usage: test_analysis_coverage [TRIALS] (default 200, 40 in the AddressSanitizer build;
- * scripts/validate-uncertainty.sh runs 1000); test_analysis_coverage --write DIR N T M S SEED
- * writes one such run, with films (every 4th impact wets a particle that dries after an exponential
- * lifetime of mean 0.3 T, or is still wet at T), for tests/cli/fit_predict.sh.
+ * Usage: test_analysis_coverage [TRIALS [BOOTS]] (default 200 and 100, 40 trials in the
+ * AddressSanitizer build; scripts/validate-uncertainty.sh runs 1000 and 1000);
+ * test_analysis_coverage --write DIR N T M S SEED writes one such run, with films (every 4th impact
+ * wets a particle that dries after an exponential lifetime of mean 0.3 T, or is still wet at T),
+ * for tests/cli/fit_predict.sh.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -46,7 +53,7 @@
 #include "track/sb_track_read.h"
 #include "track/sb_tracker.h"
 
-static int trials = 200;
+static int trials = 200, boots = 100;
 static char dir[80];
 
 static unsigned long long rng_state;
@@ -129,29 +136,38 @@ static void features(const SbRunStats *st, double *x) {
   x[1] = sb_moments_mu1(&st->q[SB_TRACK_V_IMP].m);
 }
 
-static double run_se(const SbRunStats *st, double b1, double b2, double *dof) {
+static double run_se3(const SbRunStats *st, double b1, double b2, double b3, double *dof) {
   double c[SB_TRACK_NQ][3] = {{0}}, se;
   SbBlocking b;
   c[SB_TRACK_X_S_IMP][0] = b1;
   c[SB_TRACK_V_IMP][1] = b2;
+  c[SB_TRACK_V_IMP][0] = b3;
   assert_int_equal(sb_stats_linear_se(st, c, &se, &b), 0);
   if (dof) *dof = b.dof;
   return se;
 }
 
+static double run_se(const SbRunStats *st, double b1, double b2, double *dof) {
+  return run_se3(st, b1, b2, 0, dof);
+}
+
 static void test_coverage(void **state) {
   (void)state;
   const char *names[2] = {"mu0_x_s_imp", "mu1_v_imp"};
-  int cover = 0, cover_run = 0;
-  double w_model = 0, w_run = 0, w_seen = 0;
+  const char *names3[3] = {"mu0_x_s_imp", "mu1_v_imp", "mu0_v_imp"};
+  int cover = 0, cover_run = 0, cover_lasso = 0;
+  double w_model = 0, w_run = 0, w_seen = 0, w_lasso = 0, sel_null = 0;
   static SbRunStats cal[K];
   rng_state = 22;
   for (int tr = 0; tr < trials; tr++) {
-    double X[K * 2], y[K], x[2];
+    double X[K * 2], X3[K * 3], y[K], x[2];
     for (int i = 0; i < K; i++) {
       double m = 0.3 + 0.3 * urand(), s = 1 + 3 * urand();
       run(dir, 4000, 2, m, s, &cal[i]);
       features(&cal[i], X + 2 * i);
+      X3[3 * i] = X[2 * i];
+      X3[3 * i + 1] = X[2 * i + 1];
+      X3[3 * i + 2] = sb_moments_mu0(&cal[i].q[SB_TRACK_V_IMP].m);
       y[i] = B[0] + B[1] * m + B[2] * s + SD_M * nrand();
     }
     SbRegProblem *P;
@@ -159,13 +175,29 @@ static void test_coverage(void **state) {
     assert_int_equal(sb_regression_problem_create(K, 2, X, y, names, &P), 0);
     assert_int_equal(sb_regression_fit_create(2, &f), 0);
     assert_int_equal(sb_regression_ols(P, NULL, 1, f), 0);
+    /* the Lasso variant: a third candidate, mu0(v_imp), with no part in the truth; the
+     * whole fit (5-fold CV, lambda_min) and its pairs bootstrap, as fit --method lasso */
+    SbRegProblem *P3;
+    SbRegFit *f3;
+    SbBootstrap bs;
+    assert_int_equal(sb_regression_problem_create(K, 3, X3, y, names3, &P3), 0);
+    assert_int_equal(sb_regression_fit_create(3, &f3), 0);
+    SbLassoSpec spec = {
+        .intercept = 1, .cv = {.folds = 5, .nlambda = 100, .ratio = 1e-3}, .eliminate = -1};
+    assert_int_equal(sb_regression_lasso_whole(P3, &spec, f3, NULL, NULL, NULL, NULL, NULL, NULL),
+                     0);
+    assert_int_equal(sb_regression_bootstrap(P3, &spec, boots, 1000 + tr, &bs), 0);
+    sel_null += bs.selected[2] / trials;
     /* the calibration runs' mean sampling variance of the fitted predictor */
-    double vcal = 0;
+    double vcal = 0, vcal3 = 0;
     for (int i = 0; i < K; i++) {
       double se = run_se(&cal[i], f->b[0], f->b[1], NULL);
       vcal += se * se / K;
-      sb_stats_free(&cal[i]);
+      se = run_se3(&cal[i], f3->b[0], f3->b[1], f3->b[2], NULL);
+      vcal3 += se * se / K;
     }
+    for (int i = 0; i < K; i++)
+      sb_stats_free(&cal[i]);
     /* the run to predict and its new measurement */
     double m = 0.3 + 0.3 * urand(), s = 1 + 3 * urand();
     double truth = B[0] + B[1] * m + B[2] * s, meas = truth + SD_M * nrand();
@@ -186,6 +218,33 @@ static void test_coverage(void **state) {
     ip.dof_run = dof_run;
     sb_interval_combine(&ip);
     cover += ip.lower <= meas && meas <= ip.upper;
+    { /* the Lasso's combined interval: bootstrap covariance, residual with dof n - nnz - 1 */
+      double x3[3] = {x[0], x[1], sb_moments_mu0(&st.q[SB_TRACK_V_IMP].m)}, g3[4] = {1, 0, 0, 0};
+      double v3 = 0, rss = 0;
+      for (int j = 0; j < 3; j++)
+        g3[j + 1] = (x3[j] - P3->mean[j]) / P3->sd[j];
+      for (int r = 0; r < 4; r++)
+        for (int c = 0; c < 4; c++)
+          v3 += g3[r] * bs.cov[r * 4 + c] * g3[c];
+      for (int i = 0; i < K; i++) {
+        double e = y[i] - sb_regression_predict(f3, X3 + 3 * i);
+        rss += e * e;
+      }
+      int dof3 = K - f3->nactive - 1;
+      double s2 = rss / dof3, d3, se3 = run_se3(&st, f3->b[0], f3->b[1], f3->b[2], &d3);
+      SbIntervalParts il = {
+          .level = 0.95, .value = sb_regression_predict(f3, x3), .has_model = 1, .has_run = 1};
+      il.var_model = v3 + (s2 > vcal3 ? s2 - vcal3 : 0);
+      il.dof_model = dof3;
+      il.var_run = se3 * se3;
+      il.dof_run = d3;
+      sb_interval_combine(&il);
+      cover_lasso += il.lower <= meas && meas <= il.upper;
+      w_lasso += il.half_model / trials;
+    }
+    sb_regression_bootstrap_free(&bs);
+    sb_regression_fit_destroy(&f3);
+    sb_regression_problem_destroy(&P3);
     w_model += ip.half_model / trials;
     w_run += ip.half_run / trials;
     /* the true coefficients, the run's part alone, against the truth */
@@ -208,8 +267,17 @@ static void test_coverage(void **state) {
          "model %.3f, run %.3f um); the run's interval alone covers the truth in %.1f %% (mean "
          "SE %.3f um); band %.1f-%.1f %%\n",
          trials, 100 * fc, w_model, w_run, 100 * fr, w_seen, 100 * (p - band), 100 * (p + band));
+  double fl = (double)cover_lasso / trials;
+  printf("Lasso (3 candidates, mu0_v_imp not in the truth; %d bootstrap resamples): the combined "
+         "interval covers the new measurement in %.1f %% (mean model half-width %.3f um); the "
+         "null feature kept in %.0f %% of the resamples\n",
+         boots, 100 * fl, w_lasso, 100 * sel_null);
   assert_true(fabs(fc - p) <= band);
   assert_true(fabs(fr - p) <= band);
+  /* fewer than 1000 resamples (make test: 100): the bootstrap variance's own noise (relative
+   * SD sqrt(2/(B-1)) on about half of the variance) lowers the expected coverage by 0.07 %
+   * at B = 100; the band is widened by 0.5 % for it */
+  assert_true(fabs(fl - p) <= band + (boots < 1000 ? 0.005 : 0));
 }
 
 /* The t_evap cohort of a run with films (every impact recorded: windows 0) from the
@@ -269,6 +337,7 @@ int main(int argc, char **argv) {
     return 0;
   }
   if (argc > 1) trials = atoi(argv[1]);
+  if (argc > 2) boots = atoi(argv[2]);
 #ifdef __SANITIZE_ADDRESS__
   /* the sanitizer build checks the same code for memory errors on fewer trials (its band
    * is wider accordingly); the 200-trial study runs in the plain build */

@@ -359,6 +359,57 @@ static void test_errors(void **state) {
   assert_int_equal(sb_regression_problem_destroy(&P), 0);
 }
 
+/* The pairs bootstrap of a fit at a fixed tiny lambda (the Lasso is then OLS): with
+ * n = 400 homoscedastic rows its covariance must agree with OLS's sigma^2 (Z'Z)^-1 (the
+ * pairs bootstrap estimates the sandwich covariance, equal to it here up to O(1/sqrt(n))
+ * and the bootstrap's own 1/sqrt(2B)): standard errors within 12 %; the same seed gives
+ * the same covariance bit for bit, another seed a different one; with cross-validation
+ * (lambda chosen in each resample) a pure-noise feature is kept in some resamples and
+ * the true ones in all. */
+static void test_bootstrap(void **state) {
+  (void)state;
+  enum { N = 400, B = 1000 };
+  double X[N * 3], y[N];
+  rng_state = 99;
+  for (int i = 0; i < N; i++) {
+    for (int j = 0; j < 3; j++)
+      X[i * 3 + j] = nrand();
+    y[i] = 2 + 1.5 * X[i * 3] - 0.7 * X[i * 3 + 1] + 0.5 * nrand();
+  }
+  SbRegProblem *P;
+  SbRegFit *f;
+  assert_int_equal(sb_regression_problem_create(N, 3, X, y, names10, &P), 0);
+  assert_int_equal(sb_regression_fit_create(3, &f), 0);
+  assert_int_equal(sb_regression_ols(P, NULL, 1, f), 0);
+  SbLassoSpec s = {.intercept = 1, .given = 1, .lambda = 1e-12, .eliminate = -1};
+  SbBootstrap bs, bs2, bs3;
+  assert_int_equal(sb_regression_bootstrap(P, &s, B, 5, &bs), 0);
+  for (int r = 0; r < 4; r++) {
+    double a = sqrt(bs.cov[r * 4 + r]), b = sqrt(f->cov[r * 4 + r]);
+    printf("  term %d: bootstrap SE %.5f, OLS SE %.5f (ratio %.3f)\n", r, a, b, a / b);
+    assert_true(fabs(a / b - 1) < 0.12);
+  }
+  assert_int_equal(sb_regression_bootstrap(P, &s, B, 5, &bs2), 0);
+  assert_int_equal(sb_regression_bootstrap(P, &s, B, 6, &bs3), 0);
+  assert_memory_equal(bs.cov, bs2.cov, sizeof(double) * 16);
+  assert_true(bs3.cov[5] != bs.cov[5]);
+  sb_regression_bootstrap_free(&bs);
+  sb_regression_bootstrap_free(&bs2);
+  sb_regression_bootstrap_free(&bs3);
+  SbLassoSpec cv = {
+      .intercept = 1, .cv = {.folds = 5, .nlambda = 100, .ratio = 1e-3}, .eliminate = -1};
+  assert_int_equal(sb_regression_problem_destroy(&P), 0);
+  assert_int_equal(sb_regression_problem_create(40, 3, X, y, names10, &P), 0);
+  assert_int_equal(sb_regression_bootstrap(P, &cv, 200, 7, &bs), 0);
+  printf("  kept in the resamples: %.3f %.3f %.3f (redrawn %d)\n", bs.selected[0], bs.selected[1],
+         bs.selected[2], bs.redrawn);
+  assert_true(bs.selected[0] == 1 && bs.selected[1] == 1);
+  assert_true(bs.selected[2] > 0 && bs.selected[2] < 1);
+  sb_regression_bootstrap_free(&bs);
+  sb_regression_fit_destroy(&f);
+  sb_regression_problem_destroy(&P);
+}
+
 int main(void) {
   if (PetscInitializeNoArguments()) return 1;
   if (sb_error_install()) return 1;
@@ -366,6 +417,7 @@ int main(void) {
       cmocka_unit_test(test_longley),     cmocka_unit_test(test_lasso_orthogonal),
       cmocka_unit_test(test_lasso_kkt),   cmocka_unit_test(test_lasso_support),
       cmocka_unit_test(test_elimination), cmocka_unit_test(test_errors),
+      cmocka_unit_test(test_bootstrap),
   };
   int rc = cmocka_run_group_tests(tests, NULL, NULL);
   PetscFinalize();

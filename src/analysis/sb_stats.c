@@ -571,6 +571,16 @@ PetscErrorCode sb_stats_run_sampling_se(const char *rundir, int p, const char *c
                                         const double *coef, double *se, SbBlocking *b,
                                         PetscBool *found, char *why, size_t n) {
   PetscFunctionBegin;
+  PetscCall(sb_stats_run_sampling_window(rundir, p, names, coef, se, b, found, why, n, NULL));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_stats_run_sampling_window(const char *rundir, int p, const char *const *names,
+                                            const double *coef, double *se, SbBlocking *b,
+                                            PetscBool *found, char *why, size_t n,
+                                            double window[2]) {
+  PetscFunctionBegin;
+  if (window) window[0] = window[1] = NAN;
   *se = NAN;
   *found = PETSC_FALSE;
   if (b) memset(b, 0, sizeof *b);
@@ -595,6 +605,15 @@ PetscErrorCode sb_stats_run_sampling_se(const char *rundir, int p, const char *c
   o.uncertainty = PETSC_TRUE;
   PetscCall(sb_stats_compute(rundir, &o, &s));
   PetscErrorCode ierr = sb_stats_linear_se(&s, c, se, b);
+  if (window) { /* the union of the windows of the quantities with a coefficient */
+    window[0] = INFINITY;
+    window[1] = -INFINITY;
+    for (int q = 0; q < SB_TRACK_NQ; q++)
+      if (c[q][0] != 0 || c[q][1] != 0 || c[q][2] != 0) {
+        window[0] = fmin(window[0], isinf(s.q[q].window[0]) ? s.grid[0] : s.q[q].window[0]);
+        window[1] = fmax(window[1], isinf(s.q[q].window[1]) ? s.grid[1] : s.q[q].window[1]);
+      }
+  }
   sb_stats_free(&s);
   PetscCall(ierr);
   if (isnan(*se))

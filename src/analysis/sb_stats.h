@@ -112,6 +112,13 @@ int sb_stats_feature_moment(const char *name, int *q, int *k);
 PetscErrorCode sb_stats_run_sampling_se(const char *rundir, int p, const char *const *names,
                                         const double *coef, double *se, SbBlocking *b,
                                         PetscBool *found, char *why, size_t n);
+/* The same, and window[2]: the union [t0, t1] of the sampling windows of the quantities
+ * with a non-zero coefficient (s; NaN when not found).  The SE falls as 1/sqrt(t1 - t0)
+ * while the windows grow (track windows of 0, or longer than the run). */
+PetscErrorCode sb_stats_run_sampling_window(const char *rundir, int p, const char *const *names,
+                                            const double *coef, double *se, SbBlocking *b,
+                                            PetscBool *found, char *why, size_t n,
+                                            double window[2]);
 /* The run's resolved.cfg without its `seed` line (malloc'ed; NULL without the file): runs
  * with equal keys are runs of one case with different seeds. */
 PetscErrorCode sb_stats_case_key(const char *dir, char **key);

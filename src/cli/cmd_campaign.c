@@ -1,13 +1,17 @@
 /* spraybed campaign PLAN.csv BASE_CASE -o DIR: one `spraybed run` per plan row, N at a
  * time, resumable, and the joined statistics table (analysis/sb_campaign.h). */
 #include "analysis/sb_campaign.h"
+#include "analysis/sb_model.h"
+#include "analysis/sb_stats.h"
 #include "cli/campaign_jobs.h"
 #include "cli/sb_cli.h"
 #include "cli/sb_commands.h"
 #include "core/sb_case.h"
+#include "core/sb_csv.h"
 #include "core/sb_error.h"
 #include "core/sb_log.h"
 #include "couple/sb_setup.h"
+#include "track/sb_track_options.h"
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
@@ -27,6 +31,13 @@ typedef struct {
   double w0;       /* its start */
   PetscBool dry_run;
   SbSetList sets;
+  /* --until-se X --model M --max-time T: extend each finished run from its checkpoint
+   * until the SE of its predicted target is below X */
+  double until_se, max_time;
+  const char *model_path;
+  SbModel *model;
+  double *ext_end; /* per row: the time.end of its next extension (0: none) */
+  int *extensions; /* per row: extensions made */
 } Args;
 
 static PetscErrorCode whole_number(const char *opt, const char *v, int lo, int hi, int *n) {
@@ -63,6 +74,22 @@ static PetscErrorCode parse_args(int argc, char **argv, Args *a) {
     } else if (sb_arg_value(argc, argv, &i, "--walltime", &v)) {
       SB_ARG_NEED("campaign", "--walltime", v);
       PetscCall(sb_cmd_parse_walltime(v, &a->walltime));
+    } else if (sb_arg_value(argc, argv, &i, "--until-se", &v)) {
+      SB_ARG_NEED("campaign", "--until-se", v);
+      SB_USER_CHECK(sb_parse_double(v, &a->until_se) && a->until_se > 0 && isfinite(a->until_se),
+                    "option --until-se of 'campaign': '%s'; give the standard error wanted of "
+                    "the predicted target, in the model's unit (e.g. 0.25 for Sa in um)",
+                    v);
+    } else if (sb_arg_value(argc, argv, &i, "--model", &v)) {
+      SB_ARG_NEED("campaign", "--model", v);
+      a->model_path = v;
+    } else if (sb_arg_value(argc, argv, &i, "--max-time", &v)) {
+      SB_ARG_NEED("campaign", "--max-time", v);
+      PetscCall(sb_arg_quantity("campaign", "--max-time", v, "s", &a->max_time));
+      SB_USER_CHECK(a->max_time > 0 && isfinite(a->max_time),
+                    "option --max-time of 'campaign': '%s'; give the longest simulated time a "
+                    "run may be extended to, e.g. '20 s'",
+                    v);
     } else if (sb_arg_value(argc, argv, &i, "--program", &v)) {
       SB_ARG_NEED("campaign", "--program", v);
       a->program = v;
@@ -80,6 +107,11 @@ static PetscErrorCode parse_args(int argc, char **argv, Args *a) {
   }
   SB_USER_CHECK(a->plan && a->base && a->dir,
                 "'campaign' needs PLAN.csv BASE_CASE -o DIR; see 'spraybed help campaign'");
+  SB_USER_CHECK(!(a->until_se > 0) || (a->model_path && a->max_time > 0),
+                "--until-se needs --model MODEL.json (the mapping whose prediction's SE is "
+                "wanted) and --max-time T (the longest a run may be extended to)");
+  SB_USER_CHECK(a->until_se > 0 || (!a->model_path && !(a->max_time > 0)),
+                "--model and --max-time go with --until-se X");
   PetscFunctionReturn(0);
 }
 
@@ -101,7 +133,27 @@ static PetscErrorCode validate_row(const Args *a, const SbPlan *p, int r) {
     ierr = sb_case_set(c, as);
   }
   if (!ierr && !bad) ierr = sb_setup_read(c, &s);
+  SbTrackOptions to;
+  if (!ierr && !bad && a->until_se > 0) ierr = sb_track_read_options(c, &to);
   PetscCall(sb_case_destroy(&c));
+  if (!ierr && !bad && a->until_se > 0) {
+    /* an extension keeps the windows' start only when they cover the whole run: a restart
+     * refuses a window that would move (sb_tracker_resume) */
+    const char *wk = NULL;
+    double wv = 0;
+    if (to.t_evap_window > 0 && to.t_evap_window < a->max_time) {
+      wk = "track.t_evap_window";
+      wv = to.t_evap_window;
+    } else if (to.impact_window > 0 && to.impact_window < a->max_time) {
+      wk = "track.impact_window";
+      wv = to.impact_window;
+    }
+    SB_USER_CHECK(!wk,
+                  "%s:%d: row '%s': %s = %g s is shorter than --max-time %g s: extending the "
+                  "run would move the sampling window, not lengthen it (and a restart refuses "
+                  "that); set %s = 0 s (the whole run) or >= --max-time, e.g. --set '%s=0 s'",
+                  p->path, p->line[r], p->id[r], wk, wv, a->max_time, wk, wk);
+  }
   SB_USER_CHECK(!bad, "%s:%d: the value of %s is too long", p->path, p->line[r], bad);
   if (ierr) {
     char msg[2048];
@@ -141,8 +193,8 @@ static RowMode row_mode(const char *rundir, SbRunState st) {
 /* The command line of row r (an argv of strings owned by the caller: free with free_argv). */
 static char **row_argv(const Args *a, const char *program, const SbPlan *p, int r,
                        const char *rundir, RowMode mode, double left) {
-  int n = 0, cap = 18 + 2 * (a->sets.n + p->nkey);
-  char **v = calloc((size_t)cap, sizeof *v), np[32], as[2048], wt[64];
+  int n = 0, cap = 20 + 2 * (a->sets.n + p->nkey);
+  char **v = calloc((size_t)cap, sizeof *v), np[32], as[2048], wt[64], te[64];
   if (!v) return NULL;
 #define PUSH(s) (v[n++] = strdup(s))
   if (a->np > 0) {
@@ -162,6 +214,11 @@ static char **row_argv(const Args *a, const char *program, const SbPlan *p, int 
   if (mode == ROW_CONTINUE) { /* the resolved case with the row's values is in restart.cfg */
     PUSH("--restart");
     PUSH(rundir);
+    if (a->ext_end && a->ext_end[r] > 0) { /* --until-se: the extension's end */
+      snprintf(te, sizeof te, "time.end=%.6g s", a->ext_end[r]);
+      PUSH("--set");
+      PUSH(te);
+    }
   } else {
     PUSH(a->base);
     PUSH("-o");
@@ -211,6 +268,55 @@ static void print_argv(FILE *f, char **v) {
   fputc('\n', f);
 }
 
+/* --until-se: the run's sampling SE of the model's prediction, and whether (and to when)
+ * to extend it.  Prints one line: the time, the SE, the time the target would need. */
+static PetscErrorCode until_se_check(Args *a, const SbPlan *p, int r, const char *rundir,
+                                     int *extend) {
+  PetscFunctionBegin;
+  *extend = 0;
+  const SbModel *m = a->model;
+  double se, w[2];
+  PetscBool found;
+  char why[512];
+  SbBlocking bl;
+  PetscCall(sb_stats_run_sampling_window(rundir, m->p, (const char *const *)m->names, m->coef, &se,
+                                         &bl, &found, why, sizeof why, w));
+  if (!found) {
+    sb_warn("campaign: run-%s: the SE of %s is not known (%s); not extended", p->id[r], m->target,
+            why);
+    PetscFunctionReturn(0);
+  }
+  const char *u = m->target_unit ? m->target_unit : "";
+  double L = w[1] - w[0], f = (se / a->until_se) * (se / a->until_se), need = w[0] + L * f;
+  if (se <= a->until_se) {
+    sb_info("campaign: run-%s at t = %.6g s: SE(%s) = %.4g %s <= %g: target met", p->id[r], w[1],
+            m->target, se, u, a->until_se);
+    PetscFunctionReturn(0);
+  }
+  if (w[1] >= a->max_time * (1 - 1e-9)) {
+    sb_warn("campaign: run-%s at t = %.6g s: SE(%s) = %.4g %s > %g at --max-time; not met: it "
+            "would need about %.4g s (SE ~ 1/sqrt(T))",
+            p->id[r], w[1], m->target, se, u, a->until_se, need);
+    PetscFunctionReturn(0);
+  }
+  /* the SE's own estimate is noisy: at most 4 times the window per extension, at least 1.1 */
+  double g = 1.05 * f;
+  g = g < 1.1 ? 1.1 : g > 4 ? 4 : g;
+  double end = w[0] + L * g;
+  if (end > a->max_time) end = a->max_time;
+  a->ext_end[r] = end;
+  a->extensions[r]++;
+  sb_info("campaign: run-%s at t = %.6g s: SE(%s) = %.4g %s > %g (needs about %.4g s, SE ~ "
+          "1/sqrt(T)): extension %d to %.6g s from its checkpoint",
+          p->id[r], w[1], m->target, se, u, a->until_se, need, a->extensions[r], end);
+  /* the row's statistics change: the join computes them again */
+  char path[PATH_MAX + 16];
+  snprintf(path, sizeof path, "%s/stats.csv", rundir);
+  unlink(path);
+  *extend = 1;
+  PetscFunctionReturn(0);
+}
+
 typedef struct {
   int total, skipped, finished, failed, running;
   char failed_ids[1024];
@@ -225,8 +331,8 @@ static PetscErrorCode join(const SbPlan *p, const Args *a, SbJoinResult *res) {
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode run_all(const Args *a, const char *program, const SbPlan *p, int *todo,
-                              int ntodo, Tally *t) {
+static PetscErrorCode run_all(Args *a, const char *program, const SbPlan *p, int *todo, int ntodo,
+                              Tally *t) {
   PetscFunctionBegin;
   SbJob *jobs = calloc((size_t)a->jobs, sizeof *jobs);
   PetscCheck(jobs, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
@@ -252,7 +358,7 @@ static PetscErrorCode run_all(const Args *a, const char *program, const SbPlan *
       SbRunState st = sb_campaign_run_state(rundir);
       if (st == SB_RUN_ABSENT) rmdir(rundir); /* an empty leftover; a full one the run refuses */
       free_argv(jobs[s].argv);
-      RowMode mode = row_mode(rundir, st);
+      RowMode mode = a->ext_end && a->ext_end[r] > 0 ? ROW_CONTINUE : row_mode(rundir, st);
       jobs[s].argv = row_argv(a, program, p, r, rundir, mode, left);
       jobs[s].row = r;
       snprintf(jobs[s].log, sizeof jobs[s].log, "%s/run-%s.log", logs, p->id[r]);
@@ -261,7 +367,9 @@ static PetscErrorCode run_all(const Args *a, const char *program, const SbPlan *
       if (ierr) break;
       t->running++;
       sb_info("campaign: started  run-%s%s (%d running, %d of %d done)", p->id[r],
-              mode == ROW_NEW        ? ""
+              mode == ROW_NEW ? ""
+              : a->ext_end && a->ext_end[r] > 0 && st == SB_RUN_FINISHED
+                  ? ", finished before: extended (--until-se)"
               : mode == ROW_CONTINUE ? ", interrupted before: continues from its checkpoint"
               : st == SB_RUN_FAILED  ? ", failed before: again"
                                      : ", interrupted before its first checkpoint: again",
@@ -274,6 +382,29 @@ static PetscErrorCode run_all(const Args *a, const char *program, const SbPlan *
     int r = jobs[i].row;
     sb_campaign_run_dir(a->dir, p->id[r], rundir, sizeof rundir);
     SbRunState st = sb_campaign_run_state(rundir);
+    int ext = 0;
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && st == SB_RUN_FINISHED && a->until_se > 0) {
+      a->ext_end[r] = 0;
+      ierr = until_se_check(a, p, r, rundir, &ext);
+      double left = a->walltime > 0 ? a->walltime - (sb_wtime() - a->w0) : 0;
+      if (!ierr && ext && a->walltime > 0 && left < 60) {
+        sb_info("campaign: run-%s: less than a minute of --walltime left; the next 'campaign' "
+                "with the same arguments extends it",
+                p->id[r]);
+        ext = 0;
+      }
+      if (!ierr && ext) { /* the same slot continues the run */
+        free_argv(jobs[i].argv);
+        jobs[i].argv = row_argv(a, program, p, r, rundir, ROW_CONTINUE, left);
+        snprintf(jobs[i].log, sizeof jobs[i].log, "%s/run-%s-extension-%d.log", logs, p->id[r],
+                 a->extensions[r]);
+        if (!jobs[i].argv) ierr = PETSC_ERR_MEM;
+        if (!ierr) ierr = sb_jobs_start(&jobs[i]);
+        if (!ierr) t->running++;
+        continue;
+      }
+      if (ierr) break;
+    }
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && st == SB_RUN_FINISHED) {
       t->finished++;
       sb_info("campaign: finished run-%s (%d running, %d of %d done)", p->id[r], t->running,
@@ -336,6 +467,26 @@ PetscErrorCode sb_cmd_campaign(int argc, char **argv) {
   PetscErrorCode ierr = 0;
   for (int r = 0; !ierr && r < p->nrow; r++)
     ierr = validate_row(&a, p, r);
+  if (!ierr && a.until_se > 0) {
+    ierr = sb_model_read(a.model_path, &a.model);
+    for (int j = 0; !ierr && j < a.model->p; j++) {
+      int q, k;
+      if (!sb_stats_feature_moment(a.model->names[j], &q, &k)) {
+        char name[256];
+        snprintf(name, sizeof name, "%s", a.model->names[j]);
+        PetscCall(sb_model_destroy(&a.model));
+        PetscCall(sb_campaign_plan_destroy(&p));
+        SB_USER_ERROR("--until-se: feature '%s' of %s is not a moment of a tracked quantity; the "
+                      "run's SE needs a model of moments (mu0_*, mu1_*, mu2_*)",
+                      name, a.model_path);
+      }
+    }
+    if (!ierr) {
+      a.ext_end = calloc((size_t)p->nrow, sizeof *a.ext_end);
+      a.extensions = calloc((size_t)p->nrow, sizeof *a.extensions);
+      if (!a.ext_end || !a.extensions) ierr = PETSC_ERR_MEM;
+    }
+  }
   int *todo = ierr ? NULL : calloc((size_t)p->nrow, sizeof *todo), ntodo = 0;
   if (!ierr && !todo) ierr = PETSC_ERR_MEM;
   Tally t = {.total = p->nrow};
@@ -361,7 +512,11 @@ PetscErrorCode sb_cmd_campaign(int argc, char **argv) {
   for (int r = 0; !ierr && r < p->nrow; r++) {
     sb_campaign_run_dir(a.dir, p->id[r], rundir, sizeof rundir);
     SbRunState st = sb_campaign_run_state(rundir);
-    if (st == SB_RUN_FINISHED) {
+    int ext = 0;
+    if (st == SB_RUN_FINISHED && a.until_se > 0 && !a.dry_run)
+      ierr = until_se_check(&a, p, r, rundir, &ext);
+    if (ierr) break;
+    if (st == SB_RUN_FINISHED && !ext) {
       t.skipped++;
       sb_info("campaign: skipped  run-%s (finished before)", p->id[r]);
     } else
@@ -386,6 +541,9 @@ PetscErrorCode sb_cmd_campaign(int argc, char **argv) {
     ierr = run_all(&a, program, p, todo, ntodo, &t);
   }
   free(todo);
+  free(a.ext_end);
+  free(a.extensions);
+  PetscCall(sb_model_destroy(&a.model));
   if (lock >= 0) close(lock);
   char dir[PATH_MAX];
   snprintf(dir, sizeof dir, "%s", a.dir);

@@ -28,7 +28,8 @@ static void part_json(SbJson j, const char *name, int has, double var, double ha
 
 static PetscErrorCode emit(SbJson j, int w, const char *id, const char *where, const double *x,
                            const SbModel *m, const int *out, const SbPrediction *pr,
-                           const SbIntervalParts *ip, int features) {
+                           const SbIntervalParts *ip, int features, const double *win) {
+  double L = win && isfinite(win[0]) && isfinite(win[1]) ? win[1] - win[0] : NAN;
   PetscFunctionBegin;
   int p = m->p, has = !isnan(ip->half);
   if (j) {
@@ -54,6 +55,13 @@ static PetscErrorCode emit(SbJson j, int w, const char *id, const char *where, c
       sb_json_begin_object(j, "run_length_for_half_width");
       sb_json_number(j, "half_width", ip->want_half);
       sb_json_number(j, "window_factor", pow(ip->half_run / ip->want_half, 2));
+      if (isfinite(L)) {
+        sb_json_begin_array(j, "window");
+        sb_json_number(j, NULL, win[0]);
+        sb_json_number(j, NULL, win[1]);
+        sb_json_end_array(j);
+        sb_json_number(j, "window_needed", L * pow(ip->half_run / ip->want_half, 2));
+      }
       sb_json_end_object(j);
     }
     if (features) {
@@ -83,6 +91,11 @@ static PetscErrorCode emit(SbJson j, int w, const char *id, const char *where, c
       printf("%-*s   run's sampling +-%.3g; +-%.3g needs the sampling windows %.3g times as long "
              "(SE ~ 1/sqrt(T))%s\n",
              w, "", ip->half_run, ip->want_half, f, f <= 1 ? ": the run is long enough" : "");
+      if (isfinite(L))
+        printf("%-*s   sampling window [%.4g, %.4g] s: %.4g s of it now, about %.4g s needed "
+               "(a run to %.4g s when the windows start at %.4g s and grow with the run: "
+               "track windows of 0)\n",
+               w, "", win[0], win[1], L, L * f, win[0] + L * f, win[0]);
     }
   }
   PetscFunctionReturn(0);
@@ -166,9 +179,12 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
   /* the run's sampling (run directories with track files) and the cases' groups */
   double *se = NULL, *yhat = NULL;
   char **key = NULL;
-  double *dof = NULL;
+  double *dof = NULL, *win = NULL;
   PetscCall(PetscCalloc3(n, &se, n, &yhat, n, &key));
   PetscCall(PetscCalloc1(n, &dof));
+  PetscCall(PetscMalloc1(2 * (size_t)(n > 0 ? n : 1), &win));
+  for (int r = 0; r < 2 * n; r++)
+    win[r] = NAN;
   int nrun_se = 0;
   for (int r = 0; r < n; r++) {
     se[r] = NAN;
@@ -176,8 +192,8 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
     PetscBool found;
     char why[512];
     SbBlocking bl;
-    PetscCall(sb_stats_run_sampling_se(runs[r], p, (const char *const *)m->names, m->coef, &se[r],
-                                       &bl, &found, why, sizeof why));
+    PetscCall(sb_stats_run_sampling_window(runs[r], p, (const char *const *)m->names, m->coef,
+                                           &se[r], &bl, &found, why, sizeof why, win + 2 * r));
     dof[r] = bl.dof;
     if (found && !bl.converged)
       sb_warn("%s: the blocking of the run's sampling of %s did not converge (the run is short "
@@ -251,7 +267,7 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
     }
     sb_interval_combine(&ip);
     ip.want_half = want_half;
-    PetscCall(emit(j, w, rows->id[r], rows->where[r], x, m, out, &pr, &ip, 1));
+    PetscCall(emit(j, w, rows->id[r], rows->where[r], x, m, out, &pr, &ip, 1, win + 2 * r));
   }
   /* several runs of one case: pooled over the seeds */
   if (nruns) {
@@ -308,7 +324,7 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
       if (!json)
         printf("%-*s   between-seed SD of %s: %.3g over %d runs of one case\n", w, "", m->target,
                sqrt(s2), k);
-      PetscCall(emit(j, w, id, "pooled over seeds", xm, m, out, &pr, &ip, 0));
+      PetscCall(emit(j, w, id, "pooled over seeds", xm, m, out, &pr, &ip, 0, NULL));
     }
     PetscCall(PetscFree(done));
   }
@@ -327,6 +343,7 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
     free(key[r]);
   PetscCall(PetscFree3(se, yhat, key));
   PetscCall(PetscFree(dof));
+  PetscCall(PetscFree(win));
   PetscCall(sb_featrows_destroy(&rows));
   PetscCall(sb_model_destroy(&m));
   PetscFunctionReturn(0);

@@ -89,6 +89,9 @@ PetscErrorCode sb_cmd_fit(int argc, char **argv);
   "  --select min|1se     Lasso: lambda of minimum CV error (default) or 1-SE lambda\n"            \
   "  --lambda L           Lasso at one lambda, no cross-validation\n"                              \
   "  --refit              OLS on the features the Lasso selected (then --eliminate)\n"             \
+  "  --bootstrap N        Lasso: N pairs resamples of the whole fit (lambda chosen again;\n"       \
+  "                       default 1000, 0: none): their covariance is predict's model part\n"      \
+  "  --bootstrap-seed S   Lasso: the bootstrap's splitmix64 seed (default 1)\n"                    \
   "  --target-unit U      unit of the target, recorded in the model (e.g. um)\n"                   \
   "  -o, --output FILE    write the model file (JSON, docs/mapping.md)\n"                          \
   "  --json               print the model object on stdout (keys: method, intercept,\n"            \
@@ -106,7 +109,8 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv);
   "status still 0).  The interval's parts, shown separately and combined: the model's (OLS\n"      \
   "fit and residual), the run's sampling (from its track files, through the model), the\n"         \
   "seeds' spread (runs of one case, pooled); published models: the run's part alone.\n"            \
-  "--half-width H: how much longer each run's windows must be for a sampling half-width H.\n"      \
+  "--half-width H: how much longer each run's windows must be for a sampling half-width H\n"       \
+  "(the factor and the window's length in s now and needed).\n"                                    \
   "JSON keys: model, target, target_unit, range_known, level, predictions[] {id, source,\n"        \
   "value, interval {lower, upper, dof} | null, parts {model, run, seeds}, features,\n"             \
   "out_of_range[]}.  See docs/mapping.md.\n"
@@ -153,7 +157,8 @@ PetscErrorCode sb_cmd_campaign(int argc, char **argv);
 #define SB_CAMPAIGN_USAGE                                                                          \
   "usage: spraybed campaign PLAN.csv BASE_CASE -o DIR [--jobs N] [--np N] [--set KEY=VALUE]...\n"  \
   "                         [--walltime HH:MM:SS] [--dry-run] [--program PATH] [--mpiexec "        \
-  "CMD]\n\n"                                                                                       \
+  "CMD]\n"                                                                                         \
+  "                         [--until-se X --model MODEL.json --max-time T]\n\n"                    \
   "One 'spraybed run' per row of PLAN (a CSV like Table 2, cases/gf3/plan.csv): column 'id'\n"     \
   "names the run DIR/run-<id>, every other column is a case key whose values (with units)\n"       \
   "are applied to BASE_CASE like --set, after the command line's --set.  Every row's full\n"       \
@@ -170,6 +175,11 @@ PetscErrorCode sb_cmd_campaign(int argc, char **argv);
   "                 in the last minute, the next campaign continues them\n"                        \
   "  --dry-run      validate and print what would run\n"                                           \
   "  --program P    the program to launch instead of this spraybed (for tests, wrappers)\n"        \
+  "  --until-se X   extend each finished run from its checkpoint ('run --restart' with a\n"        \
+  "                 later time.end) until the run's sampling SE of MODEL's prediction is\n"        \
+  "                 below X (the model's unit), to at most --max-time T (e.g. '20 s');\n"          \
+  "                 prints the time and the SE after each run; track windows must be 0\n"          \
+  "                 (the whole run) or >= T.  See docs/mapping.md.\n"                              \
   "See docs/workflow.md.\n"
 
 PetscErrorCode sb_cmd_report(int argc, char **argv);

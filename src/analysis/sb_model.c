@@ -987,3 +987,59 @@ PetscErrorCode sb_model_predict(const SbModel *m, const double *x, double level,
   }
   PetscFunctionReturn(0);
 }
+
+PetscErrorCode sb_interval_of_run(const SbModel *m, const double *x, double se, double dof_run,
+                                  double level, SbPrediction *pr, SbIntervalParts *ip) {
+  PetscFunctionBegin;
+  PetscCall(sb_model_predict(m, x, level, pr));
+  memset(ip, 0, sizeof *ip);
+  ip->level = level;
+  ip->value = pr->value;
+  ip->has_run = !isnan(se);
+  ip->var_run = ip->has_run ? se * se : 0;
+  ip->dof_run = dof_run;
+  ip->has_model = pr->has_interval;
+  if (ip->has_model) {
+    ip->var_model = ip->has_run ? sb_model_part_var(m, pr) : pr->var_fit + pr->var_resid;
+    ip->dof_model = pr->dof;
+  }
+  sb_interval_combine(ip);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_interval_pooled(const SbModel *m, int k, const double *yhat, const double *se,
+                                  const double *dof, const double *xmean, double level,
+                                  SbPrediction *pr, SbIntervalParts *ip, double *sd_seeds) {
+  PetscFunctionBegin;
+  double sum = 0, vrun = 0, vden = 0, s2 = 0;
+  int allse = 1;
+  for (int q = 0; q < k; q++) {
+    sum += yhat[q];
+    allse &= !isnan(se[q]);
+    vrun += se[q] * se[q];
+    if (dof[q] > 0) vden += pow(se[q], 4) / dof[q];
+  }
+  double mean = sum / k;
+  for (int q = 0; q < k; q++)
+    s2 += (yhat[q] - mean) * (yhat[q] - mean);
+  s2 /= k - 1;
+  PetscCall(sb_model_predict(m, xmean, level, pr));
+  memset(ip, 0, sizeof *ip);
+  ip->level = level;
+  ip->value = pr->value;
+  ip->has_run = allse;
+  ip->var_run = allse ? vrun / ((double)k * k) : 0;
+  ip->dof_run = vden > 0 ? vrun * vrun / vden : 0;
+  ip->has_seeds = 1;
+  ip->nseeds = k;
+  ip->var_seeds = s2 / k;
+  ip->has_model = pr->has_interval;
+  if (ip->has_model) {
+    /* the residual of one measurement, its sampling part replaced by the pooled one */
+    ip->var_model = m->has_cal_sampling ? sb_model_part_var(m, pr) : pr->var_fit + pr->var_resid;
+    ip->dof_model = pr->dof;
+  }
+  sb_interval_combine(ip);
+  if (sd_seeds) *sd_seeds = sqrt(s2);
+  PetscFunctionReturn(0);
+}

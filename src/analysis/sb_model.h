@@ -166,3 +166,18 @@ double sb_model_part_var(const SbModel *m, const SbPrediction *pred);
 /* x: the model's p features in raw units; pred->out must have room for p flags. */
 PetscErrorCode sb_model_predict(const SbModel *m, const double *x, double level,
                                 SbPrediction *pred);
+
+/* The interval of one run's prediction as predict gives it: pred from the model at the
+ * run's features x (pred->out with room for m->p flags), the run's part from its sampling
+ * SE se (NaN: unknown) with dof_run degrees of freedom (0: normal), the model's part
+ * (sigma2 less the calibration sampling when the run's is known, whole otherwise),
+ * combined.  User error for a non-finite feature. */
+PetscErrorCode sb_interval_of_run(const SbModel *m, const double *x, double se, double dof_run,
+                                  double level, SbPrediction *pred, SbIntervalParts *ip);
+/* k >= 2 runs of one case (different seeds) pooled: the mean of their predictions yhat[k]
+ * (the value is the model at the mean features xmean), the seeds' part s^2 / k, the
+ * pooled run part sum se^2 / k^2 (when every se is known; dof by Welch-Satterthwaite),
+ * the model's part at xmean; combined. */
+PetscErrorCode sb_interval_pooled(const SbModel *m, int k, const double *yhat, const double *se,
+                                  const double *dof, const double *xmean, double level,
+                                  SbPrediction *pred, SbIntervalParts *ip, double *sd_seeds);

@@ -12,6 +12,7 @@
 #include "track/sb_track_h5.h"
 #include <hdf5.h>
 #include <ctype.h>
+#include <errno.h>
 #include <float.h>
 #include <stdarg.h>
 #include <strings.h>
@@ -64,9 +65,59 @@ static void missing(Report *R, const char *fig, const char *run, const char *fmt
   va_end(ap);
 }
 
+/* A CSV field: quoted (quotes doubled) when it holds a comma, quote or newline. */
+static void csv_field(const char *v, char *buf, size_t n) {
+  if (!strpbrk(v, ",\"\n")) {
+    snprintf(buf, n, "%s", v);
+    return;
+  }
+  size_t k = 0;
+  buf[k++] = '"';
+  for (; *v && k + 3 < n; v++) {
+    if (*v == '"') buf[k++] = '"';
+    buf[k++] = *v;
+  }
+  buf[k++] = '"';
+  buf[k] = 0;
+}
+
+/* OUT/<figure>.csv: every point drawn, "panel,series,x,y,ylo,yhi" (panel from 0, the
+ * error bar's ends or empty), full precision; not for colour-map figures (their own CSV). */
+static PetscErrorCode write_data(Report *R, const SbFigure *f, int *written) {
+  PetscFunctionBegin;
+  *written = 0;
+  for (int p = 0; p < f->npanel; p++)
+    if (f->panel[p].image) PetscFunctionReturn(0);
+  char path[4200];
+  snprintf(path, sizeof path, "%s/%s.csv", R->out, f->name);
+  FILE *o = fopen(path, "w");
+  SB_USER_CHECK(o, "%s: cannot write (%s); check the output directory", path, strerror(errno));
+  fprintf(o, "panel,series,x,y,ylo,yhi\n");
+  for (int p = 0; p < f->npanel; p++)
+    for (int k = 0; k < f->panel[p].nseries; k++) {
+      const SbSeries *S = &f->panel[p].series[k];
+      char nm[160];
+      csv_field(S->name, nm, sizeof nm);
+      for (int i = 0; i < S->n; i++) {
+        fprintf(o, "%d,%s,%.17g,%.17g", p, nm, S->x[i], S->y[i]);
+        if (S->ylo)
+          fprintf(o, ",%.17g,%.17g\n", S->ylo[i], S->yhi[i]);
+        else
+          fprintf(o, ",,\n");
+      }
+    }
+  int bad = ferror(o);
+  bad |= fclose(o);
+  SB_USER_CHECK(!bad, "%s: cannot write; check free space", path);
+  *written = 1;
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode emit(Report *R, SbFigure *f) {
   PetscFunctionBegin;
   PetscCall(sb_figure_render(f, R->out));
+  int data;
+  PetscCall(write_data(R, f, &data));
   PetscCheck(R->nmade < MAX_FIGS, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "too many figures");
   Made *m = &R->made[R->nmade++];
   snprintf(m->name, sizeof m->name, "%s", f->name);
@@ -75,6 +126,7 @@ static PetscErrorCode emit(Report *R, SbFigure *f) {
   m->nseries = sb_figure_series_names(f, nm, SB_REPORT_MAX_SERIES * 2);
   for (int s = 0; s < m->nseries; s++)
     snprintf(m->series[s], sizeof m->series[s], "%s", nm[s]);
+  if (data) snprintf(m->data, sizeof m->data, "%s.csv", f->name);
   PetscFunctionReturn(0);
 }
 
@@ -385,6 +437,214 @@ static PetscErrorCode tracked(Report *R) {
     if (ok[r]) sb_stats_free(&s[r]);
   free(s);
   free(ok);
+  PetscFunctionReturn(0);
+}
+
+/* ---- censoring and the interval's parts ---- */
+
+/* The t_evap survival: Kaplan-Meier (open films censored) beside the dry-outs' own
+ * (1 - F at the histogram's edges); with a model, one figure per run (and per group of
+ * runs of one case) of the 95 % interval's parts. */
+static PetscErrorCode uncertainty(Report *R) {
+  PetscFunctionBegin;
+  int nrun = R->in->nrun;
+  SbModel *m = NULL;
+  if (R->in->model) PetscCall(sb_model_read(R->in->model, &m));
+  SbStatsOptions o;
+  sb_stats_options_default(&o);
+  o.nbins = R->in->nbins;
+  o.uncertainty = PETSC_TRUE;
+  if (R->in->window_set) {
+    o.window_set = PETSC_TRUE;
+    o.window[0] = R->in->window[0];
+    o.window[1] = R->in->window[1];
+  }
+  SbFigure *f;
+  PetscCall(sb_figure_create("t_evap-survival",
+                             "Survival of the films: Kaplan-Meier with the open films censored, "
+                             "beside the dry-outs alone (paper Fig. 15)",
+                             2, 1, &f));
+  snprintf(f->panel[0].title, sizeof f->panel[0].title, "Kaplan-Meier (films still wet censored)");
+  snprintf(f->panel[1].title, sizeof f->panel[1].title, "the dry-outs only (the paper's #gm#d0#u)");
+  for (int p = 0; p < 2; p++) {
+    snprintf(f->panel[p].xlabel, sizeof f->panel[p].xlabel, "t#devap#u [s]");
+    snprintf(f->panel[p].ylabel, sizeof f->panel[p].ylabel, "S(t) = P(t#devap#u > t) [-]");
+    f->panel[p].zero_based = 1;
+  }
+  int n = m ? m->p : 0;
+  double *X = calloc((size_t)(nrun ? nrun : 1) * (size_t)(n ? n : 1), sizeof *X);
+  double *yh = calloc((size_t)(nrun ? nrun : 1), sizeof *yh);
+  double *se = calloc((size_t)(nrun ? nrun : 1), sizeof *se);
+  double *dof = calloc((size_t)(nrun ? nrun : 1), sizeof *dof);
+  int *okm = calloc((size_t)(nrun ? nrun : 1), sizeof *okm);
+  char **key = calloc((size_t)(nrun ? nrun : 1), sizeof *key);
+  PetscCheck(X && yh && se && dof && okm && key, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  double censored[SB_REPORT_MAX_SERIES];
+  for (int r = 0; r < SB_REPORT_MAX_SERIES; r++)
+    censored[r] = NAN;
+  for (int r = 0; r < nrun; r++) {
+    SbRunStats st;
+    PetscErrorCode ierr = sb_stats_compute(R->in->runs[r], &o, &st);
+    if (ierr) {
+      missing(R, "t_evap-survival", R->names[r], "no tracked quantities: %s", sb_error_message());
+      if (m) missing(R, "interval-*", R->names[r], "no tracked quantities");
+      sb_error_clear();
+      continue;
+    }
+    const SbQuantityStats *Q = &st.q[SB_TRACK_T_EVAP];
+    censored[r] = st.cohort > 0 ? (double)(st.cohort - st.cohort_dry) / st.cohort : NAN;
+    if (st.has_km && st.km.nt > 0) {
+      size_t nt = st.km.nt, np = 2 * nt + 2;
+      double *x = malloc(sizeof *x * np), *y = malloc(sizeof *y * np);
+      PetscCheck(x && y, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+      size_t k = 0;
+      x[k] = 0, y[k++] = 1; /* steps: S holds until the next event time */
+      for (size_t i = 0; i < nt; i++) {
+        x[k] = st.km.t[i], y[k++] = i ? st.km.s[i - 1] : 1;
+        x[k] = st.km.t[i], y[k++] = st.km.s[i];
+      }
+      x[k] = st.km.tau, y[k++] = st.km.s[nt - 1];
+      PetscCall(sb_figure_add(f, 0, R->names[r], SB_SERIES_LINE, (int)k, x, y));
+      free(x);
+      free(y);
+    } else
+      missing(R, "t_evap-survival", R->names[r], "no film wetted in the t_evap window");
+    if (Q->m.n > 0 && Q->nbins > 0) {
+      double w = (Q->hi - Q->lo) / Q->nbins, *x = malloc(sizeof *x * (size_t)(Q->nbins + 1)),
+             *y = malloc(sizeof *y * (size_t)(Q->nbins + 1));
+      PetscCheck(x && y, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+      double cum = 0;
+      x[0] = Q->lo, y[0] = 1;
+      for (int b = 0; b < Q->nbins; b++) {
+        cum += (double)Q->count[b];
+        x[b + 1] = Q->lo + (b + 1) * w;
+        y[b + 1] = 1 - cum / (double)Q->m.n;
+      }
+      PetscCall(sb_figure_add(f, 1, R->names[r], SB_SERIES_LINE, Q->nbins + 1, x, y));
+      free(x);
+      free(y);
+    }
+    if (m) { /* the features: the moments of the run's statistics */
+      double c[SB_TRACK_NQ][3] = {{0}};
+      okm[r] = 1;
+      for (int j = 0; j < n && okm[r]; j++) {
+        int q, k;
+        okm[r] = sb_stats_feature_moment(m->names[j], &q, &k);
+        if (!okm[r]) break;
+        const SbMoments *M = &st.q[q].m;
+        X[(size_t)r * n + j] = k == 0   ? sb_moments_mu0(M)
+                               : k == 1 ? sb_moments_mu1(M)
+                                        : sb_moments_mu2(M);
+        okm[r] = isfinite(X[(size_t)r * n + j]);
+        c[q][k] += m->coef[j];
+      }
+      if (!okm[r])
+        missing(R, "interval-*", R->names[r], "a feature of %s is not a moment of the run",
+                R->in->model);
+      SbBlocking bl;
+      if (okm[r]) PetscCall(sb_stats_linear_se(&st, c, &se[r], &bl));
+      dof[r] = okm[r] ? bl.dof : 0;
+      PetscCall(sb_stats_case_key(R->in->runs[r], &key[r]));
+    }
+    sb_stats_free(&st);
+  }
+  if (f->panel[0].nseries || f->panel[1].nseries) {
+    PetscCall(emit(R, f));
+    char cs[512] = "";
+    for (int r = 0, k = 0; r < nrun && k + 64 < (int)sizeof cs; r++)
+      if (isfinite(censored[r]))
+        k += snprintf(cs + k, sizeof cs - k, "%s%s %.3f", k ? ", " : "", R->names[r], censored[r]);
+    note(R,
+         "left: Kaplan-Meier of the films wetted in each run's t_evap window, those still wet "
+         "at its end right-censored (steps at the dry-outs); right: the recorded dry-outs' own "
+         "survival at %d histogram edges (what mu0 of t_evap averages: short lifetimes only); "
+         "censored fraction: %s (docs/tracking.md)",
+         R->in->nbins, cs[0] ? cs : "none");
+  } else
+    missing(R, "t_evap-survival", NULL, "no run has films in its t_evap window");
+  PetscCall(sb_figure_destroy(&f));
+  /* the interval's parts, per run and per group of runs of one case */
+  int *done = calloc((size_t)(nrun ? nrun : 1), sizeof *done);
+  int *out = calloc((size_t)(n ? n : 1), sizeof *out);
+  PetscCheck(done && out, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  for (int pass = 0; m && pass < 2; pass++)
+    for (int r = 0; r < nrun; r++) {
+      if (!okm[r]) continue;
+      SbPrediction pr = {.out = out};
+      SbIntervalParts ip;
+      char name[64], title[512], nm[300];
+      int k = 1;
+      if (pass == 0) {
+        PetscCall(sb_interval_of_run(m, X + (size_t)r * n, se[r], dof[r], 0.95, &pr, &ip));
+        yh[r] = pr.value;
+        snprintf(nm, sizeof nm, "%s", R->names[r]);
+      } else { /* runs of one case with different seeds, pooled */
+        if (done[r] || !key[r]) continue;
+        double gy[nrun], gs[nrun], gd[nrun], xm[n ? n : 1];
+        for (int j = 0; j < n; j++)
+          xm[j] = 0;
+        k = 0;
+        size_t len = (size_t)snprintf(nm, sizeof nm, "pooled(%s", R->names[r]);
+        for (int q = r; q < nrun; q++)
+          if (okm[q] && key[q] && !strcmp(key[q], key[r])) {
+            done[q] = 1;
+            gy[k] = yh[q], gs[k] = se[q], gd[k++] = dof[q];
+            for (int j = 0; j < n; j++)
+              xm[j] += X[(size_t)q * n + j];
+            if (q != r && len + 2 < sizeof nm)
+              len += (size_t)snprintf(nm + len, sizeof nm - len, ",%s", R->names[q]);
+          }
+        if (len + 2 < sizeof nm) snprintf(nm + len, sizeof nm - len, ")");
+        if (k < 2) continue;
+        for (int j = 0; j < n; j++)
+          xm[j] /= k;
+        PetscCall(sb_interval_pooled(m, k, gy, gs, gd, xm, 0.95, &pr, &ip, NULL));
+      }
+      snprintf(name, sizeof name, "interval-%s%.40s", pass ? "pooled-" : "", R->names[r]);
+      for (char *c = name; *c; c++)
+        if (!isalnum((unsigned char)*c) && *c != '-' && *c != '_') *c = '_';
+      snprintf(title, sizeof title, "%s of %s = %.4g: the 95 %% interval's parts", m->target, nm,
+               ip.value);
+      SbFigure *g;
+      PetscCall(sb_figure_create(name, title, 1, 1, &g));
+      SbPanel *P = &g->panel[0];
+      char u[64];
+      snprintf(u, sizeof u, "%s", m->target_unit && *m->target_unit ? m->target_unit : "-");
+      if (!strcmp(u, "um")) snprintf(u, sizeof u, "#gmm");
+      snprintf(P->title, sizeof P->title, "%.200s", nm);
+      snprintf(P->ylabel, sizeof P->ylabel, "half-width of the 95 %% interval [%s]", u);
+      P->no_xticks = P->zero_based = 1;
+      const char *pn[4] = {"model", "sampling (the run's own)", "seeds", "combined"};
+      double hv[4] = {ip.has_model ? ip.half_model : NAN, ip.has_run ? ip.half_run : NAN,
+                      ip.has_seeds ? ip.half_seeds : NAN, ip.half};
+      for (int b = 0; b < 4; b++) {
+        double x = b;
+        PetscCall(sb_figure_add(g, 0, pn[b], SB_SERIES_BARS, 1, &x, &hv[b]));
+      }
+      PetscCall(emit(R, g));
+      char absent[128] = "";
+      for (int b = 0, l = 0; b < 3; b++)
+        if (isnan(hv[b]))
+          l += snprintf(absent + l, sizeof absent - l, "%s%s", l ? ", " : "", b ? pn[b] : "model");
+      note(R,
+           "%s %s: half-widths of the parts as 'spraybed predict' gives them (docs/mapping.md); "
+           "combined %s; %s%s%s",
+           m->target, ip.has_seeds ? "pooled over the seeds" : "of the run",
+           ip.seeds_used ? "= model + seeds (they stand for the sampling)" : "= model + sampling",
+           absent[0] ? "no bar: " : "", absent, absent[0] ? " (not known)" : "");
+      PetscCall(sb_figure_destroy(&g));
+    }
+  free(done);
+  free(out);
+  for (int r = 0; r < nrun; r++)
+    free(key[r]);
+  free(key);
+  free(X);
+  free(yh);
+  free(se);
+  free(dof);
+  free(okm);
+  PetscCall(sb_model_destroy(&m));
   PetscFunctionReturn(0);
 }
 
@@ -730,11 +990,19 @@ static PetscErrorCode parity(Report *R, int k) {
     my = malloc(sizeof *my * (size_t)c->nrow);
     if (!meas || !pred || !mx || !my || !out) ierr = PETSC_ERR_MEM;
   }
+  double *lo = NULL, *hi = NULL, *mlo = NULL, *mhi = NULL;
+  if (!ierr) {
+    lo = malloc(sizeof *lo * (size_t)c->nrow);
+    hi = malloc(sizeof *hi * (size_t)c->nrow);
+    mlo = malloc(sizeof *mlo * (size_t)c->nrow);
+    mhi = malloc(sizeof *mhi * (size_t)c->nrow);
+    if (!lo || !hi || !mlo || !mhi) ierr = PETSC_ERR_MEM;
+  }
   for (int i = 0; !ierr && i < c->nrow; i++) {
     ierr = sb_csv_number(c, i, tc, &meas[i]);
     SbPrediction pr = {.out = out};
     if (!ierr) ierr = sb_model_predict(m, rows->X + (size_t)i * (size_t)m->p, 0.95, &pr);
-    if (!ierr) pred[i] = pr.value;
+    if (!ierr) pred[i] = pr.value, lo[i] = pr.lower, hi[i] = pr.upper; /* NaN: no interval */
   }
   /* medians of the replicates of each id */
   for (int i = 0; !ierr && i < c->nrow; i++) {
@@ -752,6 +1020,8 @@ static PetscErrorCode parity(Report *R, int k) {
       if (!strcmp(rows->id[j], rows->id[i])) v[n++] = meas[j];
     qsort(v, (size_t)n, sizeof *v, cmp_double);
     mx[nmed] = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    mlo[nmed] = lo[i];
+    mhi[nmed] = hi[i];
     my[nmed++] = pred[i];
     free(v);
   }
@@ -770,9 +1040,16 @@ static PetscErrorCode parity(Report *R, int k) {
       snprintf(P->ylabel, sizeof P->ylabel, "predicted %s [%s]", m->target, u);
       ierr = sb_figure_add(f, 0, "measurements", SB_SERIES_POINTS, c->nrow, meas, pred);
       if (!ierr) ierr = sb_figure_add(f, 0, "median of each id", SB_SERIES_POINTS, nmed, mx, my);
+      if (!ierr && m->has_interval) ierr = sb_figure_set_errors(f, 0, 1, mlo, mhi);
       if (!ierr) ierr = emit(R, f);
       if (!ierr)
-        note(R, "every row of the table and the median of each id's replicates (no time window)");
+        note(R,
+             "every row of the table and the median of each id's replicates (no time window); "
+             "%s",
+             m->has_interval
+                 ? "bars: the model's 95 % prediction interval at each id (fit and residual; a "
+                   "table has no run sampling), docs/mapping.md"
+                 : "no bars: the model has no covariance (a published model)");
     }
   }
   if (f) PetscCall(sb_figure_destroy(&f));
@@ -780,6 +1057,10 @@ static PetscErrorCode parity(Report *R, int k) {
   free(pred);
   free(mx);
   free(my);
+  free(lo);
+  free(hi);
+  free(mlo);
+  free(mhi);
   free(out);
   if (c) PetscCall(sb_csv_destroy(&c));
   if (rows) PetscCall(sb_featrows_destroy(&rows));
@@ -1133,6 +1414,7 @@ PetscErrorCode sb_report_make(const SbReportInput *in, const char *out) {
   if (!ierr) run_names(in, R->names);
   if (!ierr && in->nrun) ierr = monitors(R);
   if (!ierr && in->nrun) ierr = tracked(R);
+  if (!ierr && in->nrun) ierr = uncertainty(R);
   if (!ierr) ierr = snapshots(R);
   for (int k = 0; !ierr && k < in->nfit; k++)
     ierr = parity(R, k);

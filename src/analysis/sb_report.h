@@ -16,7 +16,17 @@
  *                   the numbers also in OUT/gas-midplane.csv
  * From a model and a table (Fig. 18, 19): parity-<k>, the measured target against the
  * model's prediction for every row (features and target from the table), and the median
- * of each id's replicates.
+ * of each id's replicates, with the model's 95 % prediction interval as error bars on the
+ * medians (models with a covariance).
+ *   t_evap-survival  beside each other: the Kaplan-Meier survival of the films wetted in
+ *                   the t_evap window (the films still wet at the end right-censored) and
+ *                   the survival 1 - F of the recorded dry-outs' t_evap alone (the paper's
+ *                   distribution, biased to short lifetimes), one line per run
+ * With a model (--model): interval-<run>, one figure per run (and per group of runs of one
+ * case, pooled over seeds) of the half-widths of the 95 % interval's parts as `predict`
+ * gives them: model, sampling (the run's own), seeds, combined.
+ * Every figure without a colour map writes its points to OUT/<figure>.csv
+ * (panel,series,x,y,ylo,yhi), its "data" in figures.json.
  *
  * Columns of monitors.csv are found by name, case-insensitively, the unit in brackets:
  * time: a name starting with "time" or equal to "t"; temperature: T_p, T_p_mean,
@@ -44,6 +54,7 @@ typedef struct {
   const char *const *fit_table;
   const char *id_col; /* id column of the tables (default "id") */
   int nbins;          /* histogram bins (default 40) */
+  const char *model;  /* --model: the runs' predictions and their interval's parts (NULL: none) */
   int window_set;     /* simulated-time window [t0, t1] (s) for the tracked quantities and */
   double window[2];   /* the snapshots; default: the run's windows, every snapshot after
                        * t = 0 */

@@ -40,6 +40,8 @@ PetscErrorCode sb_figure_destroy(SbFigure **f) {
     for (int s = 0; s < g->panel[p].nseries; s++) {
       free(g->panel[p].series[s].x);
       free(g->panel[p].series[s].y);
+      free(g->panel[p].series[s].ylo);
+      free(g->panel[p].series[s].yhi);
     }
     free(g->panel[p].series);
     if (g->panel[p].image) free(g->panel[p].image->v);
@@ -73,6 +75,20 @@ PetscErrorCode sb_figure_add(SbFigure *f, int p, const char *name, SbSeriesKind 
     memcpy(s->y, y, sizeof *y * (size_t)n);
   }
   P->nseries++;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_figure_set_errors(SbFigure *f, int p, int s, const double *lo, const double *hi) {
+  PetscFunctionBegin;
+  SbSeries *S = &f->panel[p].series[s];
+  size_t n = (size_t)(S->n > 0 ? S->n : 1);
+  S->ylo = malloc(sizeof *S->ylo * n);
+  S->yhi = malloc(sizeof *S->yhi * n);
+  PetscCheck(S->ylo && S->yhi, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  if (S->n > 0) {
+    memcpy(S->ylo, lo, sizeof *lo * (size_t)S->n);
+    memcpy(S->yhi, hi, sizeof *hi * (size_t)S->n);
+  }
   PetscFunctionReturn(0);
 }
 
@@ -126,6 +142,10 @@ static void panel_range(const SbPanel *P, double r[4]) {
       r[1] = fmax(r[1], xh);
       r[2] = fmin(r[2], y);
       r[3] = fmax(r[3], y);
+      if (P->series[s].ylo && isfinite(P->series[s].ylo[i]) && isfinite(P->series[s].yhi[i])) {
+        r[2] = fmin(r[2], P->series[s].ylo[i]);
+        r[3] = fmax(r[3], P->series[s].yhi[i]);
+      }
     }
   if (r[0] > r[1]) r[0] = 0, r[1] = 1, r[2] = 0, r[3] = 1;
   if (P->zero_based) r[2] = fmin(r[2], 0), r[3] = fmax(r[3], 0);
@@ -343,6 +363,18 @@ static void draw_panel(const SbPanel *P, int legend) {
         PLFLT by[4] = {0, 0, S->y[i], S->y[i]};
         plfill(4, bx, by);
       }
+  }
+  for (int s = 0; s < P->nseries; s++) { /* error bars: a vertical line with end ticks */
+    const SbSeries *S = &P->series[s];
+    if (!S->ylo) continue;
+    plcol0(color_of(S->name));
+    plwidth(1.5);
+    for (int i = 0; i < S->n; i++)
+      if (isfinite(S->x[i]) && isfinite(S->ylo[i]) && isfinite(S->yhi[i])) {
+        PLFLT x[1] = {S->x[i]}, lo[1] = {S->ylo[i]}, hi[1] = {S->yhi[i]};
+        plerry(1, x, lo, hi);
+      }
+    plwidth(1.0);
   }
   plcol0(1);
   if (legend) draw_legend();

@@ -20,7 +20,8 @@ typedef struct {
   char name[128];
   SbSeriesKind kind;
   int n;
-  double *x, *y; /* owned; bars: x is the bar centre, width 0.8 */
+  double *x, *y;     /* owned; bars: x is the bar centre, width 0.8 */
+  double *ylo, *yhi; /* owned, NULL: none; error bars from ylo to yhi at each x */
 } SbSeries;
 
 typedef struct {
@@ -58,6 +59,9 @@ PetscErrorCode sb_figure_destroy(SbFigure **f);
 /* Append a series of n points (copied) to panel p; returns its index. */
 PetscErrorCode sb_figure_add(SbFigure *f, int p, const char *name, SbSeriesKind kind, int n,
                              const double *x, const double *y);
+/* Error bars for series s of panel p: from lo[i] to hi[i] at x[i] (copied; non-finite:
+ * no bar), drawn in the series' colour with end ticks (PLplot's plerry). */
+PetscErrorCode sb_figure_set_errors(SbFigure *f, int p, int s, const double *lo, const double *hi);
 /* Make panel p an image of nx x ny cells (values copied; see SbImage); note may be NULL. */
 PetscErrorCode sb_figure_set_image(SbFigure *f, int p, const char *name, int nx, int ny,
                                    const double *v, const double extent[4], const char *label,

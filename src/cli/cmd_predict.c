@@ -242,7 +242,8 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
   }
   for (int r = 0; r < n; r++) {
     const double *x = rows->X + (size_t)r * p;
-    PetscCall(sb_model_predict(m, x, level, &pr));
+    SbIntervalParts ip;
+    PetscCall(sb_interval_of_run(m, x, se[r], dof[r], level, &pr, &ip));
     yhat[r] = pr.value;
     if (pr.nout) {
       char msg[2048];
@@ -255,17 +256,6 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
       sb_warn("%s (%s): outside the calibrated range: %s; the prediction extrapolates", rows->id[r],
               rows->where[r], msg);
     }
-    SbIntervalParts ip = {.level = level, .value = pr.value};
-    ip.has_run = !isnan(se[r]);
-    ip.var_run = ip.has_run ? se[r] * se[r] : 0;
-    ip.dof_run = dof[r];
-    ip.has_model = pr.has_interval;
-    if (ip.has_model) {
-      ip.var_model =
-          ip.has_run ? sb_model_part_var(m, &pr) : pr.var_fit + pr.var_resid; /* sigma2 whole */
-      ip.dof_model = pr.dof;
-    }
-    sb_interval_combine(&ip);
     ip.want_half = want_half;
     PetscCall(emit(j, w, rows->id[r], rows->where[r], x, m, out, &pr, &ip, 1, win + 2 * r));
   }
@@ -275,55 +265,38 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
     PetscCall(PetscCalloc1(n, &done));
     for (int r = 0; r < n; r++) {
       if (done[r] || !key[r]) continue;
-      int k = 0, allse = 1;
-      double sum = 0, vrun = 0, vden = 0;
+      int k = 0;
       double xm[p > 0 ? p : 1];
       for (int c = 0; c < p; c++)
         xm[c] = 0;
       for (int q = r; q < n; q++)
         if (key[q] && !strcmp(key[q], key[r])) {
           k++;
-          sum += yhat[q];
-          allse &= !isnan(se[q]);
-          vrun += se[q] * se[q];
-          if (dof[q] > 0) vden += pow(se[q], 4) / dof[q];
           for (int c = 0; c < p; c++)
             xm[c] += rows->X[(size_t)q * p + c];
         }
       if (k < 2) continue;
-      double mean = sum / k, s2 = 0;
+      double gy[k], gse[k], gdof[k];
       char id[300];
       size_t len = (size_t)snprintf(id, sizeof id, "pooled(%s", rows->id[r]);
-      for (int q = r; q < n; q++)
+      for (int q = r, g = 0; q < n; q++)
         if (key[q] && !strcmp(key[q], key[r])) {
           done[q] = 1;
-          s2 += (yhat[q] - mean) * (yhat[q] - mean);
+          gy[g] = yhat[q];
+          gse[g] = se[q];
+          gdof[g++] = dof[q];
           if (q != r && len + 2 < sizeof id)
             len += (size_t)snprintf(id + len, sizeof id - len, ",%s", rows->id[q]);
         }
       if (len + 2 < sizeof id) snprintf(id + len, sizeof id - len, ")");
-      s2 /= k - 1;
       for (int c = 0; c < p; c++)
         xm[c] /= k;
-      PetscCall(sb_model_predict(m, xm, level, &pr));
-      SbIntervalParts ip = {.level = level, .value = pr.value};
-      ip.has_run = allse;
-      ip.var_run = allse ? vrun / ((double)k * k) : 0;
-      ip.dof_run = vden > 0 ? vrun * vrun / vden : 0;
-      ip.has_seeds = 1;
-      ip.nseeds = k;
-      ip.var_seeds = s2 / k;
-      ip.has_model = pr.has_interval;
-      if (ip.has_model) {
-        /* the residual of one measurement, its sampling part replaced by the pooled one */
-        ip.var_model = sb_model_part_var(m, &pr);
-        if (!m->has_cal_sampling) ip.var_model = pr.var_fit + pr.var_resid;
-        ip.dof_model = pr.dof;
-      }
-      sb_interval_combine(&ip);
+      SbIntervalParts ip;
+      double sd;
+      PetscCall(sb_interval_pooled(m, k, gy, gse, gdof, xm, level, &pr, &ip, &sd));
       if (!json)
         printf("%-*s   between-seed SD of %s: %.3g over %d runs of one case\n", w, "", m->target,
-               sqrt(s2), k);
+               sd, k);
       PetscCall(emit(j, w, id, "pooled over seeds", xm, m, out, &pr, &ip, 0, NULL));
     }
     PetscCall(PetscFree(done));

@@ -53,6 +53,9 @@ static PetscErrorCode parse_args(int argc, char **argv, SbReportInput *in, const
                     "before it",
                     v);
       tables[ntab++] = v;
+    } else if (sb_arg_value(argc, argv, &i, "--model", &v)) {
+      SB_ARG_NEED("report", "--model", v);
+      in->model = v;
     } else if (sb_arg_value(argc, argv, &i, "--id", &v)) {
       SB_ARG_NEED("report", "--id", v);
       in->id_col = v;

@@ -3,7 +3,11 @@
  * model (the paper's (32)) with a table for a parity plot.  Checked: the figures made and
  * their series (figures.json against the input), every PNG valid (signature, IHDR size,
  * CRCs, inflated size), every SVG parsed as XML with one colour per series, and each
- * figure a run cannot give listed as missing in figures.json and index.html. */
+ * figure a run cannot give listed as missing in figures.json and index.html; and the values
+ * drawn (each figure's CSV file) against those computed here from the input: the moments
+ * and histograms of the events written, the dry-outs' survival, the monitors in degC, the
+ * paper's (32) by hand at every table row and the medians, the run's sampling half-width
+ * of (32) in its interval figure (a published model: no model part, no bars). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -15,7 +19,10 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <zlib.h>
+#include "analysis/sb_model.h"
 #include "analysis/sb_report.h"
+#include "analysis/sb_stats.h"
+#include "core/sb_csv.h"
 #include "core/sb_error.h"
 #include "core/sb_jsonread.h"
 #include "track/sb_tracker.h"
@@ -36,6 +43,10 @@ static void put(const char *path, const char *text) {
   fputs(text, f);
   fclose(f);
 }
+
+/* the events written, for the figures' values */
+static double ev_x[3][3000], ev_v[3][3000], ev_t[3][3000];
+static int nev_t[3];
 
 /* Run k: x_s uniform on [0.3, 0.5 + 0.1k], v uniform on [1, 5 + k], t_evap exponential
  * with mean 0.5 (1 + k) s. */
@@ -69,6 +80,8 @@ static void make_run(int k, int with_monitors) {
                   .x = {0, 0, 0},
                   .wetting = 1};
     assert_int_equal(sb_tracker_impact(tr, &e), 0);
+    ev_x[k][i] = e.x_s;
+    ev_v[k][i] = e.v;
     double te = -0.5 * (1 + k) * log(1 - uniform());
     SbDryout d = {.particle = i % 50,
                   .t_wet = e.t,
@@ -76,7 +89,10 @@ static void make_run(int k, int with_monitors) {
                   .t_evap = te,
                   .water = 1e-10,
                   .impacts = 1};
-    if (d.t_dry <= 10) assert_int_equal(sb_tracker_dryout(tr, &d), 0);
+    if (d.t_dry <= 10) {
+      assert_int_equal(sb_tracker_dryout(tr, &d), 0);
+      ev_t[k][nev_t[k]++] = te;
+    }
   }
   assert_int_equal(sb_tracker_destroy(&tr), 0);
   snprintf(path, sizeof path, "%s/run.json", dir);
@@ -187,6 +203,144 @@ static int nmissing(const SbJv *doc, const char *fig, const char *run) {
   return n;
 }
 
+/* The rows of OUT/<fig>.csv (panel,series,x,y,ylo,yhi) of one panel and series. */
+static int fig_rows(const char *out, const char *fig, int panel, const char *series, double *x,
+                    double *y, double *lo, double *hi, int max) {
+  char path[256];
+  snprintf(path, sizeof path, "%s/%s.csv", out, fig);
+  SbCsv *c;
+  assert_int_equal(sb_csv_read(path, 1, &c), 0);
+  assert_int_equal(c->ncol, 6);
+  int n = 0;
+  for (int i = 0; i < c->nrow; i++) {
+    if (atoi(sb_csv_cell(c, i, 0)) != panel || strcmp(sb_csv_cell(c, i, 1), series)) continue;
+    assert_true(n < max);
+    x[n] = atof(sb_csv_cell(c, i, 2));
+    y[n] = atof(sb_csv_cell(c, i, 3));
+    lo[n] = *sb_csv_cell(c, i, 4) ? atof(sb_csv_cell(c, i, 4)) : NAN;
+    hi[n] = *sb_csv_cell(c, i, 5) ? atof(sb_csv_cell(c, i, 5)) : NAN;
+    n++;
+  }
+  sb_csv_destroy(&c);
+  return n;
+}
+
+static double rel(double a, double b) {
+  return fabs(a - b) / fmax(fabs(b), 1e-300);
+}
+
+/* mu0, mu1 (population variance), mu2 (third central moment) of v[n], two passes */
+static void moments3(const double *v, int n, double mu[3]) {
+  double m = 0, s2 = 0, s3 = 0;
+  for (int i = 0; i < n; i++)
+    m += v[i];
+  m /= n;
+  for (int i = 0; i < n; i++) {
+    double d = v[i] - m;
+    s2 += d * d;
+    s3 += d * d * d;
+  }
+  mu[0] = m, mu[1] = s2 / n, mu[2] = s3 / n;
+}
+
+/* The values drawn, from the figures' CSV files, against the values computed here from
+ * the events, monitors and table the test wrote. */
+static void check_values(const char *out, const char *table) {
+  static double x[4096], y[4096], lo[4096], hi[4096];
+  const char *run[3] = {"run-A", "run-B", "run-C"};
+  double worst = 0;
+  for (int k = 0; k < 3; k++) {
+    const double *ev[3] = {ev_t[k], ev_x[k], ev_v[k]};
+    int nq[3] = {nev_t[k], 3000, 3000};
+    for (int q = 0; q < 3; q++) {
+      double mu[3];
+      moments3(ev[q], nq[q], mu);
+      for (int m = 0; m < 3; m++) { /* moments: panel q*3+m, one bar at x = k */
+        assert_int_equal(fig_rows(out, "moments", q * 3 + m, run[k], x, y, lo, hi, 4), 1);
+        assert_true(x[0] == k);
+        double e = fabs(y[0] - mu[m]) / fmax(fabs(mu[m]), 1e-3 * sqrt(mu[1]) * mu[1]);
+        worst = fmax(worst, e);
+        assert_true(e < 1e-9);
+      }
+      /* the distribution: 30 bins from the minimum to the maximum, count/(N w) */
+      static const char *dn[3] = {"dist-t_evap", "dist-x_s_imp", "dist-v_imp"};
+      double mn = INFINITY, mx = -INFINITY;
+      for (int i = 0; i < nq[q]; i++)
+        mn = fmin(mn, ev[q][i]), mx = fmax(mx, ev[q][i]);
+      int cnt[30] = {0};
+      for (int i = 0; i < nq[q]; i++) {
+        int b = (int)((ev[q][i] - mn) / (mx - mn) * 30);
+        cnt[b > 29 ? 29 : b]++;
+      }
+      assert_int_equal(fig_rows(out, dn[q], 0, run[k], x, y, lo, hi, 64), 30);
+      double w = (mx - mn) / 30;
+      for (int b = 0; b < 30; b++) {
+        assert_true(rel(x[b], mn + (b + 0.5) * w) < 1e-12);
+        assert_true(rel(y[b], cnt[b] / (nq[q] * w)) < 1e-12);
+      }
+      if (q == 0) { /* the dry-outs' survival at the bin edges: 1 - F */
+        assert_int_equal(fig_rows(out, "t_evap-survival", 1, run[k], x, y, lo, hi, 64), 31);
+        int cum = 0;
+        assert_true(y[0] == 1 && fabs(x[0] - mn) < 1e-12 * (mx - mn)); /* t_evap: t_dry - t_wet */
+        for (int b = 0; b < 30; b++) {
+          cum += cnt[b];
+          assert_true(fabs(x[b + 1] - (mn + (b + 1) * w)) < 1e-12 * (mx - mn));
+          assert_true(fabs(y[b + 1] - (1 - (double)cum / nq[q])) < 1e-12);
+        }
+      }
+    }
+    if (k < 2) { /* temperature: the monitors' K in degC */
+      assert_int_equal(fig_rows(out, "temperature", 0, run[k], x, y, lo, hi, 256), 101);
+      for (int i = 0; i <= 100; i++) {
+        char t[64];
+        snprintf(t, sizeof t, "%.6g", 293.15 + (50 - 5 * k) * (1 - exp(-0.1 * i / 2)));
+        assert_true(fabs(x[i] - 0.1 * i) < 1e-12 && fabs(y[i] - (atof(t) - 273.15)) < 1e-9);
+      }
+    }
+  }
+  /* parity: the paper's (32) by hand at each row; the medians of the replicates */
+  SbModel *m;
+  assert_int_equal(sb_model_read("../models/paper-eq32.json", &m), 0);
+  SbCsv *c;
+  assert_int_equal(sb_csv_read(table, 1, &c), 0);
+  int n = fig_rows(out, "parity-1", 0, "measurements", x, y, lo, hi, 16);
+  assert_int_equal(n, c->nrow);
+  for (int i = 0; i < n; i++) {
+    double v = m->intercept;
+    for (int j = 0; j < m->p; j++)
+      v += m->coef[j] * atof(sb_csv_cell(c, i, sb_csv_column(c, m->names[j])));
+    assert_true(rel(y[i], v) < 1e-12 && x[i] == atof(sb_csv_cell(c, i, 1)));
+    assert_true(isnan(lo[i])); /* a published model: no interval, no bars */
+  }
+  double med[3] = {4.3, 3.3, 2.2};
+  assert_int_equal(fig_rows(out, "parity-1", 0, "median of each id", x, y, lo, hi, 16), 3);
+  for (int i = 0; i < 3; i++)
+    assert_true(fabs(x[i] - med[i]) < 1e-12);
+  sb_csv_destroy(&c);
+  /* the interval's parts of run A: the run's sampling SE of (32) at t(0.975, dof) */
+  double se, want;
+  PetscBool found;
+  char why[256];
+  SbBlocking bl;
+  char dir[128];
+  snprintf(dir, sizeof dir, "%s/run-A/", root);
+  assert_int_equal(sb_stats_run_sampling_se(dir, m->p, (const char *const *)m->names, m->coef, &se,
+                                            &bl, &found, why, sizeof why),
+                   0);
+  assert_true(found);
+  want = sb_t_quantile(0.975, bl.dof) * se;
+  assert_int_equal(fig_rows(out, "interval-run-A", 0, "sampling (the run's own)", x, y, lo, hi, 4),
+                   1);
+  printf("  interval-run-A: sampling half-width %.6g, from the run's SE %.6g\n", y[0], want);
+  assert_true(rel(y[0], want) < 1e-12);
+  assert_int_equal(fig_rows(out, "interval-run-A", 0, "combined", x, y, lo, hi, 4), 1);
+  assert_true(rel(y[0], want) < 1e-12); /* a published model: the run's part alone */
+  assert_int_equal(fig_rows(out, "interval-run-A", 0, "model", x, y, lo, hi, 4), 1);
+  assert_true(isnan(y[0]));
+  sb_model_destroy(&m);
+  printf("  figure values equal the input's (moments: worst relative difference %.1e)\n", worst);
+}
+
 static void test_report(void **state) {
   (void)state;
   snprintf(root, sizeof root, "/tmp/sb_report_XXXXXX");
@@ -214,6 +368,7 @@ static void test_report(void **state) {
                       .fit_model = models,
                       .fit_table = tables,
                       .id_col = "id",
+                      .model = "../models/paper-eq32.json",
                       .nbins = 30};
   PetscErrorCode ierr = sb_report_make(&in, out);
   if (ierr) printf("  error: %s\n", sb_error_message());
@@ -226,8 +381,10 @@ static void test_report(void **state) {
   static const struct {
     const char *name;
     int nseries;
-  } want[] = {{"temperature", 2}, {"surface-water", 2}, {"dist-t_evap", 3}, {"dist-x_s_imp", 3},
-              {"dist-v_imp", 3},  {"moments", 3},       {"parity-1", 2},    {"profiles", 2}};
+  } want[] = {{"temperature", 2},    {"surface-water", 2},  {"dist-t_evap", 3},
+              {"dist-x_s_imp", 3},   {"dist-v_imp", 3},     {"moments", 3},
+              {"parity-1", 2},       {"profiles", 2},       {"t_evap-survival", 3},
+              {"interval-run-A", 4}, {"interval-run-B", 4}, {"interval-run-C", 4}};
   int nw = (int)(sizeof want / sizeof want[0]);
   assert_int_equal(sb_jv_get(doc, "figures")->n, nw);
   FILE *py = NULL;
@@ -262,6 +419,7 @@ static void test_report(void **state) {
     snprintf(cmd + l, sizeof cmd - l, " %s/%s.svg:%d", out, want[i].name, want[i].nseries);
   }
   assert_int_equal(system(cmd), 0); /* one python for every SVG */
+  check_values(out, table);
   const SbJv *s = sb_jv_get(figure(doc, "dist-t_evap"), "series");
   assert_string_equal(s->item[0]->string, "run-A"); /* legend names: the run directories */
   assert_string_equal(s->item[2]->string, "run-C");

@@ -185,7 +185,7 @@ PetscErrorCode sb_cmd_campaign(int argc, char **argv);
 PetscErrorCode sb_cmd_report(int argc, char **argv);
 #define SB_REPORT_USAGE                                                                            \
   "usage: spraybed report [DIR...] [--fit MODEL --table CSV]... -o OUT [--bins N] [--id id]\n"     \
-  "                       [--window t0:t1]\n\n"                                                    \
+  "                       [--window t0:t1] [--model MODEL]\n\n"                                    \
   "Figures (SVG and PNG, PLplot) and OUT/index.html of run directories and fits:\n"                \
   "  temperature, surface-water  means over time from monitors.csv (paper Fig. 8, 12)\n"           \
   "  dist-t_evap, dist-x_s_imp, dist-v_imp  densities of the tracked quantities, one line\n"       \
@@ -197,7 +197,11 @@ PetscErrorCode sb_cmd_report(int argc, char **argv);
   "                      from gas_*.h5 snapshots (Fig. 10)\n"                                      \
   "  parity-K            MODEL's prediction against the measured target of CSV's rows (the\n"      \
   "                      model's feature columns, its target and an id column --id) (Fig.\n"       \
-  "                      18, 19)\n"                                                                \
+  "                      18, 19), error bars: the model's 95 % interval at each id\n"              \
+  "  t_evap-survival     Kaplan-Meier (open films censored) beside the dry-outs' own\n"            \
+  "  interval-RUN        with --model MODEL: the half-widths of the 95 % interval's parts\n"       \
+  "                      (model, sampling, seeds, combined) of each run, as predict gives\n"       \
+  "Each plain figure's points are in OUT/FIGURE.csv (panel,series,x,y,ylo,yhi).\n"                 \
   "--window t0:t1 (simulated time, units allowed) restricts the tracked events and the\n"          \
   "snapshots (default: the windows each run recorded, every snapshot after t = 0).\n"              \
   "Every figure a run cannot give is listed under 'Missing figures' with the reason;\n"            \

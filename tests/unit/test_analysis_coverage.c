@@ -28,7 +28,7 @@
  * 93-97 % for 1000 trials, +-2.9 binomial SDs; the same 2.9 SDs for T trials:
  * 0.95 +- 2.9 sqrt(0.95 0.05 / T) (200 trials: 90.5-99.5 %).
  *
- * Usage: test_analysis_coverage [TRIALS [BOOTS]] (default 200 and 100, 40 trials in the
+ * Usage: test_analysis_coverage [TRIALS [BOOTS]] (default 200 and 50, 40 trials in the
  * AddressSanitizer build; scripts/validate-uncertainty.sh runs 1000 and 1000);
  * test_analysis_coverage --write DIR N T M S SEED writes one such run, with films (every 4th impact
  * wets a particle that dries after an exponential lifetime of mean 0.3 T, or is still wet at T),
@@ -53,7 +53,7 @@
 #include "track/sb_track_read.h"
 #include "track/sb_tracker.h"
 
-static int trials = 200, boots = 100;
+static int trials = 200, boots = 50;
 static char dir[80];
 
 static unsigned long long rng_state;
@@ -274,9 +274,10 @@ static void test_coverage(void **state) {
          boots, 100 * fl, w_lasso, 100 * sel_null);
   assert_true(fabs(fc - p) <= band);
   assert_true(fabs(fr - p) <= band);
-  /* fewer than 1000 resamples (make test: 100): the bootstrap variance's own noise (relative
-   * SD sqrt(2/(B-1)) on about half of the variance) lowers the expected coverage by 0.07 %
-   * at B = 100; the band is widened by 0.5 % for it */
+  /* fewer than 1000 resamples (make test: 50, to keep the test at ~23 s of CPU): the
+   * bootstrap variance's own noise (relative SD sqrt(2/(B-1)) on about half of the
+   * variance) lowers the expected coverage by 0.14 % at B = 50 (0.07 % at 100); the band
+   * is widened by 0.5 % for it */
   assert_true(fabs(fl - p) <= band + (boots < 1000 ? 0.005 : 0));
 }
 

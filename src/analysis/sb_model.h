@@ -89,6 +89,7 @@ typedef struct {
   int has_cal_sampling;      /* fit --runs with track files: sampling_var_calibration */
   double cal_sampling_var;
   int cal_runs;
+  const SbBootstrap *boot; /* Lasso: the pairs bootstrap of the whole fit (NULL: none) */
 } SbFitInfo;
 
 /* The model object (fit --json and the model file are the same document). */
@@ -97,7 +98,8 @@ PetscErrorCode sb_model_write(SbJson j, const SbFitTable *t, const SbRegProblem 
 
 typedef struct {
   char *path, *method, *target, *target_unit, *note;
-  int p;        /* features the model uses */
+  int p;        /* features: the model's, then those only its covariance has */
+  int p_model;  /* the model's own (`features`); names[p_model..p-1] have coef 0 */
   char **names; /* p */
   double intercept, *coef;
   int has_std; /* standardisation known */
@@ -164,3 +166,18 @@ double sb_model_part_var(const SbModel *m, const SbPrediction *pred);
 /* x: the model's p features in raw units; pred->out must have room for p flags. */
 PetscErrorCode sb_model_predict(const SbModel *m, const double *x, double level,
                                 SbPrediction *pred);
+
+/* The interval of one run's prediction as predict gives it: pred from the model at the
+ * run's features x (pred->out with room for m->p flags), the run's part from its sampling
+ * SE se (NaN: unknown) with dof_run degrees of freedom (0: normal), the model's part
+ * (sigma2 less the calibration sampling when the run's is known, whole otherwise),
+ * combined.  User error for a non-finite feature. */
+PetscErrorCode sb_interval_of_run(const SbModel *m, const double *x, double se, double dof_run,
+                                  double level, SbPrediction *pred, SbIntervalParts *ip);
+/* k >= 2 runs of one case (different seeds) pooled: the mean of their predictions yhat[k]
+ * (the value is the model at the mean features xmean), the seeds' part s^2 / k, the
+ * pooled run part sum se^2 / k^2 (when every se is known; dof by Welch-Satterthwaite),
+ * the model's part at xmean; combined. */
+PetscErrorCode sb_interval_pooled(const SbModel *m, int k, const double *yhat, const double *se,
+                                  const double *dof, const double *xmean, double level,
+                                  SbPrediction *pred, SbIntervalParts *ip, double *sd_seeds);

@@ -28,7 +28,8 @@ static void part_json(SbJson j, const char *name, int has, double var, double ha
 
 static PetscErrorCode emit(SbJson j, int w, const char *id, const char *where, const double *x,
                            const SbModel *m, const int *out, const SbPrediction *pr,
-                           const SbIntervalParts *ip, int features) {
+                           const SbIntervalParts *ip, int features, const double *win) {
+  double L = win && isfinite(win[0]) && isfinite(win[1]) ? win[1] - win[0] : NAN;
   PetscFunctionBegin;
   int p = m->p, has = !isnan(ip->half);
   if (j) {
@@ -54,6 +55,13 @@ static PetscErrorCode emit(SbJson j, int w, const char *id, const char *where, c
       sb_json_begin_object(j, "run_length_for_half_width");
       sb_json_number(j, "half_width", ip->want_half);
       sb_json_number(j, "window_factor", pow(ip->half_run / ip->want_half, 2));
+      if (isfinite(L)) {
+        sb_json_begin_array(j, "window");
+        sb_json_number(j, NULL, win[0]);
+        sb_json_number(j, NULL, win[1]);
+        sb_json_end_array(j);
+        sb_json_number(j, "window_needed", L * pow(ip->half_run / ip->want_half, 2));
+      }
       sb_json_end_object(j);
     }
     if (features) {
@@ -83,6 +91,11 @@ static PetscErrorCode emit(SbJson j, int w, const char *id, const char *where, c
       printf("%-*s   run's sampling +-%.3g; +-%.3g needs the sampling windows %.3g times as long "
              "(SE ~ 1/sqrt(T))%s\n",
              w, "", ip->half_run, ip->want_half, f, f <= 1 ? ": the run is long enough" : "");
+      if (isfinite(L))
+        printf("%-*s   sampling window [%.4g, %.4g] s: %.4g s of it now, about %.4g s needed "
+               "(a run to %.4g s when the windows start at %.4g s and grow with the run: "
+               "track windows of 0)\n",
+               w, "", win[0], win[1], L, L * f, win[0] + L * f, win[0]);
     }
   }
   PetscFunctionReturn(0);
@@ -133,6 +146,24 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
   SB_USER_CHECK(table || nruns, "nothing to predict for; give run directories or --table CSV");
   SB_USER_CHECK(!(table && nruns), "give either run directories or --table CSV, not both");
   PetscCall(sb_model_read(model, &m));
+  if (table && m->p > m->p_model) {
+    /* the bootstrap's covariance holds candidates the model dropped: without their
+     * columns the model's part cannot be computed */
+    SbCsv *c;
+    PetscCall(sb_csv_read(table, 1, &c));
+    const char *miss = NULL;
+    for (int j = m->p_model; j < m->p && !miss; j++)
+      if (sb_csv_column(c, m->names[j]) < 0) miss = m->names[j];
+    if (miss) {
+      sb_warn("%s has no column '%s' (a candidate of the fit with coefficient 0 that the "
+              "bootstrap's covariance holds): the model's part of the interval is left out; "
+              "add the fit's candidate columns for it",
+              table, miss);
+      m->p = m->p_model;
+      m->has_interval = 0;
+    }
+    PetscCall(sb_csv_destroy(&c));
+  }
   if (table)
     PetscCall(sb_featrows_read_csv(table, id, m->p, (const char *const *)m->names, &rows));
   else
@@ -148,9 +179,12 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
   /* the run's sampling (run directories with track files) and the cases' groups */
   double *se = NULL, *yhat = NULL;
   char **key = NULL;
-  double *dof = NULL;
+  double *dof = NULL, *win = NULL;
   PetscCall(PetscCalloc3(n, &se, n, &yhat, n, &key));
   PetscCall(PetscCalloc1(n, &dof));
+  PetscCall(PetscMalloc1(2 * (size_t)(n > 0 ? n : 1), &win));
+  for (int r = 0; r < 2 * n; r++)
+    win[r] = NAN;
   int nrun_se = 0;
   for (int r = 0; r < n; r++) {
     se[r] = NAN;
@@ -158,8 +192,8 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
     PetscBool found;
     char why[512];
     SbBlocking bl;
-    PetscCall(sb_stats_run_sampling_se(runs[r], p, (const char *const *)m->names, m->coef, &se[r],
-                                       &bl, &found, why, sizeof why));
+    PetscCall(sb_stats_run_sampling_window(runs[r], p, (const char *const *)m->names, m->coef,
+                                           &se[r], &bl, &found, why, sizeof why, win + 2 * r));
     dof[r] = bl.dof;
     if (found && !bl.converged)
       sb_warn("%s: the blocking of the run's sampling of %s did not converge (the run is short "
@@ -208,7 +242,8 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
   }
   for (int r = 0; r < n; r++) {
     const double *x = rows->X + (size_t)r * p;
-    PetscCall(sb_model_predict(m, x, level, &pr));
+    SbIntervalParts ip;
+    PetscCall(sb_interval_of_run(m, x, se[r], dof[r], level, &pr, &ip));
     yhat[r] = pr.value;
     if (pr.nout) {
       char msg[2048];
@@ -221,19 +256,8 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
       sb_warn("%s (%s): outside the calibrated range: %s; the prediction extrapolates", rows->id[r],
               rows->where[r], msg);
     }
-    SbIntervalParts ip = {.level = level, .value = pr.value};
-    ip.has_run = !isnan(se[r]);
-    ip.var_run = ip.has_run ? se[r] * se[r] : 0;
-    ip.dof_run = dof[r];
-    ip.has_model = pr.has_interval;
-    if (ip.has_model) {
-      ip.var_model =
-          ip.has_run ? sb_model_part_var(m, &pr) : pr.var_fit + pr.var_resid; /* sigma2 whole */
-      ip.dof_model = pr.dof;
-    }
-    sb_interval_combine(&ip);
     ip.want_half = want_half;
-    PetscCall(emit(j, w, rows->id[r], rows->where[r], x, m, out, &pr, &ip, 1));
+    PetscCall(emit(j, w, rows->id[r], rows->where[r], x, m, out, &pr, &ip, 1, win + 2 * r));
   }
   /* several runs of one case: pooled over the seeds */
   if (nruns) {
@@ -241,56 +265,39 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
     PetscCall(PetscCalloc1(n, &done));
     for (int r = 0; r < n; r++) {
       if (done[r] || !key[r]) continue;
-      int k = 0, allse = 1;
-      double sum = 0, vrun = 0, vden = 0;
+      int k = 0;
       double xm[p > 0 ? p : 1];
       for (int c = 0; c < p; c++)
         xm[c] = 0;
       for (int q = r; q < n; q++)
         if (key[q] && !strcmp(key[q], key[r])) {
           k++;
-          sum += yhat[q];
-          allse &= !isnan(se[q]);
-          vrun += se[q] * se[q];
-          if (dof[q] > 0) vden += pow(se[q], 4) / dof[q];
           for (int c = 0; c < p; c++)
             xm[c] += rows->X[(size_t)q * p + c];
         }
       if (k < 2) continue;
-      double mean = sum / k, s2 = 0;
+      double gy[k], gse[k], gdof[k];
       char id[300];
       size_t len = (size_t)snprintf(id, sizeof id, "pooled(%s", rows->id[r]);
-      for (int q = r; q < n; q++)
+      for (int q = r, g = 0; q < n; q++)
         if (key[q] && !strcmp(key[q], key[r])) {
           done[q] = 1;
-          s2 += (yhat[q] - mean) * (yhat[q] - mean);
+          gy[g] = yhat[q];
+          gse[g] = se[q];
+          gdof[g++] = dof[q];
           if (q != r && len + 2 < sizeof id)
             len += (size_t)snprintf(id + len, sizeof id - len, ",%s", rows->id[q]);
         }
       if (len + 2 < sizeof id) snprintf(id + len, sizeof id - len, ")");
-      s2 /= k - 1;
       for (int c = 0; c < p; c++)
         xm[c] /= k;
-      PetscCall(sb_model_predict(m, xm, level, &pr));
-      SbIntervalParts ip = {.level = level, .value = pr.value};
-      ip.has_run = allse;
-      ip.var_run = allse ? vrun / ((double)k * k) : 0;
-      ip.dof_run = vden > 0 ? vrun * vrun / vden : 0;
-      ip.has_seeds = 1;
-      ip.nseeds = k;
-      ip.var_seeds = s2 / k;
-      ip.has_model = pr.has_interval;
-      if (ip.has_model) {
-        /* the residual of one measurement, its sampling part replaced by the pooled one */
-        ip.var_model = sb_model_part_var(m, &pr);
-        if (!m->has_cal_sampling) ip.var_model = pr.var_fit + pr.var_resid;
-        ip.dof_model = pr.dof;
-      }
-      sb_interval_combine(&ip);
+      SbIntervalParts ip;
+      double sd;
+      PetscCall(sb_interval_pooled(m, k, gy, gse, gdof, xm, level, &pr, &ip, &sd));
       if (!json)
         printf("%-*s   between-seed SD of %s: %.3g over %d runs of one case\n", w, "", m->target,
-               sqrt(s2), k);
-      PetscCall(emit(j, w, id, "pooled over seeds", xm, m, out, &pr, &ip, 0));
+               sd, k);
+      PetscCall(emit(j, w, id, "pooled over seeds", xm, m, out, &pr, &ip, 0, NULL));
     }
     PetscCall(PetscFree(done));
   }
@@ -309,6 +316,7 @@ PetscErrorCode sb_cmd_predict(int argc, char **argv) {
     free(key[r]);
   PetscCall(PetscFree3(se, yhat, key));
   PetscCall(PetscFree(dof));
+  PetscCall(PetscFree(win));
   PetscCall(sb_featrows_destroy(&rows));
   PetscCall(sb_model_destroy(&m));
   PetscFunctionReturn(0);

@@ -743,7 +743,8 @@ static PetscErrorCode sb_ck_read(SbCheckpoint ck, const char *name, hid_t type, 
                 ck->path, name);
   SB_USER_CHECK(m == n,
                 "checkpoint %s: %s holds %zu values where this run has %zu: the checkpoint "
-                "belongs to another case",
+                "belongs to another case or was written by another version of spraybed; "
+                "restart with the case and the spraybed that wrote it",
                 ck->path, name, m, n);
   int bad = n > 0 && H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) < 0;
   uint64_t sum = 0;

@@ -167,14 +167,9 @@ PetscErrorCode sb_gas_checkpoint_write(SbGas g, SbCheckpoint ck) {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode sb_gas_checkpoint_read(SbGas g, SbCheckpoint ck) {
-  SbGasCkVec v[10];
-  double sc[SB_GAS_CK_NSC], mon[SB_GAS_MONITOR_N];
+/* The scalars of "gas/scalars" (written by sb_gas_checkpoint_write) into g. */
+static PetscErrorCode gas_scalars_unpack(SbGas g, SbCheckpoint ck, const double *sc) {
   PetscFunctionBegin;
-  int nv = sb_gas_ck_vecs(g, v);
-  for (int q = 0; q < nv; q++)
-    PetscCall(sb_ck_vec_read(ck, v[q].name, v[q].v));
-  PetscCall(sb_checkpoint_read_doubles(ck, "gas/scalars", SB_GAS_CK_NSC, sc));
   SB_USER_CHECK((PetscInt)sc[13] == g->nps,
                 "checkpoint %s holds %g gas point sources, the case makes %" PetscInt_FMT
                 "; restart with the run's own case",
@@ -192,6 +187,18 @@ PetscErrorCode sb_gas_checkpoint_read(SbGas g, SbCheckpoint ck) {
   g->nsteps = (PetscInt)sc[10];
   g->pc_age = (PetscInt)sc[11];
   g->pc_its0 = (PetscInt)sc[12];
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_gas_checkpoint_read(SbGas g, SbCheckpoint ck) {
+  SbGasCkVec v[10];
+  double sc[SB_GAS_CK_NSC], mon[SB_GAS_MONITOR_N];
+  PetscFunctionBegin;
+  int nv = sb_gas_ck_vecs(g, v);
+  for (int q = 0; q < nv; q++)
+    PetscCall(sb_ck_vec_read(ck, v[q].name, v[q].v));
+  PetscCall(sb_checkpoint_read_doubles(ck, "gas/scalars", SB_GAS_CK_NSC, sc));
+  PetscCall(gas_scalars_unpack(g, ck, sc));
   PetscCall(sb_checkpoint_read_doubles(ck, "gas/monitor", SB_GAS_MONITOR_N, mon));
   double ws = g->mon.wall_step, wp = g->mon.wall_pressure;
   sb_gas_monitor_unpack(mon, &g->mon);
@@ -356,23 +363,8 @@ PetscErrorCode sb_gas_checkpoint_read_parts(SbGas g, SbCheckpoint ck0) {
   /* the scalars, monitor and point sources are the same on every writer: rank 0's */
   double sc[SB_GAS_CK_NSC];
   PetscCall(sb_checkpoint_read_doubles(ck0, "gas/scalars", SB_GAS_CK_NSC, sc));
-  SB_USER_CHECK((PetscInt)sc[13] == g->nps,
-                "checkpoint %s holds %g gas point sources, the case makes %" PetscInt_FMT
-                "; restart with the run's own case",
-                sb_checkpoint_path(ck0), sc[13], g->nps);
-  g->time = sc[0];
-  g->phi_in = sc[1];
-  g->h_in = sc[2];
-  g->cfg.mass_flow = sc[3];
-  g->cfg.inlet_T = sc[4];
-  g->cfg.inlet_y = sc[5];
-  g->cfl_out = sc[6];
-  g->avg_time = sc[7];
-  g->averaging = sc[8] != 0 ? PETSC_TRUE : PETSC_FALSE;
-  g->warned = sc[9] != 0 ? PETSC_TRUE : PETSC_FALSE;
-  g->nsteps = (PetscInt)sc[10];
+  PetscCall(gas_scalars_unpack(g, ck0, sc));
   g->pc_age = 0; /* the preconditioner is set up afresh at the first solve */
-  g->pc_its0 = (PetscInt)sc[12];
   PetscCall(sb_checkpoint_read_doubles(ck0, "gas/monitor", SB_GAS_MONITOR_N, mon));
   for (int k = 0; k < 9; k++)
     mon[sb_gas_mon_local[k]] = rank == 0 ? msum[k] : 0;

@@ -190,16 +190,10 @@ static PetscErrorCode gas_scalars_unpack(SbGas g, SbCheckpoint ck, const double 
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode sb_gas_checkpoint_read(SbGas g, SbCheckpoint ck) {
-  SbGasCkVec v[10];
-  double sc[SB_GAS_CK_NSC], mon[SB_GAS_MONITOR_N];
+/* The running totals (the wall-clock ones stay the process' own) and the point sources
+ * of the checkpoint into g. */
+static PetscErrorCode gas_monitor_sources_set(SbGas g, SbCheckpoint ck, const double *mon) {
   PetscFunctionBegin;
-  int nv = sb_gas_ck_vecs(g, v);
-  for (int q = 0; q < nv; q++)
-    PetscCall(sb_ck_vec_read(ck, v[q].name, v[q].v));
-  PetscCall(sb_checkpoint_read_doubles(ck, "gas/scalars", SB_GAS_CK_NSC, sc));
-  PetscCall(gas_scalars_unpack(g, ck, sc));
-  PetscCall(sb_checkpoint_read_doubles(ck, "gas/monitor", SB_GAS_MONITOR_N, mon));
   double ws = g->mon.wall_step, wp = g->mon.wall_pressure;
   sb_gas_monitor_unpack(mon, &g->mon);
   g->mon.wall_step = ws, g->mon.wall_pressure = wp;
@@ -213,6 +207,20 @@ PetscErrorCode sb_gas_checkpoint_read(SbGas g, SbCheckpoint ck) {
     PetscCall(PetscFree(ps));
     PetscCall(e);
   }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode sb_gas_checkpoint_read(SbGas g, SbCheckpoint ck) {
+  SbGasCkVec v[10];
+  double sc[SB_GAS_CK_NSC], mon[SB_GAS_MONITOR_N];
+  PetscFunctionBegin;
+  int nv = sb_gas_ck_vecs(g, v);
+  for (int q = 0; q < nv; q++)
+    PetscCall(sb_ck_vec_read(ck, v[q].name, v[q].v));
+  PetscCall(sb_checkpoint_read_doubles(ck, "gas/scalars", SB_GAS_CK_NSC, sc));
+  PetscCall(gas_scalars_unpack(g, ck, sc));
+  PetscCall(sb_checkpoint_read_doubles(ck, "gas/monitor", SB_GAS_MONITOR_N, mon));
+  PetscCall(gas_monitor_sources_set(g, ck, mon));
   /* the preconditioner, set up from the stored matrix */
   size_t nrows, nnz;
   PetscCall(sb_checkpoint_size(ck, "gas/pc_matrix_rows", &nrows));
@@ -368,19 +376,7 @@ PetscErrorCode sb_gas_checkpoint_read_parts(SbGas g, SbCheckpoint ck0) {
   PetscCall(sb_checkpoint_read_doubles(ck0, "gas/monitor", SB_GAS_MONITOR_N, mon));
   for (int k = 0; k < 9; k++)
     mon[sb_gas_mon_local[k]] = rank == 0 ? msum[k] : 0;
-  double ws = g->mon.wall_step, wp = g->mon.wall_pressure;
-  sb_gas_monitor_unpack(mon, &g->mon);
-  g->mon.wall_step = ws, g->mon.wall_pressure = wp;
-  if (g->nps > 0) {
-    SbGasPointSource *ps;
-    PetscCall(PetscMalloc1(g->nps, &ps));
-    PetscErrorCode e =
-        sb_checkpoint_read_doubles(ck0, "gas/point_sources", 10 * (size_t)g->nps, (double *)ps);
-    for (PetscInt q = 0; !e && q < g->nps; q++)
-      e = sb_gas_point_source_set(g, q, &ps[q]);
-    PetscCall(PetscFree(ps));
-    PetscCall(e);
-  }
+  PetscCall(gas_monitor_sources_set(g, ck0, mon));
   PetscCall(MatDestroy(&g->Apc));
   PetscFunctionReturn(0);
 }

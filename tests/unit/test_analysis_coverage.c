@@ -277,8 +277,10 @@ static void test_coverage(void **state) {
   /* fewer than 1000 resamples (make test: 50, to keep the test at ~23 s of CPU): the
    * bootstrap variance's own noise (relative SD sqrt(2/(B-1)) on about half of the
    * variance) lowers the expected coverage by 0.14 % at B = 50 (0.07 % at 100); the band
-   * is widened by 0.5 % for it */
-  assert_true(fabs(fl - p) <= band + (boots < 1000 ? 0.005 : 0));
+   * is widened by 0.5 % for it on the low side only (the noise lowers the coverage, it
+   * does not raise it) */
+  assert_true(fl >= p - band - (boots < 1000 ? 0.005 : 0));
+  assert_true(fl <= p + band);
 }
 
 /* The t_evap cohort of a run with films (every impact recorded: windows 0) from the

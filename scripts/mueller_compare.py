@@ -15,7 +15,16 @@ instead of the snapshots' mean; its window is the file's (--window, when given, 
 it), and the standard error needs the snapshots: it is taken from the blocks of the gas
 snapshots in that window when there are at least 2, else left out (null).
 
-usage: mueller_compare.py RUNDIR DATADIR (--window T0:T1 | --average [--window T0:T1]) [-o OUTDIR]
+With --particles B (and --window) the void fraction comes from the particle snapshots
+alone, without the gas grid or its void-fraction kernel: one minus the solid volume of the
+spheres (each sampled by a fixed set of points spread uniformly over its volume) within
+x bins of width B mm over the whole depth and a slab of B mm around each height, the
+frame-weighted time mean over the snapshots (what the MRI's time-averaged signal
+measures).  This separates the distribution of the particles from the grid and kernel
+that map it to the gas cells (issue 25: "the averaging").
+
+usage: mueller_compare.py RUNDIR DATADIR (--window T0:T1 | --average [--window T0:T1])
+                          [--particles B] [-o OUTDIR]
 """
 import argparse, glob, json, math, os, re, sys
 import h5py
@@ -65,6 +74,44 @@ def load_average(run):
     return a, np.isfinite(a), origin, hcell, w
 
 
+def sphere_points(n=400, seed=7):
+    """n points spread uniformly over the unit ball (fixed: the same for every run)."""
+    g = np.random.default_rng(seed)
+    v = g.normal(size=(n, 3))
+    v /= np.linalg.norm(v, axis=1)[:, None]
+    return v * g.random(n)[:, None] ** (1 / 3)
+
+
+def particle_profiles(run, t0, t1, heights, b, lx=0.044, lz=0.010):
+    """void fraction across x (bins of width b, whole depth) in slabs of thickness b at each
+    height (mm), from the particle snapshots in [t0, t1]: one array per snapshot and height."""
+    files = sorted(glob.glob(os.path.join(run, "particles_[0-9]*.h5")))
+    unit = sphere_points()
+    nb = int(round(lx / b))
+    out = {y: [] for y in heights}
+    for f in files:
+        with h5py.File(f, "r") as h:
+            t = float(np.ravel(h.attrs["time"])[0])
+            if t < t0 - 1e-9 or t > t1 + 1e-9:
+                continue
+            x = np.array(h["position"], float)
+            r = 0.5 * np.array(h["diameter"], float)
+        for ymm in heights:
+            y = ymm * 1e-3
+            near = np.abs(x[:, 1] - y) < r + 0.5 * b
+            pts = x[near][:, None, :] + r[near][:, None, None] * unit[None, :, :]
+            vol = (4 / 3 * math.pi * r[near] ** 3 / len(unit))[:, None] * np.ones(len(unit))
+            inside = np.abs(pts[..., 1] - y) < 0.5 * b
+            k = np.floor((pts[..., 0] + 0.5 * lx) / b).astype(int)
+            ok = inside & (k >= 0) & (k < nb)
+            solid = np.bincount(k[ok], weights=vol[ok], minlength=nb)
+            out[ymm].append(1 - solid / (b * lz * b))
+    if not out[heights[0]]:
+        sys.exit(f"mueller_compare: no particle snapshot of {run} lies in {t0}:{t1} s")
+    xc = (np.arange(nb) + 0.5) * b  # from the left wall
+    return xc, {y: np.array(v) for y, v in out.items()}
+
+
 def profile(a, fluid, origin, h, y):
     """depth-averaged alpha along x at height y (linear between the rows' centres)."""
     j = (y - origin[1]) / h - 0.5
@@ -84,11 +131,20 @@ def main():
     ap.add_argument("--window", default=None); ap.add_argument("-o", default=None)
     ap.add_argument("--average", action="store_true",
                     help="the time mean from the run's average.h5 instead of the snapshots")
+    ap.add_argument("--particles", type=float, default=None, metavar="B",
+                    help="the void fraction from the particle snapshots, bins and slabs of B mm")
     o = ap.parse_args()
     if not o.window and not o.average:
         ap.error("give --window T0:T1 (the snapshots' mean) or --average (average.h5)")
+    if o.particles is not None and (o.average or not o.window or o.particles <= 0):
+        ap.error("--particles B needs --window T0:T1 (not --average) and B > 0")
     avg = None
-    if o.average:
+    part = None
+    if o.particles is not None:
+        t0, t1 = (float(v) for v in o.window.split(":"))
+        part = particle_profiles(o.run, t0, t1, (16.4, 31.2), o.particles * 1e-3)
+        snaps = [None] * len(part[1][16.4])
+    elif o.average:
         avg = load_average(o.run)
         t0, t1 = avg[4]
         if o.window:
@@ -104,17 +160,26 @@ def main():
         t0, t1 = (float(v) for v in o.window.split(":"))
         snaps, origin, h = load(o.run, t0, t1)
     out = o.o or o.run
-    nx = (avg[0] if avg else snaps[0][1]).shape[2]
-    xc = origin[0] + (np.arange(nx) + 0.5) * h
     wall = -0.022  # the bed's left wall (44 mm box centred on x = 0)
+    if part is None:
+        nx = (avg[0] if avg else snaps[0][1]).shape[2]
+        xc = origin[0] + (np.arange(nx) + 0.5) * h
+    else:
+        xc = part[0] + wall
+    kind = "average.h5" if avg else "snapshots"
+    if part is not None:
+        kind = f"particle snapshots, {o.particles:g} mm bins and slabs"
     summary = {"run": o.run, "window_s": [t0, t1], "snapshots": len(snaps),
-               "time_mean": "average.h5" if avg else "snapshots", "heights": {}}
+               "time_mean": kind, "heights": {}}
     rows = []
     ok = True
     for ymm, fname in ((16.4, "U0.6_y16.4mm.csv"), (31.2, "U0.6_y31.2mm.csv")):
         d = np.loadtxt(os.path.join(o.data, fname), delimiter=",", skiprows=1)
         xd, ed = d[:, 0], d[:, 1]
-        per = np.array([profile(a, f, origin, h, ymm * 1e-3) for _, a, f in snaps]) if snaps else None
+        if part is not None:
+            per = part[1][ymm]
+        else:
+            per = np.array([profile(a, f, origin, h, ymm * 1e-3) for _, a, f in snaps]) if snaps else None
         if avg:
             pa = profile(avg[0], avg[1], origin, h, ymm * 1e-3)
             good = np.isfinite(pa)
@@ -151,6 +216,8 @@ def main():
         for xi, s, e, m in zip(xd, sim, sim_se, ed):
             rows.append((ymm, xi, s, e, m))
         src = f"average.h5, {len(snaps)} snapshots for the SE" if avg else f"{len(snaps)} snapshots"
+        if part is not None:
+            src = f"{len(snaps)} particle snapshots, {o.particles:g} mm bins"
         print(f"y = {ymm} mm ({src}, {t0}-{t1} s): RMS {rms:.4f} "
               f"(criterion {CRIT[ymm]}), mean difference {diff.mean():+.4f}; "
               f"walls {r['wall_left'][0]:.3f}/{r['wall_right'][0]:.3f} against "

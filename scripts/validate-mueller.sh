@@ -13,10 +13,13 @@
 # directory DIR instead of $OUT/run; SB_VALIDATE_REUSE=1 analyses a finished run again and
 # continues an unfinished one from its checkpoint (--restart, on the ranks that wrote it)
 # instead of starting over.
-#   scripts/validate-mueller.sh [BUILD_DIR]
+# Arguments after BUILD_DIR go to `spraybed run` of a new run (the sensitivity study's
+# --set KEY=VALUE, scripts/mueller-sensitivity.sh).
+#   scripts/validate-mueller.sh [BUILD_DIR [--set KEY=VALUE]...]
 set -euo pipefail
 src=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$src/build}
+shift || true
 [ "${build#/}" = "$build" ] && build=$src/$build
 out=${OUT:-$build/validate-mueller}
 data=${SB_MUELLER_DATA:-$src/../shared/validation/mueller2008}
@@ -32,7 +35,7 @@ if [ "${SB_VALIDATE_REUSE:-0}" = 1 ] && grep -q '"finished"' "$run/run.json" 2>/
 elif [ "${SB_VALIDATE_REUSE:-0}" = 1 ] && ls "$run"/checkpoint_*.h5 >/dev/null 2>&1; then
   launch run --restart "$run"
 else
-  launch run "$case" -o "$run" --force --set 'time.checkpoint_interval=0.25 s'
+  launch run "$case" -o "$run" --force --set 'time.checkpoint_interval=0.25 s' "$@"
 fi
 # The time mean: the run's average.h5 (every step of 1.5-6.5 s, the case's
 # time.average_from) where the run wrote one, else the snapshots' mean (runs of an older

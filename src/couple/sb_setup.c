@@ -141,6 +141,27 @@ static PetscErrorCode sb_setup_check_window(SbCase c, const SbSetup *s) {
   PetscFunctionReturn(0);
 }
 
+/* dem.front_back_wall is the material of a box's walls normal to z (couple/sb_walls_build.h):
+ * a cylinder or frustum has no such walls, so a value there would be silently unused. */
+static PetscErrorCode sb_setup_check_walls(SbCase c, const SbSetup *s) {
+  static const char *const names[] = {"youngs_modulus", "poisson_ratio", "restitution", "friction",
+                                      "rolling_friction"};
+  char key[96];
+  PetscFunctionBegin;
+  if (s->apparatus.shape == SB_SHAPE_BOX) PetscFunctionReturn(0);
+  for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+    snprintf(key, sizeof key, "dem.front_back_wall.%s", names[i]);
+    if (sb_case_has(c, key))
+      PetscCall(sb_case_error(c, key,
+                              "applies only to apparatus.shape = \"box\" (its walls normal to "
+                              "z), this apparatus is a %s; remove it, or set "
+                              "dem.particle_wall.%s for every wall",
+                              s->apparatus.shape == SB_SHAPE_CYLINDER ? "cylinder" : "frustum",
+                              names[i]));
+  }
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode sb_setup_read(SbCase c, SbSetup *s) {
   PetscFunctionBegin;
   if (!sb_case_explaining(c)) {
@@ -155,5 +176,6 @@ PetscErrorCode sb_setup_read(SbCase c, SbSetup *s) {
   PetscCall(sb_setup_read_all(c, s));
   if (!sb_case_explaining(c)) PetscCall(sb_setup_check_grid(c, s));
   if (!sb_case_explaining(c)) PetscCall(sb_setup_check_window(c, s));
+  if (!sb_case_explaining(c)) PetscCall(sb_setup_check_walls(c, s));
   PetscFunctionReturn(0);
 }

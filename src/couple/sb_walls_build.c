@@ -17,10 +17,12 @@ static PetscErrorCode box_sides(SbDem dem, double lx0, double lz0, double lx1, d
     PetscCall(add(dem, sb_dem_wall_rect((double[3]){s * 0.5 * lx0, y0, -0.5 * wz},
                                         (double[3]){s * 0.5 * (lx1 - lx0), h, 0},
                                         (double[3]){0, 0, wz}, s < 0 ? "side-x-" : "side-x+")));
-    /* z = s lz/2 */
-    PetscCall(add(dem, sb_dem_wall_rect((double[3]){-0.5 * wx, y0, s * 0.5 * lz0},
-                                        (double[3]){0, h, s * 0.5 * (lz1 - lz0)},
-                                        (double[3]){wx, 0, 0}, s < 0 ? "side-z-" : "side-z+")));
+    /* z = s lz/2: the front and back walls, their own contact material */
+    SbWall front = sb_dem_wall_rect((double[3]){-0.5 * wx, y0, s * 0.5 * lz0},
+                                    (double[3]){0, h, s * 0.5 * (lz1 - lz0)}, (double[3]){wx, 0, 0},
+                                    s < 0 ? "side-z-" : "side-z+");
+    front.material = SB_WALL_MAT_FRONT_BACK;
+    PetscCall(add(dem, front));
   }
   PetscFunctionReturn(0);
 }

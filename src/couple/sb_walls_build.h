@@ -7,7 +7,9 @@
  *            cylinder above;
  *   box: four side rects (inclined ones below taper_height when the box widens, vertical
  *        above); a widening side is a parallelogram as wide as the top, the part beyond
- *        the base lies outside the neighbouring walls;
+ *        the base lies outside the neighbouring walls; the two normal to z ("side-z-",
+ *        "side-z+": front and back) have contact material 1 (dem.front_back_wall), every
+ *        other wall material 0 (dem.particle_wall);
  *   nozzle shafts: each nozzle with shaft_diameter > 0 is a finite vertical cylinder from
  *        y = 0 up to its tip, closed by a disk.
  */

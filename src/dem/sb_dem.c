@@ -17,9 +17,13 @@
 
 struct SbDem_ {
   SbDemParams par;
-  SbContactMat mpp, mpw;
+  SbContactMat mpp, mpw[SB_WALL_MATERIALS]; /* particle-particle; particle-wall by material */
+  int nmat;                                 /* wall materials with distinct coefficients */
   SbParticles p;
   SbWall walls[SB_MAX_WALLS];
+  int wall_mat[SB_MAX_WALLS]; /* each wall's index into mpw: its material, or 0 where that
+                                 material's coefficients equal particle_wall's (one batch,
+                                 the operations of a single material) */
   int nwalls;
   double wall_impulse[SB_MAX_WALLS][3]; /* N s, each wall on this rank's own particles */
   /* half Verlet list, CSR by particle */
@@ -51,6 +55,11 @@ struct SbDem_ {
   double time_pairs, time_walls, time_lists, time_integrate, time_hook; /* s, wall clock */
 };
 
+static int contact_mat_equal(const SbContactMat *a, const SbContactMat *b) {
+  return a->kn_c == b->kn_c && a->kt_c == b->kt_c && a->gn_c == b->gn_c && a->gt_c == b->gt_c &&
+         a->mu == b->mu && a->mur == b->mur;
+}
+
 static SbContactMat contact_mat(const SbHertzCoeffs *c) {
   SbContactMat m;
   double f = -2.0 * sqrt(5.0 / 6.0) * c->beta;
@@ -70,14 +79,19 @@ SbDemParams sb_dem_params_from_options(const SbDemOptions *o) {
   p.skin = o->skin;
   p.gravity[1] = -o->gravity;
   const SbMaterial *a = &o->pp, *w = &o->pw;
+  const SbMaterial *fb = o->fb.youngs_modulus > 0 ? &o->fb : &o->pw;
   p.pp =
       sb_closure_hertz_coeffs(a->youngs_modulus, a->poisson_ratio, a->youngs_modulus,
                               a->poisson_ratio, a->restitution, a->friction, a->rolling_friction);
   p.pw =
       sb_closure_hertz_coeffs(a->youngs_modulus, a->poisson_ratio, w->youngs_modulus,
                               w->poisson_ratio, w->restitution, w->friction, w->rolling_friction);
+  p.fb = sb_closure_hertz_coeffs(a->youngs_modulus, a->poisson_ratio, fb->youngs_modulus,
+                                 fb->poisson_ratio, fb->restitution, fb->friction,
+                                 fb->rolling_friction);
   p.sort_every = o->sort_interval > 0 ? (int)o->sort_interval : 0;
   p.youngs_modulus = a->youngs_modulus < w->youngs_modulus ? a->youngs_modulus : w->youngs_modulus;
+  if (fb->youngs_modulus < p.youngs_modulus) p.youngs_modulus = fb->youngs_modulus;
   p.poisson_ratio = a->poisson_ratio;
   return p;
 }
@@ -180,7 +194,9 @@ PetscErrorCode sb_dem_create(const SbDemParams *par, SbDem *dem) {
   PetscCall(PetscCalloc1(1, &d));
   d->par = *par;
   d->mpp = contact_mat(&par->pp);
-  d->mpw = contact_mat(&par->pw);
+  d->mpw[SB_WALL_MAT_WALL] = contact_mat(&par->pw);
+  d->mpw[SB_WALL_MAT_FRONT_BACK] = contact_mat(&par->fb);
+  d->nmat = contact_mat_equal(&d->mpw[0], &d->mpw[1]) ? 1 : 2;
   d->need_build = 1;
   PetscErrorCode ierr = dem_fields_register(&d->p);
   if (ierr) {
@@ -260,6 +276,9 @@ PetscErrorCode sb_dem_add_wall(SbDem d, const SbWall *w) {
   PetscFunctionBegin;
   PetscCheck(d->nwalls < SB_MAX_WALLS, PETSC_COMM_SELF, PETSC_ERR_SUP, "more than %d walls",
              SB_MAX_WALLS);
+  PetscCheck(w->material >= 0 && w->material < SB_WALL_MATERIALS, PETSC_COMM_SELF,
+             PETSC_ERR_ARG_OUTOFRANGE, "wall %s: material %d is not 0 or 1", w->name, w->material);
+  d->wall_mat[d->nwalls] = d->nmat > 1 ? w->material : 0;
   d->walls[d->nwalls++] = *w;
   sb_dem_refresh(d);
   PetscFunctionReturn(0);
@@ -652,7 +671,8 @@ typedef struct {
 } SbWallBatch;
 
 SB_DEM_CLONES
-static void wall_batch(SbDem d, SbWallBatch *restrict b, double dt, int stats, SbPairAcc *acc) {
+static void wall_batch(SbDem d, SbWallBatch *restrict b, const SbContactMat *mat, double dt,
+                       int stats, SbPairAcc *acc) {
   SbParticles *p = &d->p;
   const int m = b->n;
   for (int k = 0; k < m; k++) {
@@ -660,7 +680,6 @@ static void wall_batch(SbDem d, SbWallBatch *restrict b, double dt, int stats, S
     b->s[k] = s;
     b->sm[k] = sqrt(s * b->m[k]);
   }
-  const SbContactMat *mat = &d->mpw;
   const double kn_c = mat->kn_c, kt_c = mat->kt_c, gn_c = mat->gn_c, gt_c = mat->gt_c;
   const double mu = mat->mu, mur = mat->mur;
 #pragma GCC ivdep
@@ -706,8 +725,9 @@ static void wall_batch(SbDem d, SbWallBatch *restrict b, double dt, int stats, S
   b->n = 0;
 }
 
-/* Candidate walls of particle i: contacts into the batch, history slots kept. */
-static void wall_candidates(SbDem d, int i, SbWallBatch *b, double dt, int stats, SbPairAcc *acc) {
+/* Candidate walls of particle i: contacts into the batch of the wall's material (wb[0]
+ * only, when every wall has the coefficients of material 0), history slots kept. */
+static void wall_candidates(SbDem d, int i, SbWallBatch *wb, double dt, int stats, SbPairAcc *acc) {
   SbParticles *p = &d->p;
   uint32_t mask = d->wall_mask[i];
   SbWallHist *slots = &p->wall_hist[SB_WALL_SLOTS * i];
@@ -720,6 +740,8 @@ static void wall_candidates(SbDem d, int i, SbWallBatch *b, double dt, int stats
     double n[3];
     double dist = sb_dem_wall_distance_inline(&d->walls[w], xi, n);
     if (dist >= ri) continue;
+    const int mat = d->wall_mat[w];
+    SbWallBatch *b = &wb[mat];
     int s = -1, free_s = -1;
     for (int k = 0; k < SB_WALL_SLOTS; k++) {
       if (slots[k].wall == w) s = k;
@@ -758,7 +780,7 @@ static void wall_candidates(SbDem d, int i, SbWallBatch *b, double dt, int stats
       b->xs[c][k] = h->shear[c];
       b->mr[c][k] = h->roll[c];
     }
-    if (++b->n == SB_BATCH) wall_batch(d, b, dt, stats, acc);
+    if (++b->n == SB_BATCH) wall_batch(d, b, &d->mpw[mat], dt, stats, acc);
   }
   for (int k = 0; k < SB_WALL_SLOTS; k++)
     if (!seen[k] && slots[k].wall >= 0) {
@@ -825,12 +847,14 @@ static PetscErrorCode compute_forces(SbDem d, int stats) {
   PetscCall(SB_EV_END(SB_EV_DEM_PAIRS));
   PetscCall(SB_EV_BEGIN(SB_EV_DEM_WALLS));
   {
-    SbWallBatch wb;
-    wb.n = 0;
+    SbWallBatch wb[SB_WALL_MATERIALS];
+    for (int m = 0; m < d->nmat; m++)
+      wb[m].n = 0;
     SbPairAcc wacc = {0, 0, 0, 0, 0};
     for (int i = 0; i < n; i++)
-      if (d->wall_mask[i]) wall_candidates(d, i, &wb, dt, stats, &wacc);
-    if (wb.n) wall_batch(d, &wb, dt, stats, &wacc);
+      if (d->wall_mask[i]) wall_candidates(d, i, wb, dt, stats, &wacc);
+    for (int m = 0; m < d->nmat; m++)
+      if (wb[m].n) wall_batch(d, &wb[m], &d->mpw[m], dt, stats, &wacc);
     elastic += wacc.elastic;
     maxov = fmax(maxov, wacc.maxov);
     maxrel = fmax(maxrel, wacc.maxrel);
@@ -1135,7 +1159,7 @@ void sb_dem_stats_share(SbDem d, SbDemStats *s, double *sum_rel, int *pair_conta
       if (delta > s->max_overlap) s->max_overlap = delta;
       if (delta / (2 * p->radius[i]) > s->max_overlap_rel)
         s->max_overlap_rel = delta / (2 * p->radius[i]);
-      s->elastic += 0.4 * d->mpw.kn_c * sqrt(p->radius[i] * delta) * delta * delta;
+      s->elastic += 0.4 * d->mpw[d->wall_mat[w]].kn_c * sqrt(p->radius[i] * delta) * delta * delta;
       s->wall_contacts++;
     }
   }

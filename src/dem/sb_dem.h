@@ -5,7 +5,9 @@
  * Contacts: Hertz normal force, Mindlin tangential spring with history and Coulomb limit,
  * viscous damping from e, epsd2 rolling resistance (closure/sb_contact.h, the same formulas
  * as LIGGGHTS `pair gran model hertz tangential history rolling_friction epsd2`), with
- * separate particle-particle and particle-wall coefficients.
+ * separate particle-particle and particle-wall coefficients; a wall's contact uses the
+ * coefficients of its material (SbWall.material: particle_wall, or front_back_wall for a
+ * box's walls normal to z).
  * Neighbour search: cell lists and a half Verlet list with skin s; the list is rebuilt when a
  * particle has moved more than s/2 since the last build; contact history (shear displacement
  * and rolling torque) follows the pair across rebuilds and re-sorts.
@@ -37,6 +39,8 @@ typedef PetscErrorCode (*SbDemForceHook)(void *ctx, SbParticles *p, double t);
 typedef struct {
   double dt, skin, gravity[3];
   SbHertzCoeffs pp, pw;                 /* particle-particle, particle-wall */
+  SbHertzCoeffs fb;                     /* particle-wall of walls with material 1 (a box's
+                                           front and back walls, normal to z) */
   int sort_every;                       /* re-sort by cell every this many list builds (0: never) */
   double youngs_modulus, poisson_ratio; /* softer material, for the Rayleigh time step */
 } SbDemParams;
@@ -53,7 +57,8 @@ typedef struct {
 } SbDemStats;
 
 /* Parameters from the case options (Table 4 materials; wall modulus mixed with the
- * particle's as for two LIGGGHTS atom types). */
+ * particle's as for two LIGGGHTS atom types).  Options whose fb has no Young's modulus
+ * (hand-built, zeroed) take pw for the front and back walls. */
 SbDemParams sb_dem_params_from_options(const SbDemOptions *o);
 
 PetscErrorCode sb_dem_create(const SbDemParams *par, SbDem *dem);

@@ -2,6 +2,7 @@
 #include "core/sb_geom.h"
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 PetscErrorCode sb_dem_read_bed(SbCase c, SbBed *b) {
@@ -54,55 +55,91 @@ PetscErrorCode sb_dem_read_bed(SbCase c, SbBed *b) {
   PetscFunctionReturn(0);
 }
 
+static const char *const sb_material_names[5] = {"youngs_modulus", "poisson_ratio", "restitution",
+                                                 "friction", "rolling_friction"};
+
+/* The shortest text of x that reads back as x (a default that is another key's value). */
+static void sb_exact_text(char *buf, size_t n, double x, const char *unit) {
+  for (int prec = 6; prec <= 17; prec++) {
+    snprintf(buf, n, "%.*g", prec, x);
+    if (strtod(buf, NULL) == x) break;
+  }
+  if (unit && *unit) {
+    size_t l = strlen(buf);
+    snprintf(buf + l, n - l, " %s", unit);
+  }
+}
+
+/* The five keys of dem.<sec>; with `inherit`, each defaults to inherit's value (as
+ * resolved: a key left out takes it exactly) and says so in its help. */
 static PetscErrorCode sb_dem_read_material(SbCase c, const char *sec, double Y, double mur,
-                                           SbMaterial *m) {
-  char key[5][96], dY[32], dmr[32];
-  const char *names[5] = {"youngs_modulus", "poisson_ratio", "restitution", "friction",
-                          "rolling_friction"};
+                                           const SbMaterial *inherit, SbMaterial *m) {
+  char key[5][96], dY[48], dmr[48], dnu[48], de[48], dmu[48], help[5][160];
+  const char *const *names = sb_material_names;
+  const char *base[5] = {"Young's modulus", "Poisson ratio", "coefficient of restitution",
+                         "Coulomb friction coefficient", "rolling friction coefficient, epsd2"};
+  const char *fbase[5] = {"Young's modulus", "Poisson ratio", "coefficient of restitution",
+                          "Coulomb friction coefficient", "rolling friction coefficient (epsd2)"};
   PetscFunctionBegin;
-  for (int i = 0; i < 5; i++)
+  for (int i = 0; i < 5; i++) {
     snprintf(key[i], sizeof key[i], "dem.%s.%s", sec, names[i]);
-  snprintf(dY, sizeof dY, "%g Pa", Y);
-  snprintf(dmr, sizeof dmr, "%g", mur);
-  PetscCall(sb_case_real(c,
-                         &(SbKey){.key = key[0],
-                                  .unit = "Pa",
-                                  .def = dY,
-                                  .range = SB_POSITIVE,
-                                  .help = "Young's modulus (Table 4)"},
-                         &m->youngs_modulus));
+    if (inherit)
+      snprintf(help[i], sizeof help[i],
+               "%s of the front and back walls of a box (normal to z); default: "
+               "dem.particle_wall.%s",
+               fbase[i], names[i]);
+    else
+      snprintf(help[i], sizeof help[i], "%s (Table 4)", base[i]);
+  }
+  if (inherit) {
+    sb_exact_text(dY, sizeof dY, inherit->youngs_modulus, "Pa");
+    sb_exact_text(dnu, sizeof dnu, inherit->poisson_ratio, "");
+    sb_exact_text(de, sizeof de, inherit->restitution, "");
+    sb_exact_text(dmu, sizeof dmu, inherit->friction, "");
+    sb_exact_text(dmr, sizeof dmr, inherit->rolling_friction, "");
+  } else {
+    snprintf(dY, sizeof dY, "%g Pa", Y);
+    snprintf(dnu, sizeof dnu, "0.22");
+    snprintf(de, sizeof de, "0.051");
+    snprintf(dmu, sizeof dmu, "0.3");
+    snprintf(dmr, sizeof dmr, "%g", mur);
+  }
+  PetscCall(sb_case_real(
+      c, &(SbKey){.key = key[0], .unit = "Pa", .def = dY, .range = SB_POSITIVE, .help = help[0]},
+      &m->youngs_modulus));
   PetscCall(sb_case_real(c,
                          &(SbKey){.key = key[1],
                                   .unit = "",
-                                  .def = "0.22",
+                                  .def = dnu,
                                   .range = SB_GE_MIN | SB_LT_MAX,
                                   .min = 0,
                                   .max = 0.5,
-                                  .help = "Poisson ratio (Table 4)"},
+                                  .help = help[1]},
                          &m->poisson_ratio));
   PetscCall(sb_case_real(c,
                          &(SbKey){.key = key[2],
                                   .unit = "",
-                                  .def = "0.051",
+                                  .def = de,
                                   .range = SB_GT_MIN | SB_LE_MAX,
                                   .min = 0,
                                   .max = 1,
-                                  .help = "coefficient of restitution (Table 4)"},
+                                  .help = help[2]},
                          &m->restitution));
-  PetscCall(sb_case_real(c,
-                         &(SbKey){.key = key[3],
-                                  .unit = "",
-                                  .def = "0.3",
-                                  .range = SB_NONNEG,
-                                  .help = "Coulomb friction coefficient (Table 4)"},
-                         &m->friction));
-  PetscCall(sb_case_real(c,
-                         &(SbKey){.key = key[4],
-                                  .unit = "",
-                                  .def = dmr,
-                                  .range = SB_NONNEG,
-                                  .help = "rolling friction coefficient, epsd2 (Table 4)"},
-                         &m->rolling_friction));
+  PetscCall(sb_case_real(
+      c, &(SbKey){.key = key[3], .unit = "", .def = dmu, .range = SB_NONNEG, .help = help[3]},
+      &m->friction));
+  PetscCall(sb_case_real(
+      c, &(SbKey){.key = key[4], .unit = "", .def = dmr, .range = SB_NONNEG, .help = help[4]},
+      &m->rolling_friction));
+  if (inherit) {
+    /* a key left out takes particle_wall's value exactly, not its text read back */
+    double *dst[5] = {&m->youngs_modulus, &m->poisson_ratio, &m->restitution, &m->friction,
+                      &m->rolling_friction};
+    const double src[5] = {inherit->youngs_modulus, inherit->poisson_ratio, inherit->restitution,
+                           inherit->friction, inherit->rolling_friction};
+    for (int i = 0; i < 5; i++)
+      if (!sb_case_has(c, key[i])) *dst[i] = src[i];
+  }
   PetscFunctionReturn(0);
 }
 
@@ -146,8 +183,9 @@ PetscErrorCode sb_dem_read_options(SbCase c, SbDemOptions *o) {
                                  .help = "re-sort parcels by cell every this many neighbour-list "
                                          "builds, for memory locality (0: never)"},
                         &o->sort_interval));
-  PetscCall(sb_dem_read_material(c, "particle_particle", 1e6, 0.083, &o->pp));
-  PetscCall(sb_dem_read_material(c, "particle_wall", 2e6, 0.028, &o->pw));
+  PetscCall(sb_dem_read_material(c, "particle_particle", 1e6, 0.083, NULL, &o->pp));
+  PetscCall(sb_dem_read_material(c, "particle_wall", 2e6, 0.028, NULL, &o->pw));
+  PetscCall(sb_dem_read_material(c, "front_back_wall", 0, 0, &o->pw, &o->fb));
   PetscFunctionReturn(0);
 }
 

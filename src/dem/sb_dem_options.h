@@ -31,6 +31,10 @@ typedef struct {
   double agitation;       /* m/s, random initial speed of a DEM-only run */
   PetscInt sort_interval; /* list builds between re-sorts by cell */
   SbMaterial pp, pw;
+  /* The front and back walls of a box apparatus (the walls normal to z, wall material 1);
+   * by default the particle_wall values.  Hand-built options may leave it zero: then
+   * sb_dem_params_from_options uses pw. */
+  SbMaterial fb;
 } SbDemOptions;
 
 PetscErrorCode sb_dem_read_bed(SbCase c, SbBed *b);

@@ -15,12 +15,17 @@
 
 typedef enum { SB_WALL_PLANE, SB_WALL_RECT, SB_WALL_REVOLVED } SbWallKind;
 
+/* The contact material of a wall (SbDemParams): 0 dem.particle_wall (every constructor's),
+ * 1 dem.front_back_wall (a box's walls normal to z, set by couple/sb_walls_build.c). */
+enum { SB_WALL_MAT_WALL = 0, SB_WALL_MAT_FRONT_BACK = 1, SB_WALL_MATERIALS = 2 };
+
 typedef struct {
   SbWallKind kind;
   double p[3], n[3];         /* plane: point and inward normal; rect: origin */
   double e1[3], e2[3];       /* rect: edges */
   double cx, cz;             /* revolved: axis */
   double rho0, y0, rho1, y1; /* revolved: meridian segment */
+  int material;              /* contact material: SB_WALL_MAT_WALL or SB_WALL_MAT_FRONT_BACK */
   char name[32];
 } SbWall;
 

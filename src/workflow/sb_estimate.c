@@ -23,9 +23,11 @@ void sb_estimate_compute(const SbSetup *s, SbEstimate *e) {
   e->u_mf = sb_closure_umf_wenyu(b->particle_diameter, b->particle_density, e->rho_in, e->mu_in);
   e->u_terminal =
       sb_closure_terminal_velocity(b->particle_diameter, b->particle_density, e->rho_in, e->mu_in);
-  double Y = fmin(s->dem.pp.youngs_modulus, s->dem.pw.youngs_modulus);
-  double nu = s->dem.pp.youngs_modulus <= s->dem.pw.youngs_modulus ? s->dem.pp.poisson_ratio
-                                                                   : s->dem.pw.poisson_ratio;
+  /* the softest material: particles, walls, a box's front and back walls */
+  double Y = s->dem.pp.youngs_modulus, nu = s->dem.pp.poisson_ratio;
+  const SbMaterial *walls[2] = {&s->dem.pw, &s->dem.fb};
+  for (int k = 0; k < 2; k++)
+    if (walls[k]->youngs_modulus < Y) Y = walls[k]->youngs_modulus, nu = walls[k]->poisson_ratio;
   e->dt_rayleigh = sb_closure_rayleigh_dt(0.5 * e->parcel_diameter, b->particle_density, Y, nu);
   e->dt_ratio = s->dem.timestep / e->dt_rayleigh;
   e->cells_per_parcel = g->cell_size / e->parcel_diameter;

@@ -172,10 +172,11 @@ static void test_elastic_energy(void **state) {
   }
 }
 
-/* Agitated parcels (0.3 m/s) in a 44 x 10 mm box (walls by sb_walls_build), 400 steps;
- * single = 1: every wall forced to material 0; clear_z: 60 parcels in one row along x at
- * z = 0, 3.8 mm clear of the z-walls (else 300 filling the box).  Forces, positions and
- * wall impulses. */
+/* Agitated parcels (0.3 m/s) in a 44 x 10 mm box (walls by sb_walls_build); single = 1:
+ * every wall forced to material 0; clear_z: 60 parcels in one row along x at z = 0, 3.8 mm
+ * clear of the z-walls, 400 steps (else 300 filling the box, 3000 steps: long enough that
+ * two batches for equal materials, which reorder a corner parcel's wall forces, show in
+ * the last bits).  Forces, positions and wall impulses. */
 typedef struct {
   double f[3 * 300], x[3 * 300], J[16][3];
   int n, nwalls;
@@ -217,7 +218,7 @@ static void run_box(const SbDemOptions *o, int single, int clear_z, BoxRun *out)
     ins.n = 60;
   }
   assert_int_equal(sb_dem_insert(dem, &ins), 0);
-  assert_int_equal(sb_dem_run(dem, 400), 0);
+  assert_int_equal(sb_dem_run(dem, clear_z ? 400 : 3000), 0);
   SbParticles *p = sb_dem_particles(dem);
   out->n = p->n_owned;
   assert_true(out->n <= 300);

@@ -3,7 +3,8 @@
 measured by MRI (../shared/validation/mueller2008): the gas volume fraction of the gas
 snapshots, averaged over the depth (z) and over the snapshots in a time window, at the
 measured heights (linear between cell rows) and the measured x (linear between cell
-centres).  Prints per height the RMS and mean difference, the values next to either wall,
+centres).  Prints per height the RMS (with its standard error from a delete-one-block jackknife
+over the same blocks) and mean difference, the values next to either wall,
 the peak and its position, the mean over the width, and the standard error of the
 simulated time mean from block averages (10 consecutive blocks of snapshots); writes
 profiles.csv and summary.json.  Exit 1 when a criterion of issue 25 fails (RMS at most
@@ -201,9 +202,21 @@ def main():
         sim_se = np.interp(xd, xs, se)
         diff = sim - ed
         rms = float(np.sqrt(np.mean(diff ** 2)))
+        # the RMS's own standard error: delete-one-block jackknife over the same blocks (the
+        # time mean without block b, shifted by the time mean's offset of an average.h5)
+        rms_se = None
+        if nb > 2:
+            off = mean - ps.mean(axis=0)
+            rj = []
+            for b in range(nb):
+                keep = np.concatenate([c for k, c in enumerate(np.array_split(ps, nb)) if k != b])
+                dj = np.interp(xd, xs, keep.mean(axis=0) + off) - ed
+                rj.append(math.sqrt(float(np.mean(dj ** 2))))
+            rj = np.array(rj)
+            rms_se = float(math.sqrt((nb - 1) / nb * np.sum((rj - rj.mean()) ** 2)))
         k = int(np.argmax(sim)); kd = int(np.argmax(ed))
         r = {
-            "rms": rms, "mean_difference": float(diff.mean()),
+            "rms": rms, "rms_se": rms_se, "mean_difference": float(diff.mean()),
             "wall_left": [float(sim[:2].mean()), float(ed[:2].mean())],
             "wall_right": [float(sim[-2:].mean()), float(ed[-2:].mean())],
             "peak": [float(sim[k]), float(ed[kd])], "peak_x_m": [float(xd[k]), float(xd[kd])],
@@ -218,7 +231,8 @@ def main():
         src = f"average.h5, {len(snaps)} snapshots for the SE" if avg else f"{len(snaps)} snapshots"
         if part is not None:
             src = f"{len(snaps)} particle snapshots, {o.particles:g} mm bins"
-        print(f"y = {ymm} mm ({src}, {t0}-{t1} s): RMS {rms:.4f} "
+        rse = f" +- {rms_se:.4f}" if rms_se is not None else ""
+        print(f"y = {ymm} mm ({src}, {t0}-{t1} s): RMS {rms:.4f}{rse} "
               f"(criterion {CRIT[ymm]}), mean difference {diff.mean():+.4f}; "
               f"walls {r['wall_left'][0]:.3f}/{r['wall_right'][0]:.3f} against "
               f"{r['wall_left'][1]:.3f}/{r['wall_right'][1]:.3f}; peak {sim[k]:.3f} at "

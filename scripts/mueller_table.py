@@ -16,8 +16,12 @@ def row(name, changes, s):
     def se(r):
         return "-" if r["se_of_time_mean"] is None else f"{r['se_of_time_mean']:.3f}"
 
-    return (f"| {name} | {changes or '(the case)'} | {a['rms']:.3f} | {a['mean_difference']:+.3f} | "
-            f"{se(a)} | {b['rms']:.3f} | {b['mean_difference']:+.3f} | "
+    def rms(r):
+        e = r.get("rms_se")
+        return f"{r['rms']:.3f}" + ("" if e is None else f" ± {e:.3f}")
+
+    return (f"| {name} | {changes or '(the case)'} | {rms(a)} | {a['mean_difference']:+.3f} | "
+            f"{se(a)} | {rms(b)} | {b['mean_difference']:+.3f} | "
             f"{b['wall_left'][0]:.3f} / {b['wall_right'][0]:.3f} | {b['peak'][0]:.3f} at "
             f"{b['peak_x_m'][0] * 1e3:.1f} mm | {se(b)} |")
 

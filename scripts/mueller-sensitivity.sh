@@ -12,16 +12,20 @@
 # analysed again.  SB_VALIDATE_NP=N runs on N ranks.  scripts/mueller_table.py OUT prints
 # the table of every analysed factor.
 set -euo pipefail
-FACTORS="reference gidaspow difelice wall_friction_0.3 wall_friction_0 wall_restitution_0.8
-rolling_0.01 friction_pp_0.3 cell_1mm"
+FACTORS="reference seed_2 gidaspow difelice wall_friction_0.3 wall_friction_0
+front_back_friction_0.3 front_back_friction_0 wall_restitution_0.8 rolling_0.01 friction_pp_0.3
+cell_1mm"
 # sets FACTOR: the factor's changes of the case, one --set each
 sets() {
   case $1 in
     reference) ;;
+    seed_2) echo "seed=2" ;; # a replicate: the same bed from another random insertion
     gidaspow) echo "gas.drag=gidaspow" ;;
     difelice) echo "gas.drag=difelice" ;;
     wall_friction_0.3) echo "dem.particle_wall.friction=0.3" ;;
     wall_friction_0) echo "dem.particle_wall.friction=0" ;;
+    front_back_friction_0.3) echo "dem.front_back_wall.friction=0.3" ;;
+    front_back_friction_0) echo "dem.front_back_wall.friction=0" ;;
     wall_restitution_0.8) echo "dem.particle_wall.restitution=0.8" ;;
     rolling_0.01) printf '%s\n' "dem.particle_particle.rolling_friction=0.01" \
       "dem.particle_wall.rolling_friction=0.01" ;;

@@ -10,6 +10,7 @@
  * its rows of the matrix, in its own file: a restart on as many ranks reads them back
  * into the same decomposition. */
 #include "core/sb_error.h"
+#include "core/sb_log.h"
 #include "gas/sb_gas_private.h"
 #include "io/sb_checkpoint.h"
 #include <math.h>
@@ -232,6 +233,16 @@ PetscErrorCode sb_gas_checkpoint_read(SbGas g, SbCheckpoint ck) {
   int any = nrows > 0 || range[2] > 0, all;
   PetscCallMPI(MPI_Allreduce(&any, &all, 1, MPI_INT, MPI_MAX, g->grid->comm));
   if (!all) PetscFunctionReturn(0);
+  /* a run set up for PFMG or SMG (HYPRE's struct matrix, set up at every solve) has no use
+   * for the stored matrix of a lagged preconditioner, and the struct matrix takes no rows */
+  PetscBool hs;
+  PetscCall(PetscObjectTypeCompare((PetscObject)g->A, MATHYPRESTRUCT, &hs));
+  if (hs) {
+    sb_warn("checkpoint %s: its pressure preconditioner (a lagged one) is not used by this "
+            "run's structured multigrid; the continuation is not bit for bit the original run's",
+            sb_checkpoint_path(ck));
+    PetscFunctionReturn(0);
+  }
   PetscInt M, r0, r1;
   PetscCall(MatGetSize(g->A, &M, NULL));
   PetscCall(MatGetOwnershipRange(g->A, &r0, &r1));

@@ -193,8 +193,9 @@ def main():
         if not avg:
             mean = ps.mean(axis=0)
         nb = min(10, len(snaps))
+        parts = np.array_split(ps, nb) if nb > 1 else []
         if nb > 1:
-            blocks = np.array([b.mean(axis=0) for b in np.array_split(ps, nb)])
+            blocks = np.array([b.mean(axis=0) for b in parts])
             se = blocks.std(axis=0, ddof=1) / math.sqrt(nb)
         else:
             se = np.full_like(mean, np.nan)
@@ -209,7 +210,7 @@ def main():
             off = mean - ps.mean(axis=0)
             rj = []
             for b in range(nb):
-                keep = np.concatenate([c for k, c in enumerate(np.array_split(ps, nb)) if k != b])
+                keep = np.concatenate([c for k, c in enumerate(parts) if k != b])
                 dj = np.interp(xd, xs, keep.mean(axis=0) + off) - ed
                 rj.append(math.sqrt(float(np.mean(dj ** 2))))
             rj = np.array(rj)

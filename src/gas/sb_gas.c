@@ -994,8 +994,9 @@ static double sb_cell_grad_p(SbGrid gr, const PetscScalar *P, const PetscInt c[3
   return nf ? gsum / nf : 0;
 }
 
-int sb_gas_sample(SbGas g, const double x[3], PetscBool ghost_ok, SbGasSample *s) {
-  SbGrid gr = g->grid;
+/* sb_gas_sample on raw local arrays; P NULL: p and grad_p are not computed (left 0). */
+static int sb_sample_at(SbGrid gr, const SbGasCell *C, const SbV3 *U, const PetscScalar *P,
+                        const double x[3], PetscBool ghost_ok, SbGasSample *s) {
   PetscInt c[3];
   if (!sb_grid_locate(gr, x, c)) return 0;
   if (!ghost_ok && !sb_grid_owns(gr, c[0], c[1], c[2])) return 0;
@@ -1003,19 +1004,13 @@ int sb_gas_sample(SbGas g, const double x[3], PetscBool ghost_ok, SbGasSample *s
     if (c[d] < gr->gxs[d] + (gr->gxs[d] > 0) ||
         c[d] > gr->gxs[d] + gr->gxm[d] - 1 - (gr->gxs[d] + gr->gxm[d] < gr->n[d]))
       return 0;
-  const SbGasCell *C;
-  const SbV3 *U;
-  const PetscScalar *P;
-  /* Direct indexing into the local arrays (layout [k][j][i][dof]). */
-  if (VecGetArrayRead(g->C, (const PetscScalar **)&C)) return 0;
-  VecGetArrayRead(g->U, (const PetscScalar **)&U);
-  VecGetArrayRead(g->Pl, &P);
+      /* Direct indexing into the local arrays (layout [k][j][i][dof]). */
 #define GI(a, b, e) sb_grid_gidx(gr, (a), (b), (e))
   const SbGasCell *cc = &C[GI(c[0], c[1], c[2])];
   s->T = cc->T, s->y = cc->y, s->alpha = cc->alpha, s->mu = cc->mu, s->k = cc->k, s->cp = cc->cp,
   s->D = cc->D;
   s->rho = cc->alpha > 0 ? cc->m / cc->alpha : cc->rho_eos;
-  s->p = P[GI(c[0], c[1], c[2])];
+  s->p = P ? P[GI(c[0], c[1], c[2])] : 0;
   for (int d = 0; d < 3; d++) {
     /* Trilinear interpolation among the staggered positions of component d. */
     double xi[3];
@@ -1035,13 +1030,46 @@ int sb_gas_sample(SbGas g, const double x[3], PetscBool ghost_ok, SbGasSample *s
           u += w * U[GI(i0[0] + a, i0[1] + b, i0[2] + e)].c[d];
         }
     s->u[d] = u;
-    s->grad_p[d] = sb_cell_grad_p(gr, P, c, d);
+    s->grad_p[d] = P ? sb_cell_grad_p(gr, P, c, d) : 0;
   }
 #undef GI
+  return 1;
+}
+
+int sb_gas_sample(SbGas g, const double x[3], PetscBool ghost_ok, SbGasSample *s) {
+  const SbGasCell *C;
+  const SbV3 *U;
+  const PetscScalar *P;
+  if (VecGetArrayRead(g->C, (const PetscScalar **)&C)) return 0;
+  VecGetArrayRead(g->U, (const PetscScalar **)&U);
+  VecGetArrayRead(g->Pl, &P);
+  int ok = sb_sample_at(g->grid, C, U, P, x, ghost_ok, s);
   VecRestoreArrayRead(g->Pl, &P);
   VecRestoreArrayRead(g->U, (const PetscScalar **)&U);
   VecRestoreArrayRead(g->C, (const PetscScalar **)&C);
-  return 1;
+  return ok;
+}
+
+PetscErrorCode sb_gas_reader_open(SbGas g, SbGasReader *r) {
+  PetscFunctionBegin;
+  r->gas = g;
+  PetscCall(VecGetArrayRead(g->C, &r->cells));
+  PetscCall(VecGetArrayRead(g->U, &r->faces));
+  PetscFunctionReturn(0);
+}
+
+int sb_gas_reader_sample(const SbGasReader *r, const double x[3], PetscBool ghost_ok,
+                         SbGasSample *s) {
+  return sb_sample_at(r->gas->grid, (const SbGasCell *)r->cells, (const SbV3 *)r->faces, NULL, x,
+                      ghost_ok, s);
+}
+
+PetscErrorCode sb_gas_reader_close(SbGasReader *r) {
+  PetscFunctionBegin;
+  PetscCall(VecRestoreArrayRead(r->gas->U, &r->faces));
+  PetscCall(VecRestoreArrayRead(r->gas->C, &r->cells));
+  r->gas = NULL;
+  PetscFunctionReturn(0);
 }
 
 PetscErrorCode sb_gas_monitor(SbGas g, SbGasMonitor *m) {

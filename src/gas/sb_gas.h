@@ -145,6 +145,18 @@ PetscErrorCode sb_gas_point_source_set(SbGas g, PetscInt id, const SbGasPointSou
 /* Sample the gas at x; returns 1 when x lies in a cell owned by this rank (or its
  * ghost layer with `ghost_ok`), 0 otherwise (s untouched). */
 int sb_gas_sample(SbGas g, const double x[3], PetscBool ghost_ok, SbGasSample *s);
+/* Many samples between two changes of the gas state (the particle side's loops): the
+ * local arrays are held from open to close instead of per call.  A reader's sample has
+ * sb_gas_sample's values and return, without p and grad_p (set to 0).  No gas step, ghost
+ * update or other access to the gas may come between open and close. */
+typedef struct {
+  SbGas gas;
+  const PetscScalar *cells, *faces;
+} SbGasReader;
+PetscErrorCode sb_gas_reader_open(SbGas g, SbGasReader *r);
+int sb_gas_reader_sample(const SbGasReader *r, const double x[3], PetscBool ghost_ok,
+                         SbGasSample *s);
+PetscErrorCode sb_gas_reader_close(SbGasReader *r);
 /* The cell-centred values of cell (i,j,k) of this rank's ghosted range (T, y, rho, alpha,
  * mu, k, cp, D, p; u and grad_p are set to 0: the faces of a ghost cell's far side are not
  * local); returns 0 outside the range.  For the particle side near a rank boundary. */

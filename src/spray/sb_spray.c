@@ -356,9 +356,9 @@ static void sb_spray_remove(SbSpray s, int k) {
   }
 }
 
-static int sb_spray_gas_at(SbSpray s, const double x[3], SbDropletGas *g) {
+static int sb_spray_gas_at(const SbGasReader *rd, const double x[3], SbDropletGas *g) {
   SbGasSample smp;
-  if (!sb_gas_sample(s->gas, x, PETSC_TRUE, &smp)) return 0;
+  if (!sb_gas_reader_sample(rd, x, PETSC_TRUE, &smp)) return 0;
   for (int e = 0; e < 3; e++)
     g->u[e] = smp.u[e];
   g->T = smp.T, g->y = smp.y, g->rho = smp.rho, g->mu = smp.mu, g->k = smp.k, g->cp = smp.cp;
@@ -466,12 +466,14 @@ static PetscErrorCode sb_spray_migrate(SbSpray s) {
 /* Droplets over the step: move, exchange with the gas of their start cell, leave. */
 static PetscErrorCode sb_spray_fly(SbSpray s, SbGasSource ***Q, double dt) {
   const double N = s->n_drop, r = 1.0 / (s->V * dt);
+  SbGasReader rd;
   PetscFunctionBegin;
+  PetscCall(sb_gas_reader_open(s->gas, &rd));
   for (int k = 0; k < s->nd;) {
     SbDroplet *d = &s->d[k];
     PetscInt c[3];
     SbDropletGas g;
-    if (!sb_spray_fluid(s, d->x, c) || !sb_spray_gas_at(s, d->x, &g)) {
+    if (!sb_spray_fluid(s, d->x, c) || !sb_spray_gas_at(&rd, d->x, &g)) {
       sb_spray_lose(s, d, d->x[1] >= s->grid->ny_fluid * s->grid->h);
       sb_spray_remove(s, k);
       continue;
@@ -509,6 +511,7 @@ static PetscErrorCode sb_spray_fly(SbSpray s, SbGasSource ***Q, double dt) {
     }
     k++;
   }
+  PetscCall(sb_gas_reader_close(&rd));
   PetscCall(sb_spray_migrate(s));
   PetscFunctionReturn(0);
 }
@@ -553,6 +556,8 @@ static PetscErrorCode sb_spray_film_sources(SbSpray s, SbGasSource ***Q, double 
   PetscCall(sb_gas_get_velocity(s->gas, s->ug));
   PetscCall(DMGlobalToLocal(s->dm3, s->ug, INSERT_VALUES, s->ul));
   PetscCall(DMDAVecGetArrayDOFRead(s->dm3, s->ul, (void *)&U));
+  SbGasReader rd;
+  PetscCall(sb_gas_reader_open(s->gas, &rd));
   for (int i = 0; i < p->n_owned; i++) {
     if (!(F.m_surface[i] > 0)) continue;
     PetscInt c[3];
@@ -564,7 +569,7 @@ static PetscErrorCode sb_spray_film_sources(SbSpray s, SbGasSource ***Q, double 
      * since the last migration) the cell's own state and its centred velocity.  Both
      * agree to round-off, yet the 5 s demo's statistics differ systematically between
      * the two reads (docs/validation.md, "Spray"): the serial run keeps the first. */
-    if (!sb_gas_sample(s->gas, xc, PETSC_TRUE, &g)) {
+    if (!sb_gas_reader_sample(&rd, xc, PETSC_TRUE, &g)) {
       if (!sb_gas_cell_state(s->gas, c[0], c[1], c[2], &g)) continue;
       for (int e = 0; e < 3; e++)
         g.u[e] = U[c[2]][c[1]][c[0]][e];
@@ -600,6 +605,7 @@ static PetscErrorCode sb_spray_film_sources(SbSpray s, SbGasSource ***Q, double 
     for (int e = 0; e < 3; e++)
       q->f[e] += f->m_pred * p->v[3 * i + e] * r;
   }
+  PetscCall(sb_gas_reader_close(&rd));
   PetscCall(DMDAVecRestoreArrayDOFRead(s->dm3, s->ul, (void *)&U));
   PetscFunctionReturn(0);
 }
@@ -647,14 +653,16 @@ static PetscErrorCode sb_spray_film_update(SbSpray s, double t1) {
   SbParticles *p = sb_dem_particles(s->dem);
   const SbSprayFilm F = sb_spray_film(s, p);
   const double dt = s->dt_last, L = s->liq.latent_heat, cl = s->liq.heat_capacity;
+  SbGasReader rd;
   PetscFunctionBegin;
+  PetscCall(sb_gas_reader_open(s->gas, &rd));
   for (int k = 0; k < s->nf; k++) {
     const SbFilmStep *f = &s->film[k];
     int i = f->i;
     SbGasSample g;
     double xc[3];
     sb_grid_cell_center(s->grid, f->c[0], f->c[1], f->c[2], xc);
-    PetscCheck(sb_gas_sample(s->gas, xc, PETSC_TRUE, &g) ||
+    PetscCheck(sb_gas_reader_sample(&rd, xc, PETSC_TRUE, &g) ||
                    sb_gas_cell_state(s->gas, f->c[0], f->c[1], f->c[2], &g),
                PETSC_COMM_SELF, PETSC_ERR_PLIB, "film cell lost");
     double m = f->A * (f->ys - g.y) * dt;
@@ -665,6 +673,7 @@ static PetscErrorCode sb_spray_film_update(SbSpray s, double t1) {
     s->tot.water_evap_films += m;
     PetscCall(sb_spray_dryout(s, p, i, t1));
   }
+  PetscCall(sb_gas_reader_close(&rd));
   s->nf = 0;
   PetscFunctionReturn(0);
 }

@@ -13,8 +13,8 @@
 # the table of every analysed factor.
 set -euo pipefail
 FACTORS="reference seed_2 gidaspow difelice wall_friction_0.3 wall_friction_0
-front_back_friction_0.3 front_back_friction_0 wall_restitution_0.8 rolling_0.01 friction_pp_0.3
-cell_1mm"
+front_back_friction_0.3 front_back_friction_0 wall_restitution_0.8 restitution_pp_0.9
+restitution_pp_0.8 rolling_0.01 friction_pp_0.3 cell_1mm"
 # sets FACTOR: the factor's changes of the case, one --set each
 sets() {
   case $1 in
@@ -27,6 +27,8 @@ sets() {
     front_back_friction_0.3) echo "dem.front_back_wall.friction=0.3" ;;
     front_back_friction_0) echo "dem.front_back_wall.friction=0" ;;
     wall_restitution_0.8) echo "dem.particle_wall.restitution=0.8" ;;
+    restitution_pp_0.9) echo "dem.particle_particle.restitution=0.9" ;;
+    restitution_pp_0.8) echo "dem.particle_particle.restitution=0.8" ;;
     rolling_0.01) printf '%s\n' "dem.particle_particle.rolling_friction=0.01" \
       "dem.particle_wall.rolling_friction=0.01" ;;
     friction_pp_0.3) echo "dem.particle_particle.friction=0.3" ;;

@@ -3,6 +3,10 @@
 #include "thermo/sb_thermo.h"
 #include <math.h>
 
+/* The distance from the quasi-steady temperature below which a droplet's sub-step is not
+ * limited by its thermal time (K). */
+#define SB_DROPLET_TRANSIENT_K 0.05
+
 double sb_droplet_diameter(const SbDroplet *d, const SbDropletParams *p) {
   if (d->d_crust > 0) return d->d_crust;
   return cbrt(6.0 / M_PI * (d->m_w / p->rho_l + d->m_s / p->rho_s));
@@ -67,8 +71,36 @@ SbDropletFate sb_droplet_step(SbDroplet *d, const SbDropletParams *p, const SbDr
     if (target > d->m_w) target = d->m_w; /* fed above the limit: the regime changes now */
     double mdot = A * (sb_thermo_ysat_surface(d->T, g->T, g->rho) - g->y);
     double dts = t_left;
-    if (0.5 * C / H < dts) dts = 0.5 * C / H;
-    if (mdot > 0 && 0.25 * (d->m_w - target) / mdot < dts) dts = 0.25 * (d->m_w - target) / mdot;
+    /* A heat-up or cool-down is resolved (half the thermal time C/H a sub-step) while the
+     * droplet's temperature is away from its quasi-steady value by more than
+     * SB_DROPLET_TRANSIENT_K; |dT/dt| C/H bounds that distance from above.  At the
+     * quasi-steady temperature backward Euler follows it at any step (its lag behind a
+     * drifting quasi-steady temperature is the exact one), so there the thermal time does
+     * not limit the sub-step. */
+    double Tdot = (H * (g->T - d->T) -
+                   mdot * (p->latent + sb_thermo_enthalpy_h2o(d->T) - p->c_l * (d->T - SB_T_REF))) /
+                  C;
+    if (fabs(Tdot) * C / H > SB_DROPLET_TRANSIENT_K && 0.5 * C / H < dts) dts = 0.5 * C / H;
+    /* The water left to the next regime (saturation, the end of a solute-free droplet, or
+     * dryness under the crust), and tc, the time it takes at the present temperature and
+     * gas: a free surface shrinks with the water (the rate goes with the diameter, the
+     * d^2-law: tc = 3/2 rho_l V0^(1/3) (V0^(2/3) - Vt^(2/3)) / mdot), a crust does not
+     * (tc = water / mdot).  A quarter of tc a sub-step while tc is longer than the
+     * sub-step, and the rest in one sub-step once it is not: the cap of sb_evap ends the
+     * regime exactly; a smaller evaporation at the new temperature leaves a remainder for
+     * one more, far shorter, sub-step. */
+    if (mdot > 0) {
+      double tc = (d->m_w - target) / mdot;
+      if (!crusted) {
+        double vs = d->m_s / p->rho_s, c0 = cbrt(d->m_w / p->rho_l + vs),
+               ct = cbrt(target / p->rho_l + vs);
+        tc = 1.5 * p->rho_l * c0 * (c0 * c0 - ct * ct) / mdot;
+      }
+      if (tc <= dts)
+        dts = tc;
+      else if (0.25 * tc < dts)
+        dts = 0.25 * tc;
+    }
     if (dts < dt / 256) dts = dt / 256;
     if (dts > t_left) dts = t_left;
 

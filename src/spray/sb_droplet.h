@@ -18,9 +18,13 @@
  * Sub-steps: each sub-step is backward Euler in T (Newton on the energy equation with
  * the evaporation at the new temperature); Q, the water evaporated and the vapour
  * enthalpy are then computed from that T and E is updated from exactly those numbers, so
- * whatever the droplet loses the caller hands to the gas.  Sub-steps are shorter than
- * half the thermal relaxation time and a quarter of the remaining water's lifetime
- * (at least dt/256).
+ * whatever the droplet loses the caller hands to the gas.  Sub-steps (at least dt/256):
+ * at most half the thermal relaxation time C/H while the temperature is more than
+ * 0.05 K from its quasi-steady value (|dT/dt| C/H bounds that distance; at the
+ * quasi-steady temperature backward Euler follows it at any step); at most a quarter of
+ * tc, the time the water left to the next regime takes at the present rate (the d^2-law
+ * for a free surface, constant rate under a crust), while tc exceeds the sub-step, and
+ * tc itself once it does not.
  * The droplet ends as a dry fine when x_s >= x_dry, or is gone when pure water evaporates
  * completely.  Pure functions of SI numbers.
  */

@@ -171,6 +171,64 @@ static void test_terminal_velocity(void **state) {
   check_rel("water unchanged in saturated gas", d.m_w, p.rho_l * M_PI * pow(d0, 3) / 6, 1e-9);
 }
 
+/* A 30 % solution droplet from the nozzle (30 m/s into still gas at 85 degC) integrated
+ * with the gas step of the paper's cases and with steps 128 times shorter: x_s and T at
+ * fixed times, the step of the crust and of the dry fine agree; the sub-step control
+ * spends few sub-steps (the thermal time limits only a heat-up or cool-down, the water
+ * left to the next regime goes in one sub-step once it fits: 1.8 sub-steps a step here,
+ * 4.4 with the former geometric approach and the thermal limit everywhere). */
+typedef struct {
+  double x[4], T[4], t_crust, t_dry;
+  long long substeps, steps;
+} SbFlight;
+
+static SbFlight fly(double d0, double y, double dt) {
+  SbDropletParams p = params();
+  SbDropletGas g = still_gas(358.15, y);
+  double x0 = 0.3, rho = 1 / ((1 - x0) / p.rho_l + x0 / p.rho_s), m = rho * M_PI * pow(d0, 3) / 6;
+  SbDroplet d = {.m_w = (1 - x0) * m, .m_s = x0 * m, .T = 293.15, .v = {30, 0, 0}};
+  const double t_obs[4] = {0.001, 0.002, 0.004, 0.008};
+  SbFlight r = {.t_crust = -1, .t_dry = -1};
+  SbDropletExchange ex;
+  SbDropletFate f = SB_DROPLET_FLYING;
+  int k = 0;
+  for (long long n = 1; k < 4 || f == SB_DROPLET_FLYING; n++) {
+    if (f == SB_DROPLET_FLYING) {
+      f = sb_droplet_step(&d, &p, &g, dt, &ex);
+      r.substeps += ex.substeps;
+      r.steps++;
+    }
+    double t = n * dt;
+    if (r.t_crust < 0 && d.d_crust > 0) r.t_crust = t;
+    if (r.t_dry < 0 && f == SB_DROPLET_DRY) r.t_dry = t;
+    for (; k < 4 && t >= t_obs[k] - 1e-12; k++)
+      r.x[k] = sb_droplet_solids_fraction(&d), r.T[k] = d.T;
+    assert_true(t < 1);
+  }
+  return r;
+}
+
+static void test_substeps(void **state) {
+  (void)state;
+  const double dt = 5e-4;
+  for (int c = 0; c < 2; c++) {
+    double d0 = c ? 10e-6 : 5e-6;
+    SbFlight a = fly(d0, 0.0, dt), ref = fly(d0, 0.0, dt / 128);
+    printf("  %2.0f um: crust in step %.4f s (ref. %.5f), dry %.4f s (ref. %.5f), %.2f sub-steps "
+           "a step\n",
+           d0 * 1e6, a.t_crust, ref.t_crust, a.t_dry, ref.t_dry, (double)a.substeps / a.steps);
+    for (int k = 0; k < 4; k++) {
+      printf("    x_s %.5f (ref. %.5f), T %.3f K (ref. %.3f K)\n", a.x[k], ref.x[k], a.T[k],
+             ref.T[k]);
+      assert_true(fabs(a.x[k] - ref.x[k]) <= 1.5e-2);
+      assert_true(fabs(a.T[k] - ref.T[k]) <= 1.0);
+    }
+    /* each within one gas step of the fine integration's event */
+    assert_true(fabs(a.t_crust - ref.t_crust) <= dt && fabs(a.t_dry - ref.t_dry) <= dt);
+    assert_true((double)a.substeps / a.steps <= (c ? 2.5 : 5.0));
+  }
+}
+
 /* Parcels drawn from the number table carry the Rosin-Rammler mass distribution. */
 static void test_sizes(void **state) {
   (void)state;
@@ -214,6 +272,6 @@ static void test_sizes(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {cmocka_unit_test(test_d2_law), cmocka_unit_test(test_solute),
                                      cmocka_unit_test(test_terminal_velocity),
-                                     cmocka_unit_test(test_sizes)};
+                                     cmocka_unit_test(test_substeps), cmocka_unit_test(test_sizes)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -48,6 +48,7 @@ void sb_gas_config_from_options(const SbGasOptions *o, double gravity, SbGasConf
   c->sc_t = 0.7;
   c->pr_t = 0.7;
   c->ksp_rtol = o->ksp_rtol;
+  c->distributor_dp = o->distributor_pressure_drop;
 }
 
 static void sb_gas_props(const SbGasConfig *cfg, SbGasCell *c) {
@@ -76,6 +77,51 @@ static PetscErrorCode sb_gas_ghosts(DM dm, Vec l) {
   PetscFunctionBegin;
   PetscCall(DMLocalToLocalBegin(dm, l, INSERT_VALUES, l));
   PetscCall(DMLocalToLocalEnd(dm, l, INSERT_VALUES, l));
+  PetscFunctionReturn(0);
+}
+
+/* The pressure operator with a porous-plate distributor: each inlet face passes
+ * phi_in (1 + (pbar - p_c)/dp_d) (p_c the inlet cell's pressure, pbar their mean over the
+ * grid), which moves c p_c (c = phi_in h^2/dp_d) to the inlet cell's diagonal (in A) and
+ * -c pbar = -(c/N) w.p to the operator: y = A x - (c/N) w (w.x), symmetric positive
+ * definite (c (|x|^2 - (w.x)^2/N) >= 0 on the inlet cells, Cauchy-Schwarz). */
+static PetscErrorCode sb_gas_dist_mult(Mat M, Vec x, Vec y) {
+  SbGas g;
+  PetscScalar wx;
+  PetscFunctionBegin;
+  PetscCall(MatShellGetContext(M, &g));
+  PetscCall(MatMult(g->A, x, y));
+  PetscCall(VecDot(g->win, x, &wx));
+  PetscCall(VecAXPY(y, -g->dist_c / (double)g->n_in * wx, g->win));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode sb_gas_dist_create(SbGas g) {
+  SbGrid gr = g->grid;
+  PetscScalar ***W;
+  PetscReal n;
+  PetscInt m, M;
+  PetscFunctionBegin;
+  PetscCall(DMCreateGlobalVector(g->dmP, &g->win));
+  PetscCall(VecSet(g->win, 0));
+  PetscCall(DMDAVecGetArray(g->dmP, g->win, &W));
+  if (gr->xs[1] == 0)
+    for (PetscInt k = gr->xs[2]; k < gr->xs[2] + gr->xm[2]; k++)
+      for (PetscInt i = gr->xs[0]; i < gr->xs[0] + gr->xm[0]; i++)
+        if (sb_face(gr, 1, i, 0, k) == FACE_INLET) W[k][0][i] = 1;
+  PetscCall(DMDAVecRestoreArray(g->dmP, g->win, &W));
+  PetscCall(VecSum(g->win, &n));
+  g->n_in = (PetscInt)(n + 0.5);
+  PetscCall(VecGetLocalSize(g->win, &m));
+  PetscCall(VecGetSize(g->win, &M));
+  PetscCall(MatCreateShell(gr->comm, m, m, M, M, g, &g->Adist));
+  PetscCall(MatShellSetOperation(g->Adist, MATOP_MULT, (void (*)(void))sb_gas_dist_mult));
+  PetscCall(MatSetOption(g->Adist, MAT_SYMMETRIC, PETSC_TRUE));
+  PetscCall(MatSetOption(g->Adist, MAT_SPD, PETSC_TRUE));
+  PetscCall(PetscCalloc1(gr->xs[1] == 0 ? gr->xm[0] * gr->xm[2] : 1, &g->phi_face));
+  if (gr->xs[1] == 0)
+    for (PetscInt q = 0; q < gr->xm[0] * gr->xm[2]; q++)
+      g->phi_face[q] = g->phi_in;
   PetscFunctionReturn(0);
 }
 
@@ -196,6 +242,7 @@ PetscErrorCode sb_gas_create(SbGrid grid, const SbGasConfig *cfg, SbGas *out) {
    * every step, which keeps a restart exact */
   g->pc_lag = structured ? 1 : 20;
   PetscCall(PetscOptionsGetInt(NULL, "gas_", "-pc_lag", &g->pc_lag, NULL));
+  if (cfg->distributor_dp > 0) PetscCall(sb_gas_dist_create(g));
   *out = g;
   PetscFunctionReturn(0);
 }
@@ -207,6 +254,9 @@ PetscErrorCode sb_gas_destroy(SbGas *pg) {
   PetscCall(KSPDestroy(&g->ksp));
   PetscCall(MatDestroy(&g->A));
   PetscCall(MatDestroy(&g->Apc));
+  PetscCall(MatDestroy(&g->Adist));
+  PetscCall(VecDestroy(&g->win));
+  PetscCall(PetscFree(g->phi_face));
   Vec *v[] = {&g->C,  &g->U, &g->F,  &g->Ustar, &g->Dcorr, &g->Q,  &g->Qwork,
               &g->Ql, &g->P, &g->Pl, &g->b,     &g->alpha, &g->avg};
   for (size_t q = 0; q < sizeof v / sizeof v[0]; q++)
@@ -563,6 +613,50 @@ static double sb_face_m(SbGasCell ***C, SbFaceType ft, int d, PetscInt i, PetscI
   return 0.5 * (C[L[2]][L[1]][L[0]].m + C[k][j][i].m);
 }
 
+/* The inlet faces' mass fluxes through the porous plate from the new pressure:
+ * phi_f = phi_in (1 + (pbar - p_c)/dp_d), whose sum over the inlet is the mass flow to
+ * round-off (pbar is the mean of p_c); a plate passes no backflow: negative ones are
+ * clipped to 0 and the others scaled to the mass flow again (counted, warned once). */
+static PetscErrorCode sb_gas_dist_fluxes(SbGas g) {
+  SbGrid gr = g->grid;
+  const PetscScalar ***P;
+  PetscScalar wp;
+  double loc[2] = {0, 0}, all[2];
+  PetscFunctionBegin;
+  PetscCall(VecDot(g->win, g->P, &wp));
+  double pbar = wp / (double)g->n_in, dp = g->cfg.distributor_dp;
+  PetscCall(DMDAVecGetArrayRead(g->dmP, g->Pl, &P));
+  if (gr->xs[1] == 0)
+    for (PetscInt k = gr->xs[2]; k < gr->xs[2] + gr->xm[2]; k++)
+      for (PetscInt i = gr->xs[0]; i < gr->xs[0] + gr->xm[0]; i++) {
+        double *phi = &g->phi_face[(k - gr->xs[2]) * gr->xm[0] + i - gr->xs[0]];
+        if (sb_face(gr, 1, i, 0, k) != FACE_INLET) {
+          *phi = 0;
+          continue;
+        }
+        *phi = g->phi_in * (1 + (pbar - P[k][0][i]) / dp);
+        if (*phi < 0) *phi = 0, loc[1] += 1;
+        loc[0] += *phi;
+      }
+  PetscCall(DMDAVecRestoreArrayRead(g->dmP, g->Pl, &P));
+  PetscCall(MPIU_Allreduce(loc, all, 2, MPI_DOUBLE, MPI_SUM, gr->comm));
+  g->n_clipped = (PetscInt)(all[1] + 0.5);
+  if (g->n_clipped > 0) {
+    double scale = all[0] > 0 ? g->phi_in * (double)g->n_in / all[0] : 0;
+    if (gr->xs[1] == 0)
+      for (PetscInt q = 0; q < gr->xm[0] * gr->xm[2]; q++)
+        g->phi_face[q] *= scale;
+    if (!g->warned_clip)
+      sb_warn("gas: t = %g s: the distributor plate would pass backflow through %" PetscInt_FMT
+              " of %" PetscInt_FMT " inlet faces (the bed's pressure above them exceeds the "
+              "plenum's): clipped to no flow, the others carry the mass flow; raise "
+              "gas.distributor_pressure_drop",
+              g->time, g->n_clipped, g->n_in);
+    g->warned_clip = PETSC_TRUE;
+  }
+  PetscFunctionReturn(0);
+}
+
 /* The projection's pressure equation (16)-(17).  With u_f = u*_f - D_f (p_h - p_l)/h on
  * every gas face (D_f = alpha_f/a_f from the predictor) and phi_f = m_f u_f, the discrete
  * continuity of a cell, V (m^{n+1} - m^n)/dt + sum_f s_f phi_f h^2 = V S_m, with m^{n+1}
@@ -570,7 +664,8 @@ static double sb_face_m(SbGasCell ***C, SbFaceType ft, int d, PetscInt i, PetscI
  *   sum_f m_f D_f h (p_c - p_nb)  =  V R - sum_f s_f m_f u*_f h^2,
  *   R = S_m - (alpha^{n+1} rho_EOS - m^n)/dt,
  * s_f = -1 on low and +1 on high faces: a symmetric positive definite 7-point matrix.
- * Walls carry no flux and the inlet a fixed one (phi_in, on the right-hand side); at the
+ * Walls carry no flux and the inlet a fixed one (phi_in, on the right-hand side; with a
+ * porous-plate distributor also phi_in (pbar - p_c)/dp_d, on the left: sb_gas_dist_mult); at the
  * outlet p = 0 on the face half a cell away, so its coupling enters the diagonal twice
  * (gradient over h/2) and no neighbour column.  Non-gas cells get the identity row. */
 static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
@@ -588,6 +683,7 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
   PetscCall(SB_EV_BEGIN(SB_EV_GAS_PSETUP));
   PetscCall(DMDAVecGetArray(g->dmP, g->b, &B));
   PetscCall(MatZeroEntries(g->A));
+  if (g->Adist) g->dist_c = g->phi_in * h * h / g->cfg.distributor_dp;
   LOOP_OWNED(gr) {
     MatStencil row = {.i = i, .j = j, .k = k}, col[7];
     PetscScalar val[7];
@@ -611,6 +707,7 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
         double sign = s ? 1 : -1;
         if (ft == FACE_INLET) {
           netout -= g->phi_in * h * h;
+          if (g->Adist) diag += g->dist_c; /* the plate: phi_in (pbar - p_c)/dp_d */
           continue;
         }
         double mf = sb_face_m(C, ft, d, f[0], f[1], f[2]);
@@ -647,7 +744,7 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
   PetscBool rebuild =
       g->pc_age == 0 || g->pc_age >= g->pc_lag || g->mon.ksp_its > 2 * g->pc_its0 + 2;
   PetscCall(KSPSetReusePreconditioner(g->ksp, rebuild ? PETSC_FALSE : PETSC_TRUE));
-  PetscCall(KSPSetOperators(g->ksp, g->A, g->A));
+  PetscCall(KSPSetOperators(g->ksp, g->Adist ? g->Adist : g->A, g->A));
   PetscCall(SB_EV_BEGIN(SB_EV_GAS_PSOLVE));
   PetscCall(KSPSolve(g->ksp, g->b, g->P));
   PetscCall(SB_EV_END(SB_EV_GAS_PSOLVE));
@@ -679,6 +776,7 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
   }
   g->pc_age++;
   PetscCall(DMGlobalToLocal(g->dmP, g->P, INSERT_VALUES, g->Pl));
+  if (g->Adist) PetscCall(sb_gas_dist_fluxes(g));
   PetscFunctionReturn(0);
 }
 
@@ -710,7 +808,7 @@ static PetscErrorCode sb_gas_correct(SbGas g, double dt) {
       L[d]--;
       double u = 0, phi = 0;
       if (ft == FACE_INLET) {
-        phi = g->phi_in;
+        phi = g->Adist ? g->phi_face[(k - gr->xs[2]) * gr->xm[0] + i - gr->xs[0]] : g->phi_in;
         u = phi / C[k][j][i].m;
       } else if (ft == FACE_INTERIOR) {
         u = Ustar[k][j][i].c[d] - Dcorr[k][j][i].c[d] * (P[k][j][i] - P[L[2]][L[1]][L[0]]) / h;

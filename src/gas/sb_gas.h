@@ -31,8 +31,11 @@
  *      The energy equation is solved per cell for T (Newton).  With an outflow Courant
  *      number <= 1 the update of y is a convex combination of the old values and of
  *      S_y,ex/S_y,im = y*: y never exceeds y* (the point of (18)-(20)).
- * Boundaries: inlet faces at y = 0 carry a uniform mass flux (mass flow / discrete
- * inlet area) at the inlet T and y (no diffusion through the inlet); walls no-slip,
+ * Boundaries: inlet faces at y = 0 carry a uniform mass flux phi_in (mass flow / discrete
+ * inlet area) at the inlet T and y (no diffusion through the inlet), or, with a porous-plate
+ * distributor (distributor_dp > 0), phi_in (1 + (pbar - p_c)/dp_d) with the step's new
+ * pressure p_c of the cell above and pbar its mean over the inlet (implicit, in the
+ * pressure equation; backflow clipped); walls no-slip,
  * adiabatic, impermeable; the outlet at the top is p = 0 with zero-gradient u, T, y
  * (backflow takes the values of the cell below).
  * Stability and bounds: explicit convection and diffusion need an outflow Courant number
@@ -56,9 +59,10 @@ typedef struct {
   double initial_T, initial_y;
   double alpha_min; /* alpha_g is clipped below at this value */
   PetscBool smagorinsky;
-  double cs;         /* Smagorinsky constant */
-  double sc_t, pr_t; /* turbulent Schmidt and Prandtl numbers */
-  double ksp_rtol;   /* pressure solve; 0: the default 1e-9 */
+  double cs;             /* Smagorinsky constant */
+  double sc_t, pr_t;     /* turbulent Schmidt and Prandtl numbers */
+  double ksp_rtol;       /* pressure solve; 0: the default 1e-9 */
+  double distributor_dp; /* Pa: plate pressure drop at the mean inlet flux; 0: uniform */
 } SbGasConfig;
 
 /* Config from the case's gas options, gravity m/s2 along -y (the case's dem.gravity: one

@@ -45,6 +45,17 @@ PetscErrorCode sb_gas_read_options(SbCase c, SbGasOptions *o) {
                                   .range = SB_POSITIVE,
                                   .help = "fluidisation gas temperature at the distributor"},
                          &o->inlet_temperature));
+  PetscCall(sb_case_real(
+      c,
+      &(SbKey){.key = "gas.distributor_pressure_drop",
+               .unit = "Pa",
+               .def = "0 Pa",
+               .range = SB_NONNEG,
+               .help = "pressure drop of a porous distributor plate at the mean inlet flux, linear "
+                       "in the flux (0: uniform inflow, an infinitely resistive plate); a finite "
+                       "one lets the inflow shift to loose columns; design rule: at least 0.1-0.3 "
+                       "of the bed's weight over the distributor area (docs/gas.md)"},
+      &o->distributor_pressure_drop));
   PetscCall(sb_case_real(c,
                          &(SbKey){.key = "gas.initial_temperature",
                                   .unit = "K",

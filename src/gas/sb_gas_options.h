@@ -20,7 +20,8 @@ typedef struct {
   char drag[32];       /* drag law name, closure/ */
   char turbulence[16]; /* laminar | smagorinsky */
   double smagorinsky_cs;
-  double ksp_rtol;    /* relative tolerance of the pressure solve */
+  double ksp_rtol;                  /* relative tolerance of the pressure solve */
+  double distributor_pressure_drop; /* Pa at the mean inlet flux; 0: uniform inflow */
 } SbGasOptions;
 
 PetscErrorCode sb_gas_read_options(SbCase c, SbGasOptions *o);

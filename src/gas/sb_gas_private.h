@@ -45,4 +45,16 @@ struct SbGas_ {
   double avg_dt; /* weight of the last step added (the extra fields' weight) */
   PetscBool averaging;
   Mat Apc; /* copy of the matrix the preconditioner was last set up from (checkpoints) */
+  /* porous-plate distributor (cfg.distributor_dp > 0): the pressure operator Adist =
+   * A - (c/N) w w^T (a shell; A carries c on the inlet cells' diagonal), w the indicator of
+   * the inlet cells (global on dmP), N their number in the grid, c = phi_in h^2/dp_d; the
+   * inlet faces' mass fluxes of the step, kg/(m2 s), for this rank's inlet faces (index
+   * (k - xs[2]) xm[0] + i - xs[0]; xs[1] == 0 only); faces clipped in the last step */
+  Mat Adist;
+  Vec win;
+  PetscInt n_in;
+  double dist_c;
+  double *phi_face;
+  PetscInt n_clipped;
+  PetscBool warned_clip;
 };

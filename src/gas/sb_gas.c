@@ -84,7 +84,8 @@ static PetscErrorCode sb_gas_ghosts(DM dm, Vec l) {
  * phi_in (1 + (pbar - p_c)/dp_d) (p_c the inlet cell's pressure, pbar their mean over the
  * grid), which moves c p_c (c = phi_in h^2/dp_d) to the inlet cell's diagonal (in A) and
  * -c pbar = -(c/N) w.p to the operator: y = A x - (c/N) w (w.x), symmetric positive
- * definite (c (|x|^2 - (w.x)^2/N) >= 0 on the inlet cells, Cauchy-Schwarz). */
+ * definite (c (|x|^2 - (w.x)^2/N) >= 0 on the inlet cells, Cauchy-Schwarz); w and N count
+ * the faces open in this solve (sb_gas_dist_fluxes). */
 static PetscErrorCode sb_gas_dist_mult(Mat M, Vec x, Vec y) {
   SbGas g;
   PetscScalar wx;
@@ -92,7 +93,7 @@ static PetscErrorCode sb_gas_dist_mult(Mat M, Vec x, Vec y) {
   PetscCall(MatShellGetContext(M, &g));
   PetscCall(MatMult(g->A, x, y));
   PetscCall(VecDot(g->win, x, &wx));
-  PetscCall(VecAXPY(y, -g->dist_c / (double)g->n_in * wx, g->win));
+  PetscCall(VecAXPY(y, -g->dist_c / (double)g->n_open * wx, g->win));
   PetscFunctionReturn(0);
 }
 
@@ -119,6 +120,8 @@ static PetscErrorCode sb_gas_dist_create(SbGas g) {
   PetscCall(MatSetOption(g->Adist, MAT_SYMMETRIC, PETSC_TRUE));
   PetscCall(MatSetOption(g->Adist, MAT_SPD, PETSC_TRUE));
   PetscCall(PetscCalloc1(gr->xs[1] == 0 ? gr->xm[0] * gr->xm[2] : 1, &g->phi_face));
+  PetscCall(PetscCalloc1(gr->xs[1] == 0 ? gr->xm[0] * gr->xm[2] : 1, &g->closed));
+  g->n_open = g->n_in;
   if (gr->xs[1] == 0)
     for (PetscInt q = 0; q < gr->xm[0] * gr->xm[2]; q++)
       g->phi_face[q] = g->phi_in;
@@ -257,6 +260,7 @@ PetscErrorCode sb_gas_destroy(SbGas *pg) {
   PetscCall(MatDestroy(&g->Adist));
   PetscCall(VecDestroy(&g->win));
   PetscCall(PetscFree(g->phi_face));
+  PetscCall(PetscFree(g->closed));
   Vec *v[] = {&g->C,  &g->U, &g->F,  &g->Ustar, &g->Dcorr, &g->Q,  &g->Qwork,
               &g->Ql, &g->P, &g->Pl, &g->b,     &g->alpha, &g->avg};
   for (size_t q = 0; q < sizeof v / sizeof v[0]; q++)
@@ -613,45 +617,94 @@ static double sb_face_m(SbGasCell ***C, SbFaceType ft, int d, PetscInt i, PetscI
   return 0.5 * (C[L[2]][L[1]][L[0]].m + C[k][j][i].m);
 }
 
-/* The inlet faces' mass fluxes through the porous plate from the new pressure:
- * phi_f = phi_in (1 + (pbar - p_c)/dp_d), whose sum over the inlet is the mass flow to
- * round-off (pbar is the mean of p_c); a plate passes no backflow: negative ones are
- * clipped to 0 and the others scaled to the mass flow again (counted, warned once). */
-static PetscErrorCode sb_gas_dist_fluxes(SbGas g) {
+/* The porous plate's open faces for a step: all of them at the start (w = 1 on every
+ * inlet cell, phi_open = phi_in). */
+static PetscErrorCode sb_gas_dist_open_all(SbGas g) {
+  SbGrid gr = g->grid;
+  PetscScalar ***W;
+  PetscFunctionBegin;
+  PetscCall(DMDAVecGetArray(g->dmP, g->win, &W));
+  if (gr->xs[1] == 0)
+    for (PetscInt k = gr->xs[2]; k < gr->xs[2] + gr->xm[2]; k++)
+      for (PetscInt i = gr->xs[0]; i < gr->xs[0] + gr->xm[0]; i++) {
+        g->closed[(k - gr->xs[2]) * gr->xm[0] + i - gr->xs[0]] = PETSC_FALSE;
+        W[k][0][i] = sb_face(gr, 1, i, 0, k) == FACE_INLET ? 1 : 0;
+      }
+  PetscCall(DMDAVecRestoreArray(g->dmP, g->win, &W));
+  g->n_open = g->n_in;
+  g->phi_open = g->phi_in;
+  PetscFunctionReturn(0);
+}
+
+/* The inlet faces' mass fluxes through the porous plate from the new pressure: on the
+ * open faces phi_f = phi_open + phi_in (pbar - p_c)/dp_d (pbar the mean of p_c over them),
+ * whose sum is the mass flow to round-off.  A plate passes no backflow: a face with
+ * phi_f < 0 is closed (no flux, as a wall), a closed one whose phi_f would be positive
+ * opened again, and the pressure solved again (*again), until the set holds (an active
+ * set; rarely more than a second solve); after 10 rounds the negative fluxes are clipped
+ * to 0 and the others scaled to the mass flow.  Faces closed are counted, warned once. */
+static PetscErrorCode sb_gas_dist_fluxes(SbGas g, int round, PetscBool *again) {
   SbGrid gr = g->grid;
   const PetscScalar ***P;
+  PetscScalar ***W;
   PetscScalar wp;
-  double loc[2] = {0, 0}, all[2];
+  double loc[3] = {0, 0, 0}, all[3];
   PetscFunctionBegin;
   PetscCall(VecDot(g->win, g->P, &wp));
-  double pbar = wp / (double)g->n_in, dp = g->cfg.distributor_dp;
+  double pbar = wp / (double)g->n_open, dp = g->cfg.distributor_dp;
   PetscCall(DMDAVecGetArrayRead(g->dmP, g->Pl, &P));
   if (gr->xs[1] == 0)
     for (PetscInt k = gr->xs[2]; k < gr->xs[2] + gr->xm[2]; k++)
       for (PetscInt i = gr->xs[0]; i < gr->xs[0] + gr->xm[0]; i++) {
-        double *phi = &g->phi_face[(k - gr->xs[2]) * gr->xm[0] + i - gr->xs[0]];
-        if (sb_face(gr, 1, i, 0, k) != FACE_INLET) {
-          *phi = 0;
-          continue;
-        }
-        *phi = g->phi_in * (1 + (pbar - P[k][0][i]) / dp);
-        if (*phi < 0) *phi = 0, loc[1] += 1;
-        loc[0] += *phi;
+        PetscInt q = (k - gr->xs[2]) * gr->xm[0] + i - gr->xs[0];
+        double *phi = &g->phi_face[q];
+        *phi = 0;
+        if (sb_face(gr, 1, i, 0, k) != FACE_INLET) continue;
+        double f = g->phi_open + g->phi_in * (pbar - P[k][0][i]) / dp;
+        if (!g->closed[q]) *phi = f;
+        if (g->closed[q] ? f > 0 : f < 0) loc[0] += 1; /* to open or to close */
+        if (f < 0) loc[1] += 1;
+        loc[2] += PetscMax(*phi, 0);
       }
   PetscCall(DMDAVecRestoreArrayRead(g->dmP, g->Pl, &P));
-  PetscCall(MPIU_Allreduce(loc, all, 2, MPI_DOUBLE, MPI_SUM, gr->comm));
-  g->n_clipped = (PetscInt)(all[1] + 0.5);
-  if (g->n_clipped > 0) {
-    double scale = all[0] > 0 ? g->phi_in * (double)g->n_in / all[0] : 0;
+  PetscCall(MPIU_Allreduce(loc, all, 3, MPI_DOUBLE, MPI_SUM, gr->comm));
+  *again = PETSC_FALSE;
+  if (all[0] > 0 && round < 10) { /* change the set and solve again */
+    PetscCall(DMDAVecGetArray(g->dmP, g->win, &W));
+    PetscCall(DMDAVecGetArrayRead(g->dmP, g->Pl, &P));
+    PetscInt nopen = 0;
+    if (gr->xs[1] == 0)
+      for (PetscInt k = gr->xs[2]; k < gr->xs[2] + gr->xm[2]; k++)
+        for (PetscInt i = gr->xs[0]; i < gr->xs[0] + gr->xm[0]; i++) {
+          PetscInt q = (k - gr->xs[2]) * gr->xm[0] + i - gr->xs[0];
+          if (sb_face(gr, 1, i, 0, k) != FACE_INLET) continue;
+          double f = g->phi_open + g->phi_in * (pbar - P[k][0][i]) / dp;
+          g->closed[q] = f < 0;
+          W[k][0][i] = g->closed[q] ? 0 : 1;
+          nopen += !g->closed[q];
+        }
+    PetscCall(DMDAVecRestoreArrayRead(g->dmP, g->Pl, &P));
+    PetscCall(DMDAVecRestoreArray(g->dmP, g->win, &W));
+    PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &nopen, 1, MPIU_INT, MPI_SUM, gr->comm));
+    g->n_open = nopen; /* >= 1: the fluxes sum to the mass flow >= 0 */
+    g->phi_open = g->phi_in * (double)g->n_in / (double)nopen;
+    *again = PETSC_TRUE;
+    PetscFunctionReturn(0);
+  }
+  g->n_clipped = g->n_in - g->n_open;
+  if (all[0] > 0) { /* the set did not settle: clip and scale */
+    g->n_clipped += (PetscInt)(all[1] + 0.5);
+    double scale = all[2] > 0 ? g->phi_in * (double)g->n_in / all[2] : 0;
     if (gr->xs[1] == 0)
       for (PetscInt q = 0; q < gr->xm[0] * gr->xm[2]; q++)
-        g->phi_face[q] *= scale;
-    if (!g->warned_clip)
-      sb_warn("gas: t = %g s: the distributor plate would pass backflow through %" PetscInt_FMT
-              " of %" PetscInt_FMT " inlet faces (the bed's pressure above them exceeds the "
-              "plenum's): clipped to no flow, the others carry the mass flow; raise "
-              "gas.distributor_pressure_drop",
-              g->time, g->n_clipped, g->n_in);
+        g->phi_face[q] = PetscMax(g->phi_face[q], 0) * scale;
+  }
+  if (g->n_clipped > 0 && !g->warned_clip) {
+    sb_warn("gas: t = %g s: the distributor plate would pass backflow through %" PetscInt_FMT
+            " of %" PetscInt_FMT " inlet faces (the bed's pressure above them exceeds the "
+            "plenum's): closed, the others carry the mass flow; raise "
+            "gas.distributor_pressure_drop",
+            g->time, g->n_clipped, g->n_in);
     g->warned_clip = PETSC_TRUE;
   }
   PetscFunctionReturn(0);
@@ -676,107 +729,116 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
   PetscScalar ***B;
   const double h = gr->h, V = h * h * h;
   PetscFunctionBegin;
-  PetscCall(DMDAVecGetArrayRead(g->dmC, g->C, &C));
-  PetscCall(DMDAVecGetArrayRead(g->dmV, g->Ustar, &Ustar));
-  PetscCall(DMDAVecGetArrayRead(g->dmV, g->Dcorr, &Dcorr));
-  PetscCall(DMDAVecGetArrayRead(g->dmQ, g->Qwork, &Q));
-  PetscCall(SB_EV_BEGIN(SB_EV_GAS_PSETUP));
-  PetscCall(DMDAVecGetArray(g->dmP, g->b, &B));
-  PetscCall(MatZeroEntries(g->A));
-  if (g->Adist) g->dist_c = g->phi_in * h * h / g->cfg.distributor_dp;
-  LOOP_OWNED(gr) {
-    MatStencil row = {.i = i, .j = j, .k = k}, col[7];
-    PetscScalar val[7];
-    int n = 1;
-    if (sb_grid_cell_type(gr, i, j, k) != SB_CELL_FLUID) {
-      col[0] = row;
-      val[0] = 1;
-      B[k][j][i] = 0;
-      PetscCall(MatSetValuesStencil(g->A, 1, &row, 1, col, val, INSERT_VALUES));
-      continue;
-    }
-    /* the row of a gas cell: each face's coupling m_f D_f h on the diagonal and, to the
-     * neighbour, with a minus; the predicted fluxes (and the inlet's) on the right */
-    double diag = 0, netout = 0;
-    for (int d = 0; d < 3; d++)
-      for (int s = 0; s < 2; s++) { /* s = 0: low face, 1: high face */
-        PetscInt f[3] = {i, j, k};
-        f[d] += s;
-        SbFaceType ft = sb_face(gr, d, f[0], f[1], f[2]);
-        if (ft == FACE_WALL) continue;
-        double sign = s ? 1 : -1;
-        if (ft == FACE_INLET) {
-          netout -= g->phi_in * h * h;
-          if (g->Adist) diag += g->dist_c; /* the plate: phi_in (pbar - p_c)/dp_d */
-          continue;
-        }
-        double mf = sb_face_m(C, ft, d, f[0], f[1], f[2]);
-        netout += sign * mf * Ustar[f[2]][f[1]][f[0]].c[d] * h * h;
-        double c = mf * Dcorr[f[2]][f[1]][f[0]].c[d] * h;
-        if (ft == FACE_OUTLET) { /* p = 0 on the face, h/2 from the centre: twice c */
-          diag += 2 * c;
-          continue;
-        }
-        diag += c;
-        PetscInt nb[3] = {i, j, k};
-        nb[d] += s ? 1 : -1;
-        col[n] = (MatStencil){.i = nb[0], .j = nb[1], .k = nb[2]};
-        val[n++] = -c;
+  if (g->Adist) PetscCall(sb_gas_dist_open_all(g));
+  for (int round = 0;; round++) { /* more than one with a plate that closes faces */
+    PetscCall(DMDAVecGetArrayRead(g->dmC, g->C, &C));
+    PetscCall(DMDAVecGetArrayRead(g->dmV, g->Ustar, &Ustar));
+    PetscCall(DMDAVecGetArrayRead(g->dmV, g->Dcorr, &Dcorr));
+    PetscCall(DMDAVecGetArrayRead(g->dmQ, g->Qwork, &Q));
+    PetscCall(SB_EV_BEGIN(SB_EV_GAS_PSETUP));
+    PetscCall(DMDAVecGetArray(g->dmP, g->b, &B));
+    PetscCall(MatZeroEntries(g->A));
+    if (g->Adist) g->dist_c = g->phi_in * h * h / g->cfg.distributor_dp;
+    LOOP_OWNED(gr) {
+      MatStencil row = {.i = i, .j = j, .k = k}, col[7];
+      PetscScalar val[7];
+      int n = 1;
+      if (sb_grid_cell_type(gr, i, j, k) != SB_CELL_FLUID) {
+        col[0] = row;
+        val[0] = 1;
+        B[k][j][i] = 0;
+        PetscCall(MatSetValuesStencil(g->A, 1, &row, 1, col, val, INSERT_VALUES));
+        continue;
       }
-    col[0] = row;
-    val[0] = diag;
-    /* the mass the cell must gain to reach alpha^{n+1} rho_EOS, less the sources' */
-    const SbGasCell *c = &C[k][j][i];
-    double R = Q[k][j][i].mass - (c->alpha_new * c->rho_eos - c->m) / dt;
-    B[k][j][i] = V * R - netout;
-    PetscCall(MatSetValuesStencil(g->A, 1, &row, n, col, val, INSERT_VALUES));
-  }
-  PetscCall(DMDAVecRestoreArray(g->dmP, g->b, &B));
-  PetscCall(DMDAVecRestoreArrayRead(g->dmQ, g->Qwork, &Q));
-  PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->Dcorr, &Dcorr));
-  PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->Ustar, &Ustar));
-  PetscCall(DMDAVecRestoreArrayRead(g->dmC, g->C, &C));
-  PetscCall(MatAssemblyBegin(g->A, MAT_FINAL_ASSEMBLY));
-  PetscCall(MatAssemblyEnd(g->A, MAT_FINAL_ASSEMBLY));
-  PetscCall(SB_EV_END(SB_EV_GAS_PSETUP));
-  /* The AMG setup costs more than the solve: keep the preconditioner of an earlier
-   * matrix (CG stays correct with any SPD preconditioner) until it ages or slows. */
-  PetscBool rebuild =
-      g->pc_age == 0 || g->pc_age >= g->pc_lag || g->mon.ksp_its > 2 * g->pc_its0 + 2;
-  PetscCall(KSPSetReusePreconditioner(g->ksp, rebuild ? PETSC_FALSE : PETSC_TRUE));
-  PetscCall(KSPSetOperators(g->ksp, g->Adist ? g->Adist : g->A, g->A));
-  PetscCall(SB_EV_BEGIN(SB_EV_GAS_PSOLVE));
-  PetscCall(KSPSolve(g->ksp, g->b, g->P));
-  PetscCall(SB_EV_END(SB_EV_GAS_PSOLVE));
-  KSPConvergedReason reason;
-  PetscCall(KSPGetConvergedReason(g->ksp, &reason));
-  if (reason < 0) {
-    PetscInt its;
-    PetscCall(KSPGetIterationNumber(g->ksp, &its));
-    /* the same on every rank (the solve is collective): a user error, said once */
-    SB_USER_ERROR("t = %g s: the gas pressure solve did not converge (%s after %" PetscInt_FMT
-                  " iterations): the gas state became unphysical (temperatures or densities far "
-                  "from the case's: check the bed, inlet and spray temperatures) or gas.timestep "
-                  "= %g s is too long for it; reduce gas.timestep",
-                  g->time, KSPConvergedReasons[reason], its, dt);
-  }
-  PetscCall(KSPGetIterationNumber(g->ksp, &g->mon.ksp_its));
-  if (rebuild) {
-    g->pc_age = 0, g->pc_its0 = g->mon.ksp_its;
-    /* a checkpoint stores the matrix of the preconditioner: a restart sets it up again
-     * (HYPRE's struct matrix cannot be copied: no checkpoint with -gas_pc_type pfmg|smg) */
-    PetscBool hs;
-    PetscCall(PetscObjectTypeCompare((PetscObject)g->A, MATHYPRESTRUCT, &hs));
-    if (hs)
-      ;
-    else if (g->Apc)
-      PetscCall(MatCopy(g->A, g->Apc, SAME_NONZERO_PATTERN));
-    else
-      PetscCall(MatDuplicate(g->A, MAT_COPY_VALUES, &g->Apc));
+      /* the row of a gas cell: each face's coupling m_f D_f h on the diagonal and, to the
+       * neighbour, with a minus; the predicted fluxes (and the inlet's) on the right */
+      double diag = 0, netout = 0;
+      for (int d = 0; d < 3; d++)
+        for (int s = 0; s < 2; s++) { /* s = 0: low face, 1: high face */
+          PetscInt f[3] = {i, j, k};
+          f[d] += s;
+          SbFaceType ft = sb_face(gr, d, f[0], f[1], f[2]);
+          if (ft == FACE_WALL) continue;
+          double sign = s ? 1 : -1;
+          if (ft == FACE_INLET) {
+            if (!g->Adist)
+              netout -= g->phi_in * h * h;
+            else if (!g->closed[(k - gr->xs[2]) * gr->xm[0] + i - gr->xs[0]]) {
+              netout -= g->phi_open * h * h;
+              diag += g->dist_c; /* the plate: phi_in (pbar - p_c)/dp_d */
+            }
+            continue;
+          }
+          double mf = sb_face_m(C, ft, d, f[0], f[1], f[2]);
+          netout += sign * mf * Ustar[f[2]][f[1]][f[0]].c[d] * h * h;
+          double c = mf * Dcorr[f[2]][f[1]][f[0]].c[d] * h;
+          if (ft == FACE_OUTLET) { /* p = 0 on the face, h/2 from the centre: twice c */
+            diag += 2 * c;
+            continue;
+          }
+          diag += c;
+          PetscInt nb[3] = {i, j, k};
+          nb[d] += s ? 1 : -1;
+          col[n] = (MatStencil){.i = nb[0], .j = nb[1], .k = nb[2]};
+          val[n++] = -c;
+        }
+      col[0] = row;
+      val[0] = diag;
+      /* the mass the cell must gain to reach alpha^{n+1} rho_EOS, less the sources' */
+      const SbGasCell *c = &C[k][j][i];
+      double R = Q[k][j][i].mass - (c->alpha_new * c->rho_eos - c->m) / dt;
+      B[k][j][i] = V * R - netout;
+      PetscCall(MatSetValuesStencil(g->A, 1, &row, n, col, val, INSERT_VALUES));
+    }
+    PetscCall(DMDAVecRestoreArray(g->dmP, g->b, &B));
+    PetscCall(DMDAVecRestoreArrayRead(g->dmQ, g->Qwork, &Q));
+    PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->Dcorr, &Dcorr));
+    PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->Ustar, &Ustar));
+    PetscCall(DMDAVecRestoreArrayRead(g->dmC, g->C, &C));
+    PetscCall(MatAssemblyBegin(g->A, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatAssemblyEnd(g->A, MAT_FINAL_ASSEMBLY));
+    PetscCall(SB_EV_END(SB_EV_GAS_PSETUP));
+    /* The AMG setup costs more than the solve: keep the preconditioner of an earlier
+     * matrix (CG stays correct with any SPD preconditioner) until it ages or slows. */
+    PetscBool rebuild = round == 0 && (g->pc_age == 0 || g->pc_age >= g->pc_lag ||
+                                       g->mon.ksp_its > 2 * g->pc_its0 + 2);
+    PetscCall(KSPSetReusePreconditioner(g->ksp, rebuild ? PETSC_FALSE : PETSC_TRUE));
+    PetscCall(KSPSetOperators(g->ksp, g->Adist ? g->Adist : g->A, g->A));
+    PetscCall(SB_EV_BEGIN(SB_EV_GAS_PSOLVE));
+    PetscCall(KSPSolve(g->ksp, g->b, g->P));
+    PetscCall(SB_EV_END(SB_EV_GAS_PSOLVE));
+    KSPConvergedReason reason;
+    PetscCall(KSPGetConvergedReason(g->ksp, &reason));
+    if (reason < 0) {
+      PetscInt its;
+      PetscCall(KSPGetIterationNumber(g->ksp, &its));
+      /* the same on every rank (the solve is collective): a user error, said once */
+      SB_USER_ERROR("t = %g s: the gas pressure solve did not converge (%s after %" PetscInt_FMT
+                    " iterations): the gas state became unphysical (temperatures or densities far "
+                    "from the case's: check the bed, inlet and spray temperatures) or gas.timestep "
+                    "= %g s is too long for it; reduce gas.timestep",
+                    g->time, KSPConvergedReasons[reason], its, dt);
+    }
+    PetscCall(KSPGetIterationNumber(g->ksp, &g->mon.ksp_its));
+    if (rebuild) {
+      g->pc_age = 0, g->pc_its0 = g->mon.ksp_its;
+      /* a checkpoint stores the matrix of the preconditioner: a restart sets it up again
+       * (HYPRE's struct matrix cannot be copied: no checkpoint with -gas_pc_type pfmg|smg) */
+      PetscBool hs;
+      PetscCall(PetscObjectTypeCompare((PetscObject)g->A, MATHYPRESTRUCT, &hs));
+      if (hs)
+        ;
+      else if (g->Apc)
+        PetscCall(MatCopy(g->A, g->Apc, SAME_NONZERO_PATTERN));
+      else
+        PetscCall(MatDuplicate(g->A, MAT_COPY_VALUES, &g->Apc));
+    }
+    PetscCall(DMGlobalToLocal(g->dmP, g->P, INSERT_VALUES, g->Pl));
+    PetscBool again = PETSC_FALSE;
+    if (g->Adist) PetscCall(sb_gas_dist_fluxes(g, round, &again));
+    if (!again) break;
   }
   g->pc_age++;
-  PetscCall(DMGlobalToLocal(g->dmP, g->P, INSERT_VALUES, g->Pl));
-  if (g->Adist) PetscCall(sb_gas_dist_fluxes(g));
   PetscFunctionReturn(0);
 }
 

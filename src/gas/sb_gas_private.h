@@ -57,4 +57,9 @@ struct SbGas_ {
   double *phi_face;
   PetscInt n_clipped;
   PetscBool warned_clip;
+  /* the faces closed in this step's pressure solve (backflow), the number open and their
+   * uniform part phi_in n_in/n_open */
+  PetscBool *closed;
+  PetscInt n_open;
+  double phi_open;
 };

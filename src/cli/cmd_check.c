@@ -113,6 +113,13 @@ PetscErrorCode sb_cmd_check(int argc, char **argv) {
            s.gas.inlet_temperature, e.rho_in);
     printf("  u superficial     %.4g m/s = %.2f u_mf (u_mf %.4g m/s, Wen-Yu; u_t %.3g m/s)\n",
            e.u_superficial, e.u_superficial / e.u_mf, e.u_mf, e.u_terminal);
+    double dp_bed = s.bed.mass * s.dem.gravity / e.base_area; /* the bed's weight per area */
+    if (s.gas.distributor_pressure_drop > 0)
+      printf("  distributor       porous plate, %.4g Pa at the mean flux = %.3g of the bed's "
+             "weight over the distributor area (%.4g Pa; rule: >= 0.1-0.3)\n",
+             s.gas.distributor_pressure_drop, s.gas.distributor_pressure_drop / dp_bed, dp_bed);
+    else
+      printf("  distributor       uniform inflow (gas.distributor_pressure_drop = 0)\n");
     printf("  gas section       %.5g m2 in the grid (%+.2f %% of the distributor), u %.4g m/s\n",
            e.grid_area, 100 * (e.grid_area / e.base_area - 1), e.u_grid);
     printf("  grid              %lld x %lld x %lld cells of %g mm (%.2f parcel diameters)\n", e.nx,

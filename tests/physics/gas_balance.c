@@ -3,7 +3,9 @@
  * a nozzle point source of warm air.  Mass, vapour and energy (sensible enthalpy):
  *   stored(t) - stored(0) = in - out + sources     to 1e-8 of what came in.
  * Also: the outlet temperature rises towards the inlet one, and the mass stored follows
- * the ideal-gas density (the continuity target) to a small lag.
+ * the ideal-gas density (the continuity target) to a small lag.  Run twice: with uniform
+ * inflow and behind a porous-plate distributor of 0.05 Pa (SbGasConfig.distributor_dp, of
+ * the order of the inlet's pressure differences: the inflow moves, faces may close).
  */
 #include <stdarg.h>
 #include <stddef.h>
@@ -22,7 +24,7 @@ static void check_balance(const char *what, double stored0, double stored, doubl
 }
 
 static void test_balance(void **state) {
-  const double D = 0.04, H = 0.1, h = 5e-3;
+  const double D = 0.04, H = 0.1, h = 5e-3, dp_plate = *state ? *(const double *)*state : 0;
   SbApparatus app = gas_test_box(D, D, H);
   app.shape = SB_SHAPE_CYLINDER;
   app.base_diameter = app.top_diameter = D;
@@ -31,6 +33,7 @@ static void test_balance(void **state) {
   SbGasConfig cfg = gas_test_config(0);
   cfg.gravity[1] = -9.81;
   cfg.smagorinsky = PETSC_TRUE;
+  cfg.distributor_dp = dp_plate;
   double rho = sb_thermo_density(358.15, cfg.pressure, 0.02);
   assert_int_equal(sb_grid_create(PETSC_COMM_WORLD, &app, h, &grid), 0);
   double s0[3] = {0, 0, 0}, s1[3] = {0, 0.01, 0};
@@ -86,7 +89,10 @@ static void test_balance(void **state) {
 
 int main(int argc, char **argv) {
   PetscInitialize(&argc, &argv, NULL, NULL);
-  const struct CMUnitTest tests[] = {cmocka_unit_test(test_balance)};
+  static double plate = 0.05; /* Pa: a porous-plate distributor that moves the inflow */
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_balance),
+      cmocka_unit_test_prestate_setup_teardown(test_balance, NULL, NULL, &plate)};
   int r = cmocka_run_group_tests(tests, NULL, NULL);
   PetscFinalize();
   return r;

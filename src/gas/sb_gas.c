@@ -663,7 +663,7 @@ static PetscErrorCode sb_gas_dist_fluxes(SbGas g, int round, PetscBool *again) {
         double f = g->phi_open + g->phi_in * (pbar - P[k][0][i]) / dp;
         if (!g->closed[q]) *phi = f;
         if (g->closed[q] ? f > 0 : f < 0) loc[0] += 1; /* to open or to close */
-        if (f < 0) loc[1] += 1;
+        if (f < 0 && !g->closed[q]) loc[1] += 1;       /* open with backflow */
         loc[2] += PetscMax(*phi, 0);
       }
   PetscCall(DMDAVecRestoreArrayRead(g->dmP, g->Pl, &P));

@@ -14,7 +14,7 @@
 set -euo pipefail
 FACTORS="reference seed_2 gidaspow difelice wall_friction_0.3 wall_friction_0
 front_back_friction_0.3 front_back_friction_0 wall_restitution_0.8 restitution_pp_0.9
-restitution_pp_0.8 rolling_0.01 friction_pp_0.3 cell_1mm"
+restitution_pp_0.8 distributor_60Pa distributor_20Pa rolling_0.01 friction_pp_0.3 cell_1mm"
 # sets FACTOR: the factor's changes of the case, one --set each
 sets() {
   case $1 in
@@ -29,6 +29,9 @@ sets() {
     wall_restitution_0.8) echo "dem.particle_wall.restitution=0.8" ;;
     restitution_pp_0.9) echo "dem.particle_particle.restitution=0.9" ;;
     restitution_pp_0.8) echo "dem.particle_particle.restitution=0.8" ;;
+    # a porous plate of 0.32 / 0.11 of the bed's weight over its area (186 Pa)
+    distributor_60Pa) echo "gas.distributor_pressure_drop=60 Pa" ;;
+    distributor_20Pa) echo "gas.distributor_pressure_drop=20 Pa" ;;
     rolling_0.01) printf '%s\n' "dem.particle_particle.rolling_friction=0.01" \
       "dem.particle_wall.rolling_friction=0.01" ;;
     friction_pp_0.3) echo "dem.particle_particle.friction=0.3" ;;

@@ -11,8 +11,10 @@
 source "$(dirname "$0")/lib/prelude.bash"
 same() { cmp -s "$1" "$2"; }
 # mpirun (Open MPI 4.1), on SIGTERM, waits odls_base_sigkill_timeout seconds (default 1),
-# sends SIGTERM to the ranks, waits as long again and sends SIGKILL (docs/cluster.md): the
-# default leaves the ranks 1 s for a step and the checkpoint, enough for this case
+# sends SIGTERM to the ranks, waits as long again and sends SIGKILL (docs/cluster.md).  The
+# default leaves the ranks 1 s for a step and the checkpoint, which a loaded 2-core machine
+# (ctest -j2 beside other runs) did not always give them; the SIGTERM case below runs
+# with 3 s, as docs/cluster.md advises users of big cases to raise it
 mpi() { timeout 300 mpirun --oversubscribe -np 2 "$SPRAYBED" "$@"; }
 demo="$SRC/cases/demo/demo.cfg"
 # the time averages' window set (its default, a quarter of time.end, moves with the end)
@@ -35,11 +37,13 @@ check "2 ranks: monitors.csv, balance.json and the snapshot collections equal" \
 check "2 ranks: tracked events equal (export --csv), impacts recorded" \
   "same '$tmp/ea.csv' '$tmp/eb.csv' && [ \$(wc -l <'$tmp/ea.csv') -gt 100 ]"
 
-# --- SIGTERM to mpirun (a run of 100 steps, long enough to be still running when the
-# signal reaches the ranks a second later, on a fast machine too), against the
-# uninterrupted 100 steps
-mpi run "$demo" -o "$tmp/a5" "${cpl[@]}" --set 'time.end=0.05 s' 2>/dev/null
-mpirun --oversubscribe -np 2 "$SPRAYBED" run "$demo" -o "$tmp/k" "${cpl[@]}" --set 'time.end=0.05 s' 2>"$tmp/k.err" &
+# --- SIGTERM to mpirun (a run of 600 steps, long enough to be still running when the
+# signal reaches the ranks 3 s later, on a fast machine too), against the uninterrupted
+# 600 steps
+long=(--set 'time.monitor_interval=0.005 s' --set 'time.snapshot_interval=0.1 s'
+      --set 'time.checkpoint_interval=0.1 s' --set 'time.average_from=0.005 s' --set 'time.end=0.3 s')
+mpi run "$demo" -o "$tmp/a5" "${long[@]}" 2>/dev/null
+OMPI_MCA_odls_base_sigkill_timeout=3 mpirun --oversubscribe -np 2 "$SPRAYBED" run "$demo" -o "$tmp/k" "${long[@]}" 2>"$tmp/k.err" &
 pid=$! # mpirun itself
 for _ in $(seq 1 1200); do
   [ -s "$tmp/k/monitors.csv" ] && [ "$(wc -l <"$tmp/k/monitors.csv")" -ge 2 ] && break
@@ -53,7 +57,7 @@ check "SIGTERM to mpirun: a complete checkpoint of both ranks, no temporary" \
   "ls '$tmp/k' | grep -q '^checkpoint_[0-9]*.rank1.h5\$' && ! ls '$tmp/k' | grep -q 'tmp\$'"
 mpi run --restart "$tmp/k" 2>/dev/null; rc=$?
 check "SIGTERM to mpirun: the restart finishes equal to the uninterrupted run" \
-  "[ $rc -eq 0 ] && same '$tmp/a5/checkpoint_100.h5' '$tmp/k/checkpoint_100.h5' && same '$tmp/a5/checkpoint_100.rank1.h5' '$tmp/k/checkpoint_100.rank1.h5' && same '$tmp/a5/monitors.csv' '$tmp/k/monitors.csv' && same '$tmp/a5/balance.json' '$tmp/k/balance.json'"
+  "[ $rc -eq 0 ] && same '$tmp/a5/checkpoint_600.h5' '$tmp/k/checkpoint_600.h5' && same '$tmp/a5/checkpoint_600.rank1.h5' '$tmp/k/checkpoint_600.rank1.h5' && same '$tmp/a5/monitors.csv' '$tmp/k/monitors.csv' && same '$tmp/a5/balance.json' '$tmp/k/balance.json'"
 
 # --- rank 1 killed in the middle of writing checkpoint 20
 SPRAYBED_TEST_KILL_IN_CHECKPOINT=40:1 mpi run "$demo" -o "$tmp/x" "${cpl[@]}" --set 'time.end=0.02 s' >/dev/null 2>&1

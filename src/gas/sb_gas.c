@@ -617,6 +617,17 @@ static double sb_face_m(SbGasCell ***C, SbFaceType ft, int d, PetscInt i, PetscI
   return 0.5 * (C[L[2]][L[1]][L[0]].m + C[k][j][i].m);
 }
 
+/* This rank's slot of the inlet face below cell (i, 0, k) in phi_face and closed. */
+static inline PetscInt sb_inlet_slot(SbGrid gr, PetscInt i, PetscInt k) {
+  return (k - gr->xs[2]) * gr->xm[0] + i - gr->xs[0];
+}
+
+/* The plate's flux through an open inlet face whose cell holds p_c, pbar the mean over
+ * the open faces: phi_open + phi_in (pbar - p_c)/dp_d. */
+static double sb_plate_flux(SbGas g, double pbar, double p_c) {
+  return g->phi_open + g->phi_in * (pbar - p_c) / g->cfg.distributor_dp;
+}
+
 /* The porous plate's open faces for a step: all of them at the start (w = 1 on every
  * inlet cell, phi_open = phi_in). */
 static PetscErrorCode sb_gas_dist_open_all(SbGas g) {
@@ -627,7 +638,7 @@ static PetscErrorCode sb_gas_dist_open_all(SbGas g) {
   if (gr->xs[1] == 0)
     for (PetscInt k = gr->xs[2]; k < gr->xs[2] + gr->xm[2]; k++)
       for (PetscInt i = gr->xs[0]; i < gr->xs[0] + gr->xm[0]; i++) {
-        g->closed[(k - gr->xs[2]) * gr->xm[0] + i - gr->xs[0]] = PETSC_FALSE;
+        g->closed[sb_inlet_slot(gr, i, k)] = PETSC_FALSE;
         W[k][0][i] = sb_face(gr, 1, i, 0, k) == FACE_INLET ? 1 : 0;
       }
   PetscCall(DMDAVecRestoreArray(g->dmP, g->win, &W));
@@ -651,16 +662,16 @@ static PetscErrorCode sb_gas_dist_fluxes(SbGas g, int round, PetscBool *again) {
   double loc[3] = {0, 0, 0}, all[3];
   PetscFunctionBegin;
   PetscCall(VecDot(g->win, g->P, &wp));
-  double pbar = wp / (double)g->n_open, dp = g->cfg.distributor_dp;
+  double pbar = wp / (double)g->n_open;
   PetscCall(DMDAVecGetArrayRead(g->dmP, g->Pl, &P));
   if (gr->xs[1] == 0)
     for (PetscInt k = gr->xs[2]; k < gr->xs[2] + gr->xm[2]; k++)
       for (PetscInt i = gr->xs[0]; i < gr->xs[0] + gr->xm[0]; i++) {
-        PetscInt q = (k - gr->xs[2]) * gr->xm[0] + i - gr->xs[0];
+        PetscInt q = sb_inlet_slot(gr, i, k);
         double *phi = &g->phi_face[q];
         *phi = 0;
         if (sb_face(gr, 1, i, 0, k) != FACE_INLET) continue;
-        double f = g->phi_open + g->phi_in * (pbar - P[k][0][i]) / dp;
+        double f = sb_plate_flux(g, pbar, P[k][0][i]);
         if (!g->closed[q]) *phi = f;
         if (g->closed[q] ? f > 0 : f < 0) loc[0] += 1; /* to open or to close */
         if (f < 0 && !g->closed[q]) loc[1] += 1;       /* open with backflow */
@@ -676,9 +687,9 @@ static PetscErrorCode sb_gas_dist_fluxes(SbGas g, int round, PetscBool *again) {
     if (gr->xs[1] == 0)
       for (PetscInt k = gr->xs[2]; k < gr->xs[2] + gr->xm[2]; k++)
         for (PetscInt i = gr->xs[0]; i < gr->xs[0] + gr->xm[0]; i++) {
-          PetscInt q = (k - gr->xs[2]) * gr->xm[0] + i - gr->xs[0];
+          PetscInt q = sb_inlet_slot(gr, i, k);
           if (sb_face(gr, 1, i, 0, k) != FACE_INLET) continue;
-          double f = g->phi_open + g->phi_in * (pbar - P[k][0][i]) / dp;
+          double f = sb_plate_flux(g, pbar, P[k][0][i]);
           g->closed[q] = f < 0;
           W[k][0][i] = g->closed[q] ? 0 : 1;
           nopen += !g->closed[q];
@@ -763,7 +774,7 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
           if (ft == FACE_INLET) {
             if (!g->Adist)
               netout -= g->phi_in * h * h;
-            else if (!g->closed[(k - gr->xs[2]) * gr->xm[0] + i - gr->xs[0]]) {
+            else if (!g->closed[sb_inlet_slot(gr, i, k)]) {
               netout -= g->phi_open * h * h;
               diag += g->dist_c; /* the plate: phi_in (pbar - p_c)/dp_d */
             }
@@ -870,7 +881,7 @@ static PetscErrorCode sb_gas_correct(SbGas g, double dt) {
       L[d]--;
       double u = 0, phi = 0;
       if (ft == FACE_INLET) {
-        phi = g->Adist ? g->phi_face[(k - gr->xs[2]) * gr->xm[0] + i - gr->xs[0]] : g->phi_in;
+        phi = g->Adist ? g->phi_face[sb_inlet_slot(gr, i, k)] : g->phi_in;
         u = phi / C[k][j][i].m;
       } else if (ft == FACE_INTERIOR) {
         u = Ustar[k][j][i].c[d] - Dcorr[k][j][i].c[d] * (P[k][j][i] - P[L[2]][L[1]][L[0]]) / h;

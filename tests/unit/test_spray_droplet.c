@@ -221,7 +221,7 @@ static void test_substeps(void **state) {
       printf("    x_s %.5f (ref. %.5f), T %.3f K (ref. %.3f K)\n", a.x[k], ref.x[k], a.T[k],
              ref.T[k]);
       assert_true(fabs(a.x[k] - ref.x[k]) <= 1.5e-2);
-      assert_true(fabs(a.T[k] - ref.T[k]) <= 1.0);
+      assert_true(fabs(a.T[k] - ref.T[k]) <= 0.25);
     }
     /* each within one gas step of the fine integration's event */
     assert_true(fabs(a.t_crust - ref.t_crust) <= dt && fabs(a.t_dry - ref.t_dry) <= dt);

@@ -14,7 +14,9 @@ typedef struct {
 
 typedef enum { FACE_WALL, FACE_INTERIOR, FACE_INLET, FACE_OUTLET } SbFaceType;
 
-static SbFaceType sb_face(SbGrid gr, int d, PetscInt i, PetscInt j, PetscInt k) {
+/* The type of the low face of cell (i,j,k) in direction d (0, 1 or 2), from the cell
+ * types beside it. */
+static SbFaceType sb_face_compute(SbGrid gr, int d, PetscInt i, PetscInt j, PetscInt k) {
   PetscInt lo[3] = {i, j, k};
   lo[d]--;
   SbCellType th = sb_grid_cell_type(gr, i, j, k);
@@ -26,11 +28,46 @@ static SbFaceType sb_face(SbGrid gr, int d, PetscInt i, PetscInt j, PetscInt k) 
 }
 
 /* Number of fluid cells beside the low face of (i,j,k) in d (0, 1 or 2). */
-static int sb_face_fluid_sides(SbGrid gr, int d, PetscInt i, PetscInt j, PetscInt k) {
+static int sb_face_fluid_sides_compute(SbGrid gr, int d, PetscInt i, PetscInt j, PetscInt k) {
   PetscInt lo[3] = {i, j, k};
   lo[d]--;
   return (sb_grid_cell_type(gr, i, j, k) == SB_CELL_FLUID) +
          (sb_grid_cell_type(gr, lo[0], lo[1], lo[2]) == SB_CELL_FLUID);
+}
+
+/* Both of the above for every ghosted cell and direction, tabulated once (the grid does
+ * not change after sb_grid_finalize): g->ftab[3 gidx + d] holds the type in bits 0-1 and
+ * the fluid sides in bits 2-3.  The momentum, correction and scalar loops ask for them
+ * tens of times per cell and step. */
+static PetscErrorCode sb_face_table_create(SbGas g) {
+  SbGrid gr = g->grid;
+  PetscFunctionBegin;
+  PetscCall(PetscMalloc1(3 * gr->gxm[0] * gr->gxm[1] * gr->gxm[2], &g->ftab));
+  for (PetscInt k = gr->gxs[2]; k < gr->gxs[2] + gr->gxm[2]; k++)
+    for (PetscInt j = gr->gxs[1]; j < gr->gxs[1] + gr->gxm[1]; j++)
+      for (PetscInt i = gr->gxs[0]; i < gr->gxs[0] + gr->gxm[0]; i++)
+        for (int d = 0; d < 3; d++)
+          g->ftab[3 * sb_grid_gidx(gr, i, j, k) + d] =
+              (unsigned char)(sb_face_compute(gr, d, i, j, k) |
+                              sb_face_fluid_sides_compute(gr, d, i, j, k) << 2);
+  PetscFunctionReturn(0);
+}
+
+static inline int sb_face_tabulated(SbGrid gr, PetscInt i, PetscInt j, PetscInt k) {
+  return i >= gr->gxs[0] && j >= gr->gxs[1] && k >= gr->gxs[2] && i < gr->gxs[0] + gr->gxm[0] &&
+         j < gr->gxs[1] + gr->gxm[1] && k < gr->gxs[2] + gr->gxm[2];
+}
+
+static inline SbFaceType sb_face(SbGas g, int d, PetscInt i, PetscInt j, PetscInt k) {
+  SbGrid gr = g->grid;
+  if (!sb_face_tabulated(gr, i, j, k)) return sb_face_compute(gr, d, i, j, k);
+  return (SbFaceType)(g->ftab[3 * sb_grid_gidx(gr, i, j, k) + d] & 3);
+}
+
+static inline int sb_face_fluid_sides(SbGas g, int d, PetscInt i, PetscInt j, PetscInt k) {
+  SbGrid gr = g->grid;
+  if (!sb_face_tabulated(gr, i, j, k)) return sb_face_fluid_sides_compute(gr, d, i, j, k);
+  return g->ftab[3 * sb_grid_gidx(gr, i, j, k) + d] >> 2;
 }
 
 void sb_gas_config_from_options(const SbGasOptions *o, double gravity, SbGasConfig *c) {
@@ -109,7 +146,7 @@ static PetscErrorCode sb_gas_dist_create(SbGas g) {
   if (gr->xs[1] == 0)
     for (PetscInt k = gr->xs[2]; k < gr->xs[2] + gr->xm[2]; k++)
       for (PetscInt i = gr->xs[0]; i < gr->xs[0] + gr->xm[0]; i++)
-        if (sb_face(gr, 1, i, 0, k) == FACE_INLET) W[k][0][i] = 1;
+        if (sb_face(g, 1, i, 0, k) == FACE_INLET) W[k][0][i] = 1;
   PetscCall(DMDAVecRestoreArray(g->dmP, g->win, &W));
   PetscCall(VecSum(g->win, &n));
   g->n_in = (PetscInt)(n + 0.5);
@@ -137,6 +174,7 @@ PetscErrorCode sb_gas_create(SbGrid grid, const SbGasConfig *cfg, SbGas *out) {
   PetscCall(PetscNew(&g));
   g->grid = grid;
   g->cfg = *cfg;
+  PetscCall(sb_face_table_create(g));
   PetscCall(sb_grid_create_dm(grid, SB_NCELL, DMDA_STENCIL_BOX, &g->dmC));
   PetscCall(sb_grid_create_dm(grid, 3, DMDA_STENCIL_BOX, &g->dmV));
   PetscCall(sb_grid_create_dm(grid, SB_NSRC, DMDA_STENCIL_BOX, &g->dmQ));
@@ -181,7 +219,7 @@ PetscErrorCode sb_gas_create(SbGrid grid, const SbGasConfig *cfg, SbGas *out) {
       }
   for (PetscInt k = grid->gxs[2]; k < grid->gxs[2] + grid->gxm[2]; k++)
     for (PetscInt i = grid->gxs[0]; i < grid->gxs[0] + grid->gxm[0]; i++)
-      if (grid->gxs[1] == 0 && sb_face(grid, 1, i, 0, k) == FACE_INLET) {
+      if (grid->gxs[1] == 0 && sb_face(g, 1, i, 0, k) == FACE_INLET) {
         F[k][0][i].c[1] = g->phi_in;
         U[k][0][i].c[1] = g->phi_in / C[k][0][i].m;
       }
@@ -261,6 +299,7 @@ PetscErrorCode sb_gas_destroy(SbGas *pg) {
   PetscCall(VecDestroy(&g->win));
   PetscCall(PetscFree(g->phi_face));
   PetscCall(PetscFree(g->closed));
+  PetscCall(PetscFree(g->ftab));
   Vec *v[] = {&g->C,  &g->U, &g->F,  &g->Ustar, &g->Dcorr, &g->Q,  &g->Qwork,
               &g->Ql, &g->P, &g->Pl, &g->b,     &g->alpha, &g->avg};
   for (size_t q = 0; q < sizeof v / sizeof v[0]; q++)
@@ -478,7 +517,7 @@ static PetscErrorCode sb_gas_turbulence(SbGas g) {
   PetscFunctionReturn(0);
 }
 
-static double sb_gas_amu(const SbGasCell *c) {
+static inline double sb_gas_amu(const SbGasCell *c) {
   return c->alpha * (c->mu + c->mut);
 }
 
@@ -486,8 +525,8 @@ static double sb_gas_amu(const SbGasCell *c) {
  * outlet): af^2 times the mean of K/alpha^2, so that a layer of constant K and alpha next
  * to open gas has the pressure drop of its thickness (exact Ergun over a packed layer; the
  * arithmetic mean of K loses 0.3 cell).  sb_gas_get_exchange_view is its adjoint. */
-static void sb_face_exchange(const SbGasCell *cl, const SbGasCell *ch, const SbGasSource *ql,
-                             const SbGasSource *qh, int out, int d, double *Kf, double *ff) {
+static inline void sb_face_exchange(const SbGasCell *cl, const SbGasCell *ch, const SbGasSource *ql,
+                                    const SbGasSource *qh, int out, int d, double *Kf, double *ff) {
   double w = out ? 1.0 : 0.5, wh = out ? 0.0 : 0.5;
   double af = w * cl->alpha_new + wh * ch->alpha_new;
   *Kf =
@@ -514,7 +553,7 @@ static PetscErrorCode sb_gas_momentum(SbGas g, double dt, double *cfl, double *d
   PetscCall(DMDAVecGetArray(g->dmV, g->Dcorr, &Dcorr));
   LOOP_OWNED(gr) {
     for (int d = 0; d < 3; d++) {
-      SbFaceType ft = sb_face(gr, d, i, j, k);
+      SbFaceType ft = sb_face(g, d, i, j, k);
       Ustar[k][j][i].c[d] = U[k][j][i].c[d];
       Dcorr[k][j][i].c[d] = 0;
       if (ft == FACE_WALL) {
@@ -577,8 +616,8 @@ static PetscErrorCode sb_gas_momentum(SbGas g, double dt, double *cfl, double *d
             int has = s ? has_m : has_p;
             double uN = s ? um : up;
             if (e == 1 && !s && N[1] == gr->ny_fluid && d != 1) continue; /* outlet row */
-            int sides = has ? sb_face_fluid_sides(gr, d, N[0], N[1], N[2]) : 0;
-            SbFaceType nt = has ? sb_face(gr, d, N[0], N[1], N[2]) : FACE_WALL;
+            int sides = has ? sb_face_fluid_sides(g, d, N[0], N[1], N[2]) : 0;
+            SbFaceType nt = has ? sb_face(g, d, N[0], N[1], N[2]) : FACE_WALL;
             if (nt != FACE_WALL || sides == 1)
               visc += amuf * (uN - uP) / (h * h);
             else
@@ -610,7 +649,8 @@ static PetscErrorCode sb_gas_momentum(SbGas g, double dt, double *cfl, double *d
 }
 
 /* Face mass flux coefficient m_f (cells lo and hi of the low face of (i,j,k) in d). */
-static double sb_face_m(SbGasCell ***C, SbFaceType ft, int d, PetscInt i, PetscInt j, PetscInt k) {
+static inline double sb_face_m(SbGasCell ***C, SbFaceType ft, int d, PetscInt i, PetscInt j,
+                               PetscInt k) {
   PetscInt L[3] = {i, j, k};
   L[d]--;
   if (ft == FACE_OUTLET) return C[L[2]][L[1]][L[0]].m;
@@ -639,7 +679,7 @@ static PetscErrorCode sb_gas_dist_open_all(SbGas g) {
     for (PetscInt k = gr->xs[2]; k < gr->xs[2] + gr->xm[2]; k++)
       for (PetscInt i = gr->xs[0]; i < gr->xs[0] + gr->xm[0]; i++) {
         g->closed[sb_inlet_slot(gr, i, k)] = PETSC_FALSE;
-        W[k][0][i] = sb_face(gr, 1, i, 0, k) == FACE_INLET ? 1 : 0;
+        W[k][0][i] = sb_face(g, 1, i, 0, k) == FACE_INLET ? 1 : 0;
       }
   PetscCall(DMDAVecRestoreArray(g->dmP, g->win, &W));
   g->n_open = g->n_in;
@@ -670,7 +710,7 @@ static PetscErrorCode sb_gas_dist_fluxes(SbGas g, int round, PetscBool *again) {
         PetscInt q = sb_inlet_slot(gr, i, k);
         double *phi = &g->phi_face[q];
         *phi = 0;
-        if (sb_face(gr, 1, i, 0, k) != FACE_INLET) continue;
+        if (sb_face(g, 1, i, 0, k) != FACE_INLET) continue;
         double f = sb_plate_flux(g, pbar, P[k][0][i]);
         if (!g->closed[q]) *phi = f;
         if (g->closed[q] ? f > 0 : f < 0) loc[0] += 1; /* to open or to close */
@@ -688,7 +728,7 @@ static PetscErrorCode sb_gas_dist_fluxes(SbGas g, int round, PetscBool *again) {
       for (PetscInt k = gr->xs[2]; k < gr->xs[2] + gr->xm[2]; k++)
         for (PetscInt i = gr->xs[0]; i < gr->xs[0] + gr->xm[0]; i++) {
           PetscInt q = sb_inlet_slot(gr, i, k);
-          if (sb_face(gr, 1, i, 0, k) != FACE_INLET) continue;
+          if (sb_face(g, 1, i, 0, k) != FACE_INLET) continue;
           double f = sb_plate_flux(g, pbar, P[k][0][i]);
           g->closed[q] = f < 0;
           W[k][0][i] = g->closed[q] ? 0 : 1;
@@ -768,7 +808,7 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
         for (int s = 0; s < 2; s++) { /* s = 0: low face, 1: high face */
           PetscInt f[3] = {i, j, k};
           f[d] += s;
-          SbFaceType ft = sb_face(gr, d, f[0], f[1], f[2]);
+          SbFaceType ft = sb_face(g, d, f[0], f[1], f[2]);
           if (ft == FACE_WALL) continue;
           double sign = s ? 1 : -1;
           if (ft == FACE_INLET) {
@@ -876,7 +916,7 @@ static PetscErrorCode sb_gas_correct(SbGas g, double dt) {
   PetscCall(DMDAVecGetArrayRead(g->dmQ, g->Qwork, &Q));
   LOOP_OWNED(gr) {
     for (int d = 0; d < 3; d++) {
-      SbFaceType ft = sb_face(gr, d, i, j, k);
+      SbFaceType ft = sb_face(g, d, i, j, k);
       PetscInt L[3] = {i, j, k};
       L[d]--;
       double u = 0, phi = 0;
@@ -912,7 +952,7 @@ static PetscErrorCode sb_gas_correct(SbGas g, double dt) {
       net += F[f[2]][f[1]][f[0]].c[d] - F[k][j][i].c[d];
       outflow += PetscMax(F[f[2]][f[1]][f[0]].c[d], 0) + PetscMax(-F[k][j][i].c[d], 0);
       if (d == 1 && j == 0) min_in += F[k][j][i].c[d] * h * h * dt;
-      if (d == 1 && sb_face(gr, 1, i, j + 1, k) == FACE_OUTLET)
+      if (d == 1 && sb_face(g, 1, i, j + 1, k) == FACE_OUTLET)
         mout += F[k][j + 1][i].c[1] * h * h * dt;
     }
     c->m = c->m_old + dt * (Q[k][j][i].mass - net / h);
@@ -973,7 +1013,7 @@ static double sb_scalar_outflow(SbGas g, const SbScalar *sc, SbGasCell ***C, SbV
       PetscInt f[3] = {i, j, k}, nb[3] = {i, j, k};
       f[d] += s;
       nb[d] += s ? 1 : -1;
-      SbFaceType ft = sb_face(gr, d, f[0], f[1], f[2]);
+      SbFaceType ft = sb_face(g, d, f[0], f[1], f[2]);
       if (ft == FACE_WALL) continue;
       double Fo = (s ? 1 : -1) * F[f[2]][f[1]][f[0]].c[d] * A;
       if (ft == FACE_INLET) {
@@ -1149,14 +1189,15 @@ int sb_gas_cell_state(SbGas g, PetscInt i, PetscInt j, PetscInt k, SbGasSample *
 /* The pressure gradient along d at the centre of gas cell c: the mean of the gradients on
  * its gas faces (interior faces over h, the outlet face at p = 0 over h/2); P is the local
  * (ghosted) pressure array. */
-static double sb_cell_grad_p(SbGrid gr, const PetscScalar *P, const PetscInt c[3], int d) {
+static double sb_cell_grad_p(SbGas g, const PetscScalar *P, const PetscInt c[3], int d) {
+  SbGrid gr = g->grid;
 #define GP(a) P[sb_grid_gidx(gr, (a)[0], (a)[1], (a)[2])]
   PetscInt lo[3] = {c[0], c[1], c[2]}, hi[3] = {c[0], c[1], c[2]};
   lo[d]--, hi[d]++;
   double gsum = 0;
   int nf = 0;
-  if (sb_face(gr, d, c[0], c[1], c[2]) == FACE_INTERIOR) gsum += (GP(c) - GP(lo)) / gr->h, nf++;
-  SbFaceType th = sb_face(gr, d, hi[0], hi[1], hi[2]);
+  if (sb_face(g, d, c[0], c[1], c[2]) == FACE_INTERIOR) gsum += (GP(c) - GP(lo)) / gr->h, nf++;
+  SbFaceType th = sb_face(g, d, hi[0], hi[1], hi[2]);
   if (th == FACE_INTERIOR)
     gsum += (GP(hi) - GP(c)) / gr->h, nf++;
   else if (th == FACE_OUTLET)
@@ -1166,8 +1207,9 @@ static double sb_cell_grad_p(SbGrid gr, const PetscScalar *P, const PetscInt c[3
 }
 
 /* sb_gas_sample on raw local arrays; P NULL: p and grad_p are not computed (left 0). */
-static int sb_sample_at(SbGrid gr, const SbGasCell *C, const SbV3 *U, const PetscScalar *P,
+static int sb_sample_at(SbGas g, const SbGasCell *C, const SbV3 *U, const PetscScalar *P,
                         const double x[3], PetscBool ghost_ok, SbGasSample *s) {
+  SbGrid gr = g->grid;
   PetscInt c[3];
   if (!sb_grid_locate(gr, x, c)) return 0;
   if (!ghost_ok && !sb_grid_owns(gr, c[0], c[1], c[2])) return 0;
@@ -1201,7 +1243,7 @@ static int sb_sample_at(SbGrid gr, const SbGasCell *C, const SbV3 *U, const Pets
           u += w * U[GI(i0[0] + a, i0[1] + b, i0[2] + e)].c[d];
         }
     s->u[d] = u;
-    s->grad_p[d] = P ? sb_cell_grad_p(gr, P, c, d) : 0;
+    s->grad_p[d] = P ? sb_cell_grad_p(g, P, c, d) : 0;
   }
 #undef GI
   return 1;
@@ -1214,7 +1256,7 @@ int sb_gas_sample(SbGas g, const double x[3], PetscBool ghost_ok, SbGasSample *s
   if (VecGetArrayRead(g->C, (const PetscScalar **)&C)) return 0;
   VecGetArrayRead(g->U, (const PetscScalar **)&U);
   VecGetArrayRead(g->Pl, &P);
-  int ok = sb_sample_at(g->grid, C, U, P, x, ghost_ok, s);
+  int ok = sb_sample_at(g, C, U, P, x, ghost_ok, s);
   VecRestoreArrayRead(g->Pl, &P);
   VecRestoreArrayRead(g->U, (const PetscScalar **)&U);
   VecRestoreArrayRead(g->C, (const PetscScalar **)&C);
@@ -1231,7 +1273,7 @@ PetscErrorCode sb_gas_reader_open(SbGas g, SbGasReader *r) {
 
 int sb_gas_reader_sample(const SbGasReader *r, const double x[3], PetscBool ghost_ok,
                          SbGasSample *s) {
-  return sb_sample_at(r->gas->grid, (const SbGasCell *)r->cells, (const SbV3 *)r->faces, NULL, x,
+  return sb_sample_at(r->gas, (const SbGasCell *)r->cells, (const SbV3 *)r->faces, NULL, x,
                       ghost_ok, s);
 }
 
@@ -1275,7 +1317,7 @@ PetscErrorCode sb_gas_monitor(SbGas g, SbGasMonitor *m) {
     loc[9] += c->m * V;
     loc[10] += c->m * c->y * V;
     loc[11] += c->m * sb_thermo_enthalpy(c->T, c->y) * V;
-    if (sb_face(gr, 1, i, j + 1, k) == FACE_OUTLET) {
+    if (sb_face(g, 1, i, j + 1, k) == FACE_OUTLET) {
       double fo = F[k][j + 1][i].c[1] * h * h;
       loc[12] += fo;
       loc[13] += fo * c->T;
@@ -1395,7 +1437,7 @@ PetscErrorCode sb_gas_get_pressure_gradient(SbGas g, Vec grad[3]) {
     /* as sb_gas_sample: the mean of the cell's gas faces' gradients along each d */
     const PetscInt c[3] = {i, j, k};
     for (int d = 0; d < 3; d++) {
-      G[d][k][j][i] = sb_cell_grad_p(gr, P, c, d);
+      G[d][k][j][i] = sb_cell_grad_p(g, P, c, d);
     }
   }
 #undef GI
@@ -1520,7 +1562,7 @@ PetscErrorCode sb_gas_get_exchange_view(SbGas g, Vec s, Vec u) {
       PetscInt F[3] = {i, j, k};
       F[d] += side;
       if (F[d] >= gr->n[d]) continue;
-      SbFaceType ft = sb_face(gr, d, F[0], F[1], F[2]);
+      SbFaceType ft = sb_face(g, d, F[0], F[1], F[2]);
       if (ft != FACE_INTERIOR && ft != FACE_OUTLET) continue; /* walls, the inlet */
       int out = ft == FACE_OUTLET;
       double w = out ? 1.0 : 0.5, wh = out ? 0.0 : 0.5;
@@ -1557,7 +1599,7 @@ PetscErrorCode sb_gas_exchange_force(SbGas g, double out3[3]) {
   PetscCall(DMDAVecGetArrayRead(g->dmQ, g->Qwork, &Q));
   LOOP_OWNED(gr)
   for (int d = 0; d < 3; d++) {
-    SbFaceType ft = sb_face(gr, d, i, j, k);
+    SbFaceType ft = sb_face(g, d, i, j, k);
     if (ft != FACE_INTERIOR && ft != FACE_OUTLET) continue;
     PetscInt L[3] = {i, j, k};
     L[d]--;

@@ -29,6 +29,7 @@ struct SbGas_ {
   Vec alpha;    /* global on grid->da */
   Mat A;
   KSP ksp;
+  unsigned char *ftab; /* face types and fluid sides, tabulated (sb_face_table_create) */
   double phi_in, h_in; /* inlet mass flux kg/(m2 s), enthalpy */
   double time;
   SbGasMonitor mon; /* cumulative totals (local parts summed in sb_gas_monitor) */

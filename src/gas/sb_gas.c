@@ -14,11 +14,16 @@ typedef struct {
 
 typedef enum { FACE_WALL, FACE_INTERIOR, FACE_INLET, FACE_OUTLET } SbFaceType;
 
+/* The initialiser of the index triple (i,j,k) moved by delta along d.  The hot loops
+ * build their neighbours' indices with it rather than by a store into a[d] (with d a
+ * variable, the triple stays in memory and its next load waits for the store). */
+#define SB_AT(i, j, k, d, delta)                                                                   \
+  { (i) + ((d) == 0) * (delta), (j) + ((d) == 1) * (delta), (k) + ((d) == 2) * (delta) }
+
 /* The type of the low face of cell (i,j,k) in direction d (0, 1 or 2), from the cell
  * types beside it. */
 static SbFaceType sb_face_compute(SbGrid gr, int d, PetscInt i, PetscInt j, PetscInt k) {
-  PetscInt lo[3] = {i, j, k};
-  lo[d]--;
+  PetscInt lo[3] = SB_AT(i, j, k, d, -1);
   SbCellType th = sb_grid_cell_type(gr, i, j, k);
   if (d == 1 && j == 0) return th == SB_CELL_FLUID ? FACE_INLET : FACE_WALL;
   SbCellType tl = sb_grid_cell_type(gr, lo[0], lo[1], lo[2]);
@@ -29,8 +34,7 @@ static SbFaceType sb_face_compute(SbGrid gr, int d, PetscInt i, PetscInt j, Pets
 
 /* Number of fluid cells beside the low face of (i,j,k) in d (0, 1 or 2). */
 static int sb_face_fluid_sides_compute(SbGrid gr, int d, PetscInt i, PetscInt j, PetscInt k) {
-  PetscInt lo[3] = {i, j, k};
-  lo[d]--;
+  PetscInt lo[3] = SB_AT(i, j, k, d, -1);
   return (sb_grid_cell_type(gr, i, j, k) == SB_CELL_FLUID) +
          (sb_grid_cell_type(gr, lo[0], lo[1], lo[2]) == SB_CELL_FLUID);
 }
@@ -561,8 +565,7 @@ static PetscErrorCode sb_gas_momentum(SbGas g, double dt, double *cfl, double *d
         continue;
       }
       if (ft == FACE_INLET) continue;
-      PetscInt P[3] = {i, j, k}, L[3] = {i, j, k};
-      L[d]--;
+      PetscInt L[3] = SB_AT(i, j, k, d, -1);
       const SbGasCell *cl = &C[L[2]][L[1]][L[0]], *ch = &C[k][j][i];
       const SbGasSource *ql = &Q[L[2]][L[1]][L[0]], *qh = &Q[k][j][i];
       int out = ft == FACE_OUTLET;
@@ -579,9 +582,9 @@ static PetscErrorCode sb_gas_momentum(SbGas g, double dt, double *cfl, double *d
       double conv = 0, visc = 0;
       for (int e = 0; e < 3; e++) {
         double Fp, Fm, up, um;
-        PetscInt Np[3] = {P[0], P[1], P[2]}, Nm[3] = {P[0], P[1], P[2]};
-        Np[e]++, Nm[e]--;
-        int has_p = Np[e] < gr->n[e], has_m = Nm[e] >= 0;
+        PetscInt Np[3] = SB_AT(i, j, k, e, 1), Nm[3] = SB_AT(i, j, k, e, -1);
+        const PetscInt Pe = e == 0 ? i : e == 1 ? j : k;
+        int has_p = Pe + 1 < gr->n[e], has_m = Pe - 1 >= 0;
         if (e == d) {
           /* CV faces at the centres of the high and low cells. */
           Fm = 0.5 * (F[L[2]][L[1]][L[0]].c[d] + F[k][j][i].c[d]);
@@ -597,8 +600,7 @@ static PetscErrorCode sb_gas_momentum(SbGas g, double dt, double *cfl, double *d
           if (has_m) visc += amu_l * (um - uP) / (h * h);
           if (!out && has_p) visc += amu_h * (up - uP) / (h * h);
         } else {
-          PetscInt Lp[3] = {L[0], L[1], L[2]};
-          Lp[e]++;
+          PetscInt Lp[3] = SB_AT(L[0], L[1], L[2], e, 1);
           if (out) {
             Fp = has_p ? F[Lp[2]][Lp[1]][Lp[0]].c[e] : 0;
             Fm = F[L[2]][L[1]][L[0]].c[e];
@@ -651,8 +653,7 @@ static PetscErrorCode sb_gas_momentum(SbGas g, double dt, double *cfl, double *d
 /* Face mass flux coefficient m_f (cells lo and hi of the low face of (i,j,k) in d). */
 static inline double sb_face_m(SbGasCell ***C, SbFaceType ft, int d, PetscInt i, PetscInt j,
                                PetscInt k) {
-  PetscInt L[3] = {i, j, k};
-  L[d]--;
+  PetscInt L[3] = SB_AT(i, j, k, d, -1);
   if (ft == FACE_OUTLET) return C[L[2]][L[1]][L[0]].m;
   return 0.5 * (C[L[2]][L[1]][L[0]].m + C[k][j][i].m);
 }
@@ -806,8 +807,7 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
       double diag = 0, netout = 0;
       for (int d = 0; d < 3; d++)
         for (int s = 0; s < 2; s++) { /* s = 0: low face, 1: high face */
-          PetscInt f[3] = {i, j, k};
-          f[d] += s;
+          PetscInt f[3] = SB_AT(i, j, k, d, s);
           SbFaceType ft = sb_face(g, d, f[0], f[1], f[2]);
           if (ft == FACE_WALL) continue;
           double sign = s ? 1 : -1;
@@ -828,8 +828,7 @@ static PetscErrorCode sb_gas_pressure(SbGas g, double dt) {
             continue;
           }
           diag += c;
-          PetscInt nb[3] = {i, j, k};
-          nb[d] += s ? 1 : -1;
+          PetscInt nb[3] = SB_AT(i, j, k, d, s ? 1 : -1);
           col[n] = (MatStencil){.i = nb[0], .j = nb[1], .k = nb[2]};
           val[n++] = -c;
         }
@@ -917,8 +916,7 @@ static PetscErrorCode sb_gas_correct(SbGas g, double dt) {
   LOOP_OWNED(gr) {
     for (int d = 0; d < 3; d++) {
       SbFaceType ft = sb_face(g, d, i, j, k);
-      PetscInt L[3] = {i, j, k};
-      L[d]--;
+      PetscInt L[3] = SB_AT(i, j, k, d, -1);
       double u = 0, phi = 0;
       if (ft == FACE_INLET) {
         phi = g->Adist ? g->phi_face[sb_inlet_slot(gr, i, k)] : g->phi_in;
@@ -947,8 +945,7 @@ static PetscErrorCode sb_gas_correct(SbGas g, double dt) {
     if (sb_grid_cell_type(gr, i, j, k) != SB_CELL_FLUID) continue;
     double net = 0, outflow = 0;
     for (int d = 0; d < 3; d++) {
-      PetscInt f[3] = {i, j, k};
-      f[d]++;
+      PetscInt f[3] = SB_AT(i, j, k, d, 1);
       net += F[f[2]][f[1]][f[0]].c[d] - F[k][j][i].c[d];
       outflow += PetscMax(F[f[2]][f[1]][f[0]].c[d], 0) + PetscMax(-F[k][j][i].c[d], 0);
       if (d == 1 && j == 0) min_in += F[k][j][i].c[d] * h * h * dt;
@@ -971,73 +968,61 @@ static PetscErrorCode sb_gas_correct(SbGas g, double dt) {
   PetscFunctionReturn(0);
 }
 
-/* Explicit convective (upwind) plus diffusive outflow of a scalar through the six faces
- * of fluid cell (i,j,k), W or kg/s.  value(c) is the transported quantity per unit mass,
- * grad(c) the one whose gradient drives diffusion with coefficient gam(c). */
-typedef struct {
-  double (*value)(const SbGasCell *c, const void *ctx);
-  double (*driver)(const SbGasCell *c);
-  double (*gam)(const SbGasCell *c, double mut, const SbGasConfig *cfg);
-  double inlet_value;
-  const void *ctx;
-} SbScalar;
-
-static double sb_val_y(const SbGasCell *c, const void *ctx) {
-  return c->y;
+/* Explicit convective (upwind) plus diffusive outflow of the two scalars through the six
+ * faces of fluid cell (i,j,k), in one pass over the faces: [0] vapour (kg/s: transported
+ * y, diffusion driven by y with m D + alpha mu_t/Sc_t), [1] enthalpy (W: transported h,
+ * driven by T with alpha (k + c_p mu_t/Pr_t)).  in[] and out[] collect what enters
+ * through the inlet and leaves through the outlet. */
+static inline double sb_gam_y(const SbGasCell *c, const SbGasConfig *cfg) {
+  return c->m * c->D + c->alpha * c->mut / cfg->sc_t;
 }
-static double sb_drv_y(const SbGasCell *c) {
-  return c->y;
-}
-static double sb_gam_y(const SbGasCell *c, double mut, const SbGasConfig *cfg) {
-  return c->m * c->D + c->alpha * mut / cfg->sc_t;
-}
-static double sb_val_h(const SbGasCell *c, const void *ctx) {
-  return c->h;
-}
-static double sb_drv_T(const SbGasCell *c) {
-  return c->T;
-}
-static double sb_gam_T(const SbGasCell *c, double mut, const SbGasConfig *cfg) {
-  return c->alpha * (c->k + c->cp * mut / cfg->pr_t);
+static inline double sb_gam_T(const SbGasCell *c, const SbGasConfig *cfg) {
+  return c->alpha * (c->k + c->cp * c->mut / cfg->pr_t);
 }
 
-static double sb_scalar_outflow(SbGas g, const SbScalar *sc, SbGasCell ***C, SbV3 ***U, SbV3 ***F,
-                                PetscInt i, PetscInt j, PetscInt k, double *in, double *out) {
+static inline void sb_scalar_outflows(SbGas g, SbGasCell ***C, SbV3 ***F, PetscInt i, PetscInt j,
+                                      PetscInt k, double total[2], double in[2], double out[2]) {
   SbGrid gr = g->grid;
-  const double h = gr->h, A = h * h;
+  const SbGasConfig *cfg = &g->cfg;
+  const double h = gr->h, A = h * h, inlet[2] = {cfg->inlet_y, g->h_in};
   const SbGasCell *cP = &C[k][j][i];
-  double vP = sc->value(cP, sc->ctx), total = 0;
-  double gP = sc->gam(cP, cP->mut, &g->cfg);
+  const double vP[2] = {cP->y, cP->h}, gP[2] = {sb_gam_y(cP, cfg), sb_gam_T(cP, cfg)};
+  total[0] = total[1] = 0;
   for (int d = 0; d < 3; d++)
     for (int s = 0; s < 2; s++) {
-      PetscInt f[3] = {i, j, k}, nb[3] = {i, j, k};
-      f[d] += s;
-      nb[d] += s ? 1 : -1;
+      PetscInt f[3] = SB_AT(i, j, k, d, s), nb[3] = SB_AT(i, j, k, d, s ? 1 : -1);
       SbFaceType ft = sb_face(g, d, f[0], f[1], f[2]);
       if (ft == FACE_WALL) continue;
       double Fo = (s ? 1 : -1) * F[f[2]][f[1]][f[0]].c[d] * A;
       if (ft == FACE_INLET) {
-        total += Fo * sc->inlet_value;
-        *in -= Fo * sc->inlet_value;
+        for (int q = 0; q < 2; q++) {
+          total[q] += Fo * inlet[q];
+          in[q] -= Fo * inlet[q];
+        }
         continue;
       }
       if (ft == FACE_OUTLET) {
-        total += Fo * vP;
-        *out += Fo * vP;
+        for (int q = 0; q < 2; q++) {
+          total[q] += Fo * vP[q];
+          out[q] += Fo * vP[q];
+        }
         continue;
       }
       const SbGasCell *cN = &C[nb[2]][nb[1]][nb[0]];
-      double gf = 0.5 * (gP + sc->gam(cN, cN->mut, &g->cfg));
-      total += Fo * (Fo > 0 ? vP : sc->value(cN, sc->ctx));
-      total -= gf * A * (sc->driver(cN) - sc->driver(cP)) / h;
+      const double vN[2] = {cN->y, cN->h}, gN[2] = {sb_gam_y(cN, cfg), sb_gam_T(cN, cfg)};
+      const double dN[2] = {cN->y, cN->T}, dP[2] = {cP->y, cP->T};
+      for (int q = 0; q < 2; q++) {
+        double gf = 0.5 * (gP[q] + gN[q]);
+        total[q] += Fo * (Fo > 0 ? vP[q] : vN[q]);
+        total[q] -= gf * A * (dN[q] - dP[q]) / h;
+      }
     }
-  return total;
 }
 
 static PetscErrorCode sb_gas_scalars(SbGas g, double dt) {
   SbGrid gr = g->grid;
   SbGasCell ***C;
-  SbV3 ***U, ***F;
+  SbV3 ***F;
   SbGasSource ***Q;
   const double V = gr->h * gr->h * gr->h;
   Vec newv;
@@ -1045,12 +1030,9 @@ static PetscErrorCode sb_gas_scalars(SbGas g, double dt) {
   PetscFunctionBegin;
   PetscCall(DMGetLocalVector(g->dmV, &newv)); /* 3 slots per cell: y_new, T_new */
   PetscCall(DMDAVecGetArray(g->dmC, g->C, &C));
-  PetscCall(DMDAVecGetArrayRead(g->dmV, g->U, &U));
   PetscCall(DMDAVecGetArrayRead(g->dmV, g->F, &F));
   PetscCall(DMDAVecGetArrayRead(g->dmQ, g->Qwork, &Q));
   PetscCall(DMDAVecGetArrayDOF(g->dmV, newv, &N));
-  SbScalar sy = {sb_val_y, sb_drv_y, sb_gam_y, g->cfg.inlet_y, NULL};
-  SbScalar sh = {sb_val_h, sb_drv_T, sb_gam_T, g->h_in, NULL};
   double yin = 0, yout = 0, ysrc = 0, ein = 0, eout = 0, esrc = 0;
   LOOP_OWNED(gr) {
     SbGasCell *c = &C[k][j][i];
@@ -1058,14 +1040,14 @@ static PetscErrorCode sb_gas_scalars(SbGas g, double dt) {
     N[k][j][i][1] = c->T;
     if (sb_grid_cell_type(gr, i, j, k) != SB_CELL_FLUID) continue;
     const SbGasSource *q = &Q[k][j][i];
-    double a = 0, b = 0, ai = 0, bi = 0;
-    double ty = sb_scalar_outflow(g, &sy, C, U, F, i, j, k, &ai, &bi);
+    double tot[2], in[2] = {0, 0}, out[2] = {0, 0};
+    sb_scalar_outflows(g, C, F, i, j, k, tot, in, out);
+    const double ty = tot[0], th = tot[1];
     double yn = (c->m_old * c->y * V - dt * ty + dt * V * q->y_ex) /
                 (V * (c->m + dt * PetscMax(q->y_im, 0)));
-    yin += dt * ai, yout += dt * bi;
+    yin += dt * in[0], yout += dt * out[0];
     ysrc += dt * V * (q->y_ex - PetscMax(q->y_im, 0) * yn);
-    double th = sb_scalar_outflow(g, &sh, C, U, F, i, j, k, &a, &b);
-    ein += dt * a, eout += dt * b;
+    ein += dt * in[1], eout += dt * out[1];
     double rhs = c->m_old * c->h * V - dt * th + dt * V * q->h_ex;
     double him = PetscMax(q->h_im, 0), T = c->T;
     for (int it = 0; it < 50; it++) {
@@ -1089,7 +1071,6 @@ static PetscErrorCode sb_gas_scalars(SbGas g, double dt) {
   PetscCall(DMDAVecRestoreArrayDOF(g->dmV, newv, &N));
   PetscCall(DMDAVecRestoreArrayRead(g->dmQ, g->Qwork, &Q));
   PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->F, &F));
-  PetscCall(DMDAVecRestoreArrayRead(g->dmV, g->U, &U));
   PetscCall(DMDAVecRestoreArray(g->dmC, g->C, &C));
   PetscCall(DMRestoreLocalVector(g->dmV, &newv));
   PetscFunctionReturn(0);
@@ -1192,8 +1173,7 @@ int sb_gas_cell_state(SbGas g, PetscInt i, PetscInt j, PetscInt k, SbGasSample *
 static double sb_cell_grad_p(SbGas g, const PetscScalar *P, const PetscInt c[3], int d) {
   SbGrid gr = g->grid;
 #define GP(a) P[sb_grid_gidx(gr, (a)[0], (a)[1], (a)[2])]
-  PetscInt lo[3] = {c[0], c[1], c[2]}, hi[3] = {c[0], c[1], c[2]};
-  lo[d]--, hi[d]++;
+  PetscInt lo[3] = SB_AT(c[0], c[1], c[2], d, -1), hi[3] = SB_AT(c[0], c[1], c[2], d, 1);
   double gsum = 0;
   int nf = 0;
   if (sb_face(g, d, c[0], c[1], c[2]) == FACE_INTERIOR) gsum += (GP(c) - GP(lo)) / gr->h, nf++;

@@ -1346,9 +1346,9 @@ static double sb_gas_cell_value(SbGas g, SbGasField f, SbGasCell ***C, SbV3 ***U
   case SB_GAS_FIELD_UY:
   case SB_GAS_FIELD_UZ: {
     int d = f - SB_GAS_FIELD_UX;
-    PetscInt q[3] = {i, j, k};
-    q[d]++;
-    double hi = q[d] < g->grid->gxs[d] + g->grid->gxm[d] ? U[q[2]][q[1]][q[0]].c[d] : 0;
+    PetscInt q[3] = SB_AT(i, j, k, d, 1);
+    const PetscInt qd = (d == 0 ? i : d == 1 ? j : k) + 1;
+    double hi = qd < g->grid->gxs[d] + g->grid->gxm[d] ? U[q[2]][q[1]][q[0]].c[d] : 0;
     return 0.5 * (U[k][j][i].c[d] + hi);
   }
   case SB_GAS_FIELD_FLAG:
@@ -1539,15 +1539,13 @@ PetscErrorCode sb_gas_get_exchange_view(SbGas g, Vec s, Vec u) {
     for (int side = 0; side < 2; side++) {
       /* side 0: the low face of the cell (the cell is its high cell, weight wh);
        * side 1: the high face (the cell is its low cell, weight w) */
-      PetscInt F[3] = {i, j, k};
-      F[d] += side;
-      if (F[d] >= gr->n[d]) continue;
+      PetscInt F[3] = SB_AT(i, j, k, d, side);
+      if ((d == 0 ? i : d == 1 ? j : k) + side >= gr->n[d]) continue;
       SbFaceType ft = sb_face(g, d, F[0], F[1], F[2]);
       if (ft != FACE_INTERIOR && ft != FACE_OUTLET) continue; /* walls, the inlet */
       int out = ft == FACE_OUTLET;
       double w = out ? 1.0 : 0.5, wh = out ? 0.0 : 0.5;
-      PetscInt L[3] = {F[0], F[1], F[2]};
-      L[d]--;
+      PetscInt L[3] = SB_AT(F[0], F[1], F[2], d, -1);
       double af = w * SB_AN(L[0], L[1], L[2]) + wh * (out ? 0 : SB_AN(F[0], F[1], F[2]));
       /* the outlet face's momentum balance spans the half cell below it (the pressure
        * gradient over h/2): its weight 1 counts over half a cell volume */
@@ -1581,8 +1579,7 @@ PetscErrorCode sb_gas_exchange_force(SbGas g, double out3[3]) {
   for (int d = 0; d < 3; d++) {
     SbFaceType ft = sb_face(g, d, i, j, k);
     if (ft != FACE_INTERIOR && ft != FACE_OUTLET) continue;
-    PetscInt L[3] = {i, j, k};
-    L[d]--;
+    PetscInt L[3] = SB_AT(i, j, k, d, -1);
     int out = ft == FACE_OUTLET;
     double Kf, ff;
     sb_face_exchange(&C[L[2]][L[1]][L[0]], &C[k][j][i], &Q[L[2]][L[1]][L[0]], &Q[k][j][i], out, d,

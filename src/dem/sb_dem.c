@@ -397,14 +397,25 @@ static PetscErrorCode build_lists_now(SbDem d) {
       d->cell_items[pos[d->cell_of[i]]++] = i;
     free(pos);
   }
-  /* old index of each new entry: identity unless we re-sort now */
-  int sort = d->par.sort_every > 0 && d->builds % d->par.sort_every == 0 && p->n_halo == 0;
+  /* old index of each new entry: identity unless we re-sort now.  With halos (a
+   * decomposed run) only the owned entries are sorted: the halo copies stay after them,
+   * where the decomposition expects them (it maps its send and receive lists by id after
+   * the build, dem/sb_dem_mpi.c). */
+  int sort = d->par.sort_every > 0 && d->builds % d->par.sort_every == 0;
   int old_n = d->list_n;
   int *perm = NULL;
   if (sort) {
     perm = malloc((size_t)n * sizeof(int));
     PetscCheck(perm, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
-    memcpy(perm, d->cell_items, (size_t)n * sizeof(int));
+    if (p->n_halo == 0)
+      memcpy(perm, d->cell_items, (size_t)n * sizeof(int));
+    else {
+      int q = 0;
+      for (int r = 0; r < n; r++)
+        if (d->cell_items[r] < p->n_owned) perm[q++] = d->cell_items[r];
+      for (int i = p->n_owned; i < n; i++)
+        perm[i] = i;
+    }
     PetscCall(sb_particles_permute(p, perm, n));
     int *co = malloc((size_t)n * sizeof(int));
     PetscCheck(co, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
@@ -412,8 +423,18 @@ static PetscErrorCode build_lists_now(SbDem d) {
       co[i] = d->cell_of[perm[i]];
     memcpy(d->cell_of, co, (size_t)n * sizeof(int));
     free(co);
-    for (int i = 0; i < n; i++)
-      d->cell_items[i] = i;
+    if (p->n_halo == 0)
+      for (int i = 0; i < n; i++)
+        d->cell_items[i] = i;
+    else { /* the cells' items again, in the new order (counting sort, stable) */
+      int *pos = malloc((size_t)ncell * sizeof(int));
+      PetscCheck(pos, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+      for (long c = 0; c < ncell; c++)
+        pos[c] = d->cell_start[c];
+      for (int i = 0; i < n; i++)
+        d->cell_items[pos[d->cell_of[i]]++] = i;
+      free(pos);
+    }
   }
   /* inv: new index of each old index */
   for (int i = 0; i < n; i++)

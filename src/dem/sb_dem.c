@@ -1096,19 +1096,23 @@ PetscErrorCode sb_dem_rebuild_lists(SbDem d, int carry) {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode sb_dem_history_export(SbDem d, SbPairRecord **rec, long *nrec) {
+PetscErrorCode sb_dem_history_export(SbDem d, SbPairRecord **rec, long *cap, long *nrec) {
   SbParticles *p = &d->p;
-  long n = 0, cap = 0;
-  SbPairRecord *r = NULL;
+  long n = 0;
   PetscFunctionBegin;
+  for (int i = 0; d->nb_start && i < d->list_n; i++) /* count, then fill */
+    for (int q = d->nb_start[i]; q < d->nb_start[i + 1]; q++)
+      n += d->nb_touch[q] && (i < p->n_owned || d->nb_j[q] < p->n_owned);
+  if (!*rec || n > *cap) {
+    *cap = n > 2 * *cap ? n : 2 * *cap;
+    GROW(*rec, *cap);
+  }
+  SbPairRecord *r = *rec;
+  n = 0;
   for (int i = 0; d->nb_start && i < d->list_n; i++)
     for (int q = d->nb_start[i]; q < d->nb_start[i + 1]; q++) {
       int j = d->nb_j[q];
       if (!d->nb_touch[q] || (i >= p->n_owned && j >= p->n_owned)) continue;
-      if (n == cap) {
-        cap = cap ? 2 * cap : 1024;
-        GROW(r, cap);
-      }
       r[n].id[0] = p->id[i];
       r[n].id[1] = p->id[j];
       r[n].idx[0] = i;
@@ -1116,7 +1120,6 @@ PetscErrorCode sb_dem_history_export(SbDem d, SbPairRecord **rec, long *nrec) {
       r[n].h = d->pairs[q];
       n++;
     }
-  *rec = r;
   *nrec = n;
   PetscFunctionReturn(0);
 }

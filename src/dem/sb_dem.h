@@ -109,9 +109,10 @@ typedef struct {
   int idx[2]; /* their local indices (export: of the current list; import: resolved, -1: absent) */
   SbPair h;
 } SbPairRecord;
-/* The history of every touching pair of the current list with an owned partner (malloc'd;
- * free() it). */
-PetscErrorCode sb_dem_history_export(SbDem dem, SbPairRecord **rec, long *n);
+/* The history of every touching pair of the current list with an owned partner, n records
+ * into *rec: a buffer of *cap records from an earlier call (realloc'd when too small) or
+ * NULL (malloc'd); free() it. */
+PetscErrorCode sb_dem_history_export(SbDem dem, SbPairRecord **rec, long *cap, long *n);
 /* Set the history of the listed pairs (by idx) in the lists just rebuilt. */
 void sb_dem_history_import(SbDem dem, const SbPairRecord *rec, long n);
 /* sb_dem_stats of this rank's share, for a sum over ranks: owned particles, their wall

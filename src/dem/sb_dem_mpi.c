@@ -35,6 +35,10 @@ struct SbDemMpi_ {
   int64_t *recv_id;
   double *sbuf, *rbuf;
   MPI_Request *req;
+  /* the rebuild's pair records (exported, kept here), reused: a fresh allocation of tens
+   * of MB at every rebuild was paid again in page faults */
+  SbPairRecord *rec, *keep;
+  long rec_cap, keep_cap;
   SbDemMpiCounters cnt;
 };
 
@@ -274,9 +278,9 @@ static PetscErrorCode rebuild(SbDemMpi m) {
                   "parcels are %g m apart at t = %g s: the contacts became unstable; lower "
                   "dem.timestep (the Rayleigh step of these parcels is %.3g s)",
                   all[4 + k] + all[1 + k], sb_dem_time(dem), sb_dem_rayleigh_dt(dem));
-  SbPairRecord *rec;
   long nrec;
-  PetscCall(sb_dem_history_export(dem, &rec, &nrec));
+  PetscCall(sb_dem_history_export(dem, &m->rec, &m->rec_cap, &nrec));
+  const SbPairRecord *rec = m->rec;
   p->n_halo = 0;
   const int no = p->n_owned;
   PetscCall(PetscCalloc2(m->size, &cnt, m->size + 1, &off));
@@ -284,10 +288,14 @@ static PetscErrorCode rebuild(SbDemMpi m) {
   for (int i = 0; i < no; i++)
     dest[i] = sb_dem_mpi_owner(m, &p->x[3 * i]);
   /* pair records: to the new owner of each owned partner */
-  SbPairRecord *keep = NULL, *sendrec = NULL, *recvrec = NULL;
+  SbPairRecord *sendrec = NULL, *recvrec = NULL;
   long nkeep = 0;
   int nrecvrec = 0;
-  GROW(keep, 2 * nrec);
+  if (!m->keep || 2 * nrec > m->keep_cap) {
+    m->keep_cap = 2 * nrec > 2 * m->keep_cap ? 2 * nrec : 2 * m->keep_cap;
+    GROW(m->keep, m->keep_cap);
+  }
+  SbPairRecord *keep = m->keep;
   for (long k = 0; k < nrec; k++)
     for (int s = 0; s < 2; s++) {
       int i = rec[k].idx[s];
@@ -310,7 +318,6 @@ static PetscErrorCode rebuild(SbDemMpi m) {
       }
   PetscCall(exchange(m, cnt, off, sendrec, sizeof(SbPairRecord), TAG_PAIR, (void **)&recvrec,
                      &nrecvrec, NULL, NULL, NULL));
-  free(rec);
   free(sendrec);
   /* entries (the table's moved fields, sb_particles_pack): leaving ones packed by
    * destination, the rest compacted */
@@ -326,12 +333,25 @@ static PetscErrorCode rebuild(SbDemMpi m) {
   GROW(out, (size_t)off[m->size] * es);
   for (int r = 0; r < m->size; r++)
     cnt[r] = 0;
-  for (int i = 0; i < no; i++) {
-    if (dest[i] == m->rank) {
-      if (kept != i) sb_particles_move(p, kept, i);
-      kept++;
-    } else if (!m->replicated)
-      sb_particles_pack(p, i, out + (size_t)(off[dest[i]] + cnt[dest[i]]++) * es);
+  if (!m->replicated)
+    for (int i = 0; i < no; i++)
+      if (dest[i] != m->rank)
+        sb_particles_pack(p, i, out + (size_t)(off[dest[i]] + cnt[dest[i]]++) * es);
+  /* each leaving entry's slot takes the last staying one: as many moves as entries leave
+   * (shifting the rest down moved nearly every entry; the order is the cell sort's
+   * concern, sb_dem.c) */
+  for (int lo = 0, hi = no - 1;;) {
+    while (lo <= hi && dest[lo] == m->rank)
+      lo++;
+    while (hi >= lo && dest[hi] != m->rank)
+      hi--;
+    if (lo > hi) {
+      kept = lo;
+      break;
+    }
+    sb_particles_move(p, lo, hi);
+    dest[lo++] = m->rank;
+    dest[hi--] = -1;
   }
   m->cnt.migrated += off[m->size];
   PetscCall(exchange(m, cnt, off, out, es, TAG_ENTRY, (void **)&in, &nin, NULL, NULL, NULL));
@@ -444,7 +464,6 @@ static PetscErrorCode rebuild(SbDemMpi m) {
       recvrec[k].idx[s] = idmap_get(&map, recvrec[k].id[s]);
   sb_dem_history_import(dem, keep, nkeep);
   sb_dem_history_import(dem, recvrec, nrecvrec);
-  free(keep);
   free(recvrec);
   for (int q = 0; q < nh; q++)
     m->send_idx[q] = idmap_get(&map, m->send_id[q]);
@@ -609,6 +628,8 @@ PetscErrorCode sb_dem_mpi_destroy(SbDemMpi *mp) {
   free(m->recv_id);
   free(m->sbuf);
   free(m->rbuf);
+  free(m->rec);
+  free(m->keep);
   free(m->req);
   PetscCall(PetscFree(*mp));
   PetscFunctionReturn(0);

@@ -20,8 +20,8 @@
  * Migration: a rebuild happens on all ranks at once, when a particle of any rank has moved
  * more than skin/2.  Entries then move to their owners with every field of the store
  * registered with SB_FIELD_MOVE (dem/sb_particles.h: all of dem/'s, the spray's and the
- * coupling's), the wall-contact history included; the history of each touching pair goes, keyed by the two
- * ids, to the new owner of each owned partner and is restored in the rebuilt lists.
+ * coupling's), the wall-contact history included; the history of each touching pair goes, keyed by
+ * the two ids, to the new owner of each owned partner and is restored in the rebuilt lists.
  * Monitors are sums and maxima over ranks (each contact counted once); sb_dem_mpi_gather
  * gives rank 0 every particle, sorted by id, for snapshots.
  * Summation order of the forces on a particle depends on the decomposition, so results

@@ -208,11 +208,11 @@ static int remap_cmp_id(const void *a, const void *b) {
 }
 
 PetscErrorCode sb_dem_remap_serial(SbDem dem) {
-  SbPairRecord *rec;
-  long nrec;
+  SbPairRecord *rec = NULL;
+  long nrec, cap = 0;
   PetscFunctionBegin;
   SbParticles *p = sb_dem_particles(dem);
-  PetscCall(sb_dem_history_export(dem, &rec, &nrec));
+  PetscCall(sb_dem_history_export(dem, &rec, &cap, &nrec));
   /* the halo copies go: every particle is owned here (the rebuild keeps the stored
    * forces of the last evaluation valid) */
   p->n_halo = 0;

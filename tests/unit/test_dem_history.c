@@ -60,7 +60,8 @@ static void run(int rebuild_every_step, double *xout, long long *builds, History
   /* the springs the test is about: the pairs' and the floor's shear displacements */
   memset(h, 0, sizeof *h);
   SbPairRecord *rec = NULL;
-  assert_int_equal(sb_dem_history_export(dem, &rec, &h->n_pairs), 0);
+  long cap = 0;
+  assert_int_equal(sb_dem_history_export(dem, &rec, &cap, &h->n_pairs), 0);
   for (long k = 0; k < h->n_pairs; k++) {
     double s = norm3(rec[k].h.shear);
     h->pair_shear = fmax(h->pair_shear, s);

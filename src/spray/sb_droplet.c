@@ -36,12 +36,19 @@ static double sb_evap(const SbImplicitT *s, double T) {
   return m > s->cap ? s->cap : m;
 }
 
-/* Residual of the backward-Euler energy equation at T1. */
-static double sb_energy_residual(const SbImplicitT *s, double T1) {
-  double m = sb_evap(s, T1);
-  double C1 = (s->m_w - m) * s->p->c_l + s->m_s * s->p->c_s;
-  return C1 * (T1 - SB_T_REF) -
-         (s->E + s->H * (s->Tg - T1) * s->dts - m * (s->p->latent + sb_thermo_enthalpy_h2o(T1)));
+/* Residual of the backward-Euler energy equation at T1 and, in *df, its derivative in T1:
+ * C1 + H dts + m' (L + h_v - c_l (T1 - T_ref)) + m c_p,v, with m' = A dts y*' (0 where the
+ * evaporation is capped) and y*' = y* d ln p_sat/dT (y* is p_sat M/(rho_g T_g R) at the
+ * surface).  Its value is sb_evap's balance as written before; the derivative replaces a
+ * difference quotient (one residual instead of two per Newton iteration). */
+static double sb_energy_residual(const SbImplicitT *s, double T1, double *df) {
+  const double ys = sb_thermo_ysat_surface(T1, s->Tg, s->rho);
+  const double mu = s->A * (ys - s->y) * s->dts, capped = mu > s->cap, m = capped ? s->cap : mu;
+  const double hv = sb_thermo_enthalpy_h2o(T1), L = s->p->latent + hv;
+  const double C1 = (s->m_w - m) * s->p->c_l + s->m_s * s->p->c_s;
+  const double dm = capped ? 0 : s->A * s->dts * ys * sb_thermo_psat_dlog(T1);
+  *df = C1 + s->H * s->dts + dm * (L - s->p->c_l * (T1 - SB_T_REF)) + m * sb_thermo_cp_h2o(T1);
+  return C1 * (T1 - SB_T_REF) - (s->E + s->H * (s->Tg - T1) * s->dts - m * L);
 }
 
 SbDropletFate sb_droplet_step(SbDroplet *d, const SbDropletParams *p, const SbDropletGas *g,
@@ -128,8 +135,7 @@ SbDropletFate sb_droplet_step(SbDroplet *d, const SbDropletParams *p, const SbDr
                       .p = p};
     double T1 = d->T;
     for (int it = 0; it < 30; it++) {
-      double f = sb_energy_residual(&st, T1), h = 1e-4;
-      double df = (sb_energy_residual(&st, T1 + h) - f) / h;
+      double df, f = sb_energy_residual(&st, T1, &df);
       if (!(df > 0)) break;
       double dT = -f / df;
       if (dT > 20) dT = 20;

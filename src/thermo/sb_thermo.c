@@ -119,6 +119,10 @@ double sb_thermo_psat(double T) {
   return 1e5 * pow(10.0, 4.6543 - 1435.264 / (T - 64.848));
 }
 
+double sb_thermo_psat_dlog(double T) {
+  return M_LN10 * 1435.264 / ((T - 64.848) * (T - 64.848));
+}
+
 /* Wagner and Pruss (2002), J. Phys. Chem. Ref. Data 31, 387, eq. 2.5 (IAPWS). */
 double sb_thermo_psat_iapws(double T) {
   const double Tc = 647.096, pc = 22.064e6;

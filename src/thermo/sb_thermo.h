@@ -60,6 +60,8 @@ double sb_thermo_conductivity_h2o(double T);
 double sb_thermo_diffusivity(double T, double p);
 /* Saturation pressure of water by the paper's Antoine equation (21), Pa. */
 double sb_thermo_psat(double T);
+/* Its logarithmic slope d ln p_sat/dT, 1/K: ln(10) B/(T - C)^2 of (21). */
+double sb_thermo_psat_dlog(double T);
 /* Saturation pressure of water by the IAPWS saturation equation (Wagner and Pruss 2002),
  * Pa, 273.16-647.096 K: the reference the Antoine fit is checked against. */
 double sb_thermo_psat_iapws(double T);

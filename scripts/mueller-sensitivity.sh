@@ -14,7 +14,8 @@
 set -euo pipefail
 FACTORS="reference seed_2 gidaspow difelice wall_friction_0.3 wall_friction_0
 front_back_friction_0.3 front_back_friction_0 wall_restitution_0.8 restitution_pp_0.9
-restitution_pp_0.8 distributor_60Pa distributor_20Pa rolling_0.01 friction_pp_0.3 cell_1mm"
+restitution_pp_0.8 distributor_60Pa distributor_20Pa rolling_0.01 friction_pp_0.3 cell_1mm
+long_20s"
 # sets FACTOR: the factor's changes of the case, one --set each
 sets() {
   case $1 in
@@ -36,9 +37,13 @@ sets() {
       "dem.particle_wall.rolling_friction=0.01" ;;
     friction_pp_0.3) echo "dem.particle_particle.friction=0.3" ;;
     cell_1mm) echo "gas.cell_size=1 mm" ;;
+    # the reference averaged over 19 s instead of 5 (the noise floor of 5 s windows)
+    long_20s) echo "time.end=20.5 s" ;;
     *) return 1 ;;
   esac
 }
+# window FACTOR: the averaging window compared (the run's average.h5 starts at 1.5 s)
+window() { case $1 in long_20s) echo 1.5:20.5 ;; *) echo 1.5:6.5 ;; esac }
 if [ "${1:-}" = --list ]; then
   for f in $FACTORS; do printf '%-22s %s\n' "$f" "$(sets "$f" | paste -sd' ')"; done
   exit 0
@@ -58,7 +63,7 @@ for f in "$@"; do
   args=()
   while IFS= read -r kv; do [ -n "$kv" ] && args+=(--set "$kv"); done < <(sets "$f")
   sets "$f" >"$out/$f.factor"
-  OUT=$out/$f.cmp SB_MUELLER_RUN=$out/$f SB_VALIDATE_REUSE=1 \
+  OUT=$out/$f.cmp SB_MUELLER_RUN=$out/$f SB_VALIDATE_REUSE=1 SB_MUELLER_WINDOW=$(window "$f") \
     bash "$src/scripts/validate-mueller.sh" "$build" "${args[@]}" || rc=$?
 done
 exit "$rc"

@@ -12,7 +12,7 @@
 # summary.txt.  SB_VALIDATE_NP=N runs on N ranks; SB_MUELLER_RUN=DIR takes the run
 # directory DIR instead of $OUT/run; SB_VALIDATE_REUSE=1 analyses a finished run again and
 # continues an unfinished one from its checkpoint (--restart, on the ranks that wrote it)
-# instead of starting over.
+# instead of starting over; SB_MUELLER_WINDOW=T0:T1 (default 1.5:6.5) is the window compared.
 # Arguments after BUILD_DIR go to `spraybed run` of a new run (the sensitivity study's
 # --set KEY=VALUE, scripts/mueller-sensitivity.sh).
 #   scripts/validate-mueller.sh [BUILD_DIR [--set KEY=VALUE]...]
@@ -42,6 +42,6 @@ fi
 # spraybed); the standard error from the snapshots' blocks either way.
 avg=()
 [ -s "$run/average.h5" ] && avg=(--average)
-/usr/bin/python3 "$src/scripts/mueller_compare.py" "$run" "$data" "${avg[@]}" --window 1.5:6.5 -o "$out" |
+/usr/bin/python3 "$src/scripts/mueller_compare.py" "$run" "$data" "${avg[@]}" --window "${SB_MUELLER_WINDOW:-1.5:6.5}" -o "$out" |
   tee "$out/summary.txt"
 exit "${PIPESTATUS[0]}"

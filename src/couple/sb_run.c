@@ -40,7 +40,7 @@ static PetscBool due(const SbRun *r, SbRunAction a, long long n) {
 /* The snapshots at time t (the step count times the step): particles, coupled the gas. */
 static PetscErrorCode sb_run_snapshot(SbRun *r, double t) {
   PetscFunctionBegin;
-  PetscCall(sb_run_dem_snapshot(r->snap, r->dem, r->mp, t, &r->nsnap));
+  PetscCall(sb_run_dem_snapshot(r->snap, r->dem, t, &r->nsnap));
   if (r->cpl) PetscCall(sb_gas_out_write(&r->gout, r->gas, t));
   PetscFunctionReturn(0);
 }
@@ -202,7 +202,7 @@ static PetscErrorCode sb_run_all(SbRun *r, PetscBool restart, SbRunResult *res) 
   PetscCall(s->gas.enabled ? sb_run_coupled_setup(r) : sb_run_dem_setup(r));
   sb_run_schedule_make(&s->time, r->dt, &r->sch);
   PetscCall(sb_run_control_setup(s, r->dir, r->dt, &r->rc));
-  PetscCall(sb_snapshot_particles_create(r->dir, "particles", &r->snap));
+  PetscCall(sb_snapshot_particles_create(PETSC_COMM_WORLD, r->dir, "particles", &r->snap));
   if (r->gas) PetscCall(sb_gas_out_create(r->grid, r->dir, &r->gout));
   /* restore, loop, finish */
   PetscCall(sb_run_start(r, restart, res));
@@ -210,7 +210,8 @@ static PetscErrorCode sb_run_all(SbRun *r, PetscBool restart, SbRunResult *res) 
   if (r->cpl) PetscCall(sb_average_create(r->cpl, r->dir, s->time.average_from, r->n0, &r->avg));
   PetscCall(sb_run_loop(r, res));
   res->checkpoint = r->rc.last;
-  /* the series' count (continued by a restart); several ranks: rank 0 writes, all count */
+  /* the series' count (continued by a restart); several ranks: rank 0 keeps the series,
+   * all count */
   res->snapshots = r->mp ? r->nsnap : sb_snapshot_particles_count(r->snap);
   res->wall = sb_wtime() - r->w0;
   PetscCall(r->cpl ? sb_run_coupled_finish(r, res) : sb_run_dem_finish(r, res));

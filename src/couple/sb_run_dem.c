@@ -42,7 +42,8 @@ PetscErrorCode sb_run_dem_build(const SbSetup *s, SbDem *dem) {
   PetscFunctionReturn(0);
 }
 
-/* Every parcel (gathered on rank 0 and sorted by id on several ranks; rank 0 alone writes). */
+/* Every parcel for the final CSV (gathered on rank 0 and sorted by id on several ranks;
+ * rank 0 alone writes). */
 typedef struct {
   SbDemGathered g;
   int gathered;
@@ -64,31 +65,23 @@ static void view_free(SbRunView *w) {
   if (w->gathered) sb_dem_gathered_free(&w->g);
 }
 
-PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, SbDemMpi mp, double t,
-                                   int *count) {
-  SbRunView w;
-  int rank;
+PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, double t, int *count) {
+  SbDemGathered g; /* this rank's own parcels, in its store's order: every rank writes them */
   PetscFunctionBegin;
-  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
-  PetscCall(view_get(dem, mp, &w));
-  if (rank == 0) {
-    SbParticleScalar sc[SB_FIELD_MAX]; /* the store's fields registered for snapshots */
-    for (int k = 0; k < w.g.nscalar; k++)
-      sc[k] = (SbParticleScalar){w.g.scalar[k].name, w.g.scalar[k].v, w.g.scalar[k].unit,
-                                 w.g.scalar[k].description};
-    SbParticleFrame fr = {.n = w.g.n,
-                          .x = w.g.x,
-                          .v = w.g.v,
-                          .omega = w.g.omega,
-                          .radius = w.g.radius,
-                          .id = w.g.id,
-                          .nscalar = w.g.nscalar,
-                          .scalar = sc};
-    PetscErrorCode err = sb_snapshot_particles_write(snap, t, &fr);
-    if (err) view_free(&w);
-    PetscCall(err);
-  }
-  view_free(&w);
+  sb_dem_gathered_view(sb_dem_particles(dem), &g);
+  SbParticleScalar sc[SB_FIELD_MAX]; /* the store's fields registered for snapshots */
+  for (int k = 0; k < g.nscalar; k++)
+    sc[k] = (SbParticleScalar){g.scalar[k].name, g.scalar[k].v, g.scalar[k].unit,
+                               g.scalar[k].description};
+  SbParticleFrame fr = {.n = g.n,
+                        .x = g.x,
+                        .v = g.v,
+                        .omega = g.omega,
+                        .radius = g.radius,
+                        .id = g.id,
+                        .nscalar = g.nscalar,
+                        .scalar = sc};
+  PetscCall(sb_snapshot_particles_write(snap, t, &fr));
   (*count)++;
   PetscFunctionReturn(0);
 }

@@ -15,8 +15,7 @@
 PetscErrorCode sb_run_dem_build(const SbSetup *s, SbDem *dem);
 /* A particle snapshot at time t (the step count times the step, the time the gas snapshot
  * of that step carries): positions, velocities, spins, radii, ids and the per-particle
- * temperature, surface water and deposited solids; this rank's parcels (mp NULL), or
- * every parcel gathered on rank 0 and sorted by id, written by rank 0 (collective);
+ * temperature, surface water and deposited solids; every rank writes its own parcels
+ * into the one file (io/sb_snapshot_particles.h: rank order, not id order; collective);
  * *count + 1. */
-PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, SbDemMpi mp, double t,
-                                   int *count);
+PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, double t, int *count);

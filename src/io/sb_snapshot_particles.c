@@ -21,8 +21,10 @@ typedef struct {
 } SbSnapEntry;
 
 struct SbParticleSnapshot_ {
+  MPI_Comm comm;
+  int rank, size;
   char dir[4096], stem[256];
-  SbSnapEntry *e;
+  SbSnapEntry *e; /* rank 0's: the series (the XDMF, the checkpoint) */
   int n, cap;
   /* the scalars' units and descriptions, by name (of the last snapshot) */
   int nmeta;
@@ -80,32 +82,47 @@ static int sb_part_num_attr(hid_t obj, const char *name, hid_t type, const void 
   return st;
 }
 
-PetscErrorCode sb_snapshot_particles_create(const char *dir, const char *stem,
+PetscErrorCode sb_snapshot_particles_create(MPI_Comm comm, const char *dir, const char *stem,
                                             SbParticleSnapshot *s) {
   PetscFunctionBegin;
   PetscCall(PetscCalloc1(1, s));
+  (*s)->comm = comm;
+  PetscCallMPI(MPI_Comm_rank(comm, &(*s)->rank));
+  PetscCallMPI(MPI_Comm_size(comm, &(*s)->size));
   snprintf((*s)->dir, sizeof(*s)->dir, "%s", dir);
   snprintf((*s)->stem, sizeof(*s)->stem, "%s", stem);
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode write_dataset(SbParticleSnapshot s, hid_t file, const char *name, hid_t type,
-                                    int n, int ncomp, const void *data) {
-  hsize_t dims[2] = {(hsize_t)n, (hsize_t)ncomp};
-  PetscFunctionBegin;
-  hid_t space = H5Screate_simple(ncomp > 1 ? 2 : 1, dims, NULL);
-  PetscCheck(space >= 0, PETSC_COMM_SELF, PETSC_ERR_LIB, "HDF5: cannot create a dataspace");
+/* Dataset `name` of total rows (of ncomp values): this rank's n rows go to rows off ...
+ * off + n - 1 (a hyperslab, none where n is 0; collective on several ranks).  0 on
+ * success on this rank. */
+static int write_dataset(SbParticleSnapshot s, hid_t file, hid_t dxpl, const char *name, hid_t type,
+                         long long total, long long off, int n, int ncomp, const void *data) {
+  const int rank = ncomp > 1 ? 2 : 1;
+  hsize_t dims[2] = {(hsize_t)total, (hsize_t)ncomp}, start[2] = {(hsize_t)off, 0},
+          count[2] = {(hsize_t)(n > 0 ? n : 1), (hsize_t)ncomp};
+  hid_t space = H5Screate_simple(rank, dims, NULL);
+  if (space < 0) return -1;
   hid_t ds = H5Dcreate2(file, name, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  PetscCheck(ds >= 0, PETSC_COMM_SELF, PETSC_ERR_LIB, "HDF5: cannot create dataset %s", name);
-  herr_t st = n > 0 ? H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) : 0;
+  herr_t st = ds >= 0 ? 0 : -1;
+  if (st >= 0 && total > 0) {
+    hid_t mem = H5Screate_simple(rank, count, NULL);
+    st = mem >= 0 ? 0 : -1;
+    if (st >= 0 && n > 0)
+      st = H5Sselect_hyperslab(space, H5S_SELECT_SET, start, NULL, count, NULL);
+    else if (st >= 0)
+      st = H5Sselect_none(space) >= 0 && H5Sselect_none(mem) >= 0 ? 0 : -1;
+    if (st >= 0) st = H5Dwrite(ds, type, mem, space, dxpl, data);
+    if (mem >= 0) H5Sclose(mem);
+  }
   const char *units, *desc;
   sb_part_meta(s, name, &units, &desc);
   if (st >= 0 && *units) st = sb_part_str_attr(ds, "units", units);
   if (st >= 0 && *desc) st = sb_part_str_attr(ds, "description", desc);
-  H5Dclose(ds);
+  if (ds >= 0) H5Dclose(ds);
   H5Sclose(space);
-  PetscCheck(st >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write dataset %s", name);
-  PetscFunctionReturn(0);
+  return st >= 0 ? 0 : -1;
 }
 
 static void information(FILE *f, const char *name, const char *value) {
@@ -177,15 +194,46 @@ static PetscErrorCode write_xdmf(SbParticleSnapshot s) {
   PetscFunctionReturn(0);
 }
 
+/* The worst status over the ranks (0: every rank succeeded). */
+static int agree(SbParticleSnapshot s, int st) {
+  if (s->size > 1 && MPI_Allreduce(MPI_IN_PLACE, &st, 1, MPI_INT, MPI_MIN, s->comm)) return -1;
+  return st;
+}
+
 PetscErrorCode sb_snapshot_particles_write(SbParticleSnapshot s, double t,
                                            const SbParticleFrame *fr) {
   char path[4400];
   PetscFunctionBegin;
   PetscCheck(fr->nscalar <= SB_SNAP_MAX_SCALARS, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
              "too many particle scalars");
-  snprintf(path, sizeof path, "%s/%s_%05d.h5", s->dir, s->stem, s->n);
-  hid_t file = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  PetscCheck(file >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "HDF5: cannot create %s", path);
+  /* this rank's rows: after those of the ranks before it */
+  long long n = fr->n, off = 0, total = n;
+  int index = s->n;
+  if (s->size > 1) {
+    PetscCallMPI(MPI_Exscan(&n, &off, 1, MPI_LONG_LONG, MPI_SUM, s->comm));
+    if (s->rank == 0) off = 0; /* MPI_Exscan leaves rank 0's undefined */
+    PetscCallMPI(MPI_Allreduce(&n, &total, 1, MPI_LONG_LONG, MPI_SUM, s->comm));
+    PetscCallMPI(MPI_Bcast(&index, 1, MPI_INT, 0, s->comm)); /* rank 0 keeps the series */
+  }
+  PetscCheck(total < 2147483647LL, PETSC_COMM_SELF, PETSC_ERR_SUP,
+             "%lld particles: more than a snapshot's int32 vertices hold", total);
+  snprintf(path, sizeof path, "%s/%s_%05d.h5", s->dir, s->stem, index);
+  /* several ranks: one file through MPI-IO, collective writes; one rank: the POSIX driver */
+  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS), dxpl = H5Pcreate(H5P_DATASET_XFER);
+  PetscCheck(fapl >= 0 && dxpl >= 0, PETSC_COMM_SELF, PETSC_ERR_LIB,
+             "HDF5: cannot create a property list");
+  if (s->size > 1 && (H5Pset_fapl_mpio(fapl, s->comm, MPI_INFO_NULL) < 0 ||
+                      H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE) < 0)) {
+    H5Pclose(fapl);
+    H5Pclose(dxpl);
+    SETERRQ(PETSC_COMM_SELF, PETSC_ERR_LIB, "HDF5: cannot set the MPI-IO driver");
+  }
+  hid_t file = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  H5Pclose(fapl);
+  int st = agree(s, file >= 0 ? 0 : -1);
+  if (st && file >= 0) H5Fclose(file);
+  if (st) H5Pclose(dxpl);
+  PetscCheck(!st, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "HDF5: cannot create %s", path);
   for (int q = 0; q < fr->nscalar; q++) {
     snprintf(s->meta_name[q], sizeof s->meta_name[q], "%s", fr->scalar[q].name);
     snprintf(s->meta_units[q], sizeof s->meta_units[q], "%s",
@@ -196,37 +244,56 @@ PetscErrorCode sb_snapshot_particles_write(SbParticleSnapshot s, double t,
   s->nmeta = fr->nscalar;
   double *diam = malloc((size_t)(fr->n > 0 ? fr->n : 1) * sizeof(double));
   int *vert = malloc((size_t)(fr->n > 0 ? fr->n : 1) * sizeof(int));
-  if (!diam || !vert) {
+  st = agree(s, diam && vert ? 0 : -1);
+  if (st) {
     free(diam);
     free(vert);
+    H5Pclose(dxpl);
     H5Fclose(file);
+    if (s->rank == 0) unlink(path);
     SETERRQ(PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
   }
   for (int i = 0; i < fr->n; i++)
-    diam[i] = 2 * fr->radius[i], vert[i] = i;
-  PetscErrorCode err = write_dataset(s, file, "position", H5T_NATIVE_DOUBLE, fr->n, 3, fr->x);
-  if (!err) err = write_dataset(s, file, "velocity", H5T_NATIVE_DOUBLE, fr->n, 3, fr->v);
-  if (!err) err = write_dataset(s, file, "omega", H5T_NATIVE_DOUBLE, fr->n, 3, fr->omega);
-  if (!err) err = write_dataset(s, file, "diameter", H5T_NATIVE_DOUBLE, fr->n, 1, diam);
-  if (!err) err = write_dataset(s, file, "id", H5T_NATIVE_INT64, fr->n, 1, fr->id);
-  if (!err) err = write_dataset(s, file, "vertices", H5T_NATIVE_INT, fr->n, 1, vert);
-  for (int q = 0; q < fr->nscalar && !err; q++)
-    err = write_dataset(s, file, fr->scalar[q].name, H5T_NATIVE_DOUBLE, fr->n, 1, fr->scalar[q].v);
-  long long np = fr->n;
-  if (!err && (sb_part_num_attr(file, "time", H5T_NATIVE_DOUBLE, &t) ||
-               sb_part_str_attr(file, "time_units", "s") ||
-               sb_part_num_attr(file, "particles", H5T_NATIVE_LLONG, &np)))
-    err = PETSC_ERR_FILE_WRITE;
+    diam[i] = 2 * fr->radius[i], vert[i] = (int)off + i;
+  /* a failure on one rank stops every rank before the next collective call */
+  st = agree(
+      s, write_dataset(s, file, dxpl, "position", H5T_NATIVE_DOUBLE, total, off, fr->n, 3, fr->x));
+  if (!st)
+    st = agree(s, write_dataset(s, file, dxpl, "velocity", H5T_NATIVE_DOUBLE, total, off, fr->n, 3,
+                                fr->v));
+  if (!st)
+    st = agree(s, write_dataset(s, file, dxpl, "omega", H5T_NATIVE_DOUBLE, total, off, fr->n, 3,
+                                fr->omega));
+  if (!st)
+    st = agree(
+        s, write_dataset(s, file, dxpl, "diameter", H5T_NATIVE_DOUBLE, total, off, fr->n, 1, diam));
+  if (!st)
+    st = agree(s,
+               write_dataset(s, file, dxpl, "id", H5T_NATIVE_INT64, total, off, fr->n, 1, fr->id));
+  if (!st)
+    st = agree(
+        s, write_dataset(s, file, dxpl, "vertices", H5T_NATIVE_INT, total, off, fr->n, 1, vert));
+  for (int q = 0; q < fr->nscalar && !st; q++)
+    st = agree(s, write_dataset(s, file, dxpl, fr->scalar[q].name, H5T_NATIVE_DOUBLE, total, off,
+                                fr->n, 1, fr->scalar[q].v));
+  if (!st)
+    st = agree(s, sb_part_num_attr(file, "time", H5T_NATIVE_DOUBLE, &t) ||
+                          sb_part_str_attr(file, "time_units", "s") ||
+                          sb_part_num_attr(file, "particles", H5T_NATIVE_LLONG, &total)
+                      ? -1
+                      : 0);
   free(diam);
   free(vert);
-  if (err) { /* HDF5 cannot close a file whose write failed; the partial file goes */
+  H5Pclose(dxpl);
+  if (st) { /* HDF5 cannot close a file whose write failed; the partial file goes */
     sb_h5_lost(file);
-    unlink(path);
+    if (s->rank == 0) unlink(path);
   }
-  PetscCheck(!err, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s (disk full?)", path);
-  herr_t st = H5Fclose(file);
-  if (st < 0) unlink(path);
-  PetscCheck(st >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s (disk full?)", path);
+  PetscCheck(!st, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s (disk full?)", path);
+  st = agree(s, H5Fclose(file) >= 0 ? 0 : -1);
+  if (st && s->rank == 0) unlink(path);
+  PetscCheck(!st, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s (disk full?)", path);
+  if (s->rank) PetscFunctionReturn(0);
   if (s->n == s->cap) {
     s->cap = s->cap ? 2 * s->cap : 16;
     void *q = realloc(s->e, (size_t)s->cap * sizeof *s->e);
@@ -235,7 +302,7 @@ PetscErrorCode sb_snapshot_particles_write(SbParticleSnapshot s, double t,
   }
   SbSnapEntry *e = &s->e[s->n++];
   e->t = t;
-  e->n = fr->n;
+  e->n = (int)total;
   e->nscalar = fr->nscalar;
   for (int q = 0; q < fr->nscalar; q++)
     snprintf(e->scalar[q], sizeof e->scalar[q], "%s", fr->scalar[q].name);

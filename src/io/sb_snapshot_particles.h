@@ -11,7 +11,15 @@
  * element, with its connectivity), so every ParaView reader (Xdmf3, Xdmf3 top level
  * partitioned, legacy Xdmf) draws the particles as points in the default view; glyph by
  * diameter for spheres.  The XDMF repeats the units as <Information>.  Knows nothing of
- * the DEM: the caller passes plain arrays.  Serial (rank 0) for now.
+ * the DEM: the caller passes plain arrays.
+ *
+ * On several ranks every rank passes its own particles and writes them into the one file
+ * (parallel HDF5: the MPI-IO driver, collective writes, each rank's rows after those of
+ * the ranks before it, an exclusive prefix sum of the counts): the rows are in rank order
+ * (rank 0's particles in the order it passed them, then rank 1's, ...), not in id order;
+ * /id names each row's particle, /vertices stays 0 ... n-1 over the whole file.  No rank
+ * holds more than its own particles.  Rank 0 keeps the series and writes the XDMF.  One
+ * rank writes through the POSIX driver.
  */
 #pragma once
 #include <petscsys.h>
@@ -35,9 +43,11 @@ typedef struct {
 
 typedef struct SbParticleSnapshot_ *SbParticleSnapshot;
 
-PetscErrorCode sb_snapshot_particles_create(const char *dir, const char *stem,
+/* A series of snapshots written by the ranks of comm (PETSC_COMM_SELF: one rank alone). */
+PetscErrorCode sb_snapshot_particles_create(MPI_Comm comm, const char *dir, const char *stem,
                                             SbParticleSnapshot *s);
-/* The snapshot at time t (s). */
+/* The snapshot at time t (s) of this rank's f->n particles; collective on the series'
+ * communicator (every rank passes the same t and the same scalars, by name and order). */
 PetscErrorCode sb_snapshot_particles_write(SbParticleSnapshot s, double t,
                                            const SbParticleFrame *f);
 int sb_snapshot_particles_count(SbParticleSnapshot s);

@@ -255,27 +255,24 @@ PetscErrorCode sb_snapshot_particles_write(SbParticleSnapshot s, double t,
   }
   for (int i = 0; i < fr->n; i++)
     diam[i] = 2 * fr->radius[i], vert[i] = (int)off + i;
-  /* a failure on one rank stops every rank before the next collective call */
-  st = agree(
-      s, write_dataset(s, file, dxpl, "position", H5T_NATIVE_DOUBLE, total, off, fr->n, 3, fr->x));
-  if (!st)
-    st = agree(s, write_dataset(s, file, dxpl, "velocity", H5T_NATIVE_DOUBLE, total, off, fr->n, 3,
-                                fr->v));
-  if (!st)
-    st = agree(s, write_dataset(s, file, dxpl, "omega", H5T_NATIVE_DOUBLE, total, off, fr->n, 3,
-                                fr->omega));
-  if (!st)
-    st = agree(
-        s, write_dataset(s, file, dxpl, "diameter", H5T_NATIVE_DOUBLE, total, off, fr->n, 1, diam));
-  if (!st)
-    st = agree(s,
-               write_dataset(s, file, dxpl, "id", H5T_NATIVE_INT64, total, off, fr->n, 1, fr->id));
-  if (!st)
-    st = agree(
-        s, write_dataset(s, file, dxpl, "vertices", H5T_NATIVE_INT, total, off, fr->n, 1, vert));
-  for (int q = 0; q < fr->nscalar && !st; q++)
-    st = agree(s, write_dataset(s, file, dxpl, fr->scalar[q].name, H5T_NATIVE_DOUBLE, total, off,
-                                fr->n, 1, fr->scalar[q].v));
+  /* the datasets in the file's order; a failure on one rank stops every rank before the
+   * next collective call */
+  const struct {
+    const char *name;
+    hid_t type;
+    int ncomp;
+    const void *v;
+  } set[] = {{"position", H5T_NATIVE_DOUBLE, 3, fr->x},  {"velocity", H5T_NATIVE_DOUBLE, 3, fr->v},
+             {"omega", H5T_NATIVE_DOUBLE, 3, fr->omega}, {"diameter", H5T_NATIVE_DOUBLE, 1, diam},
+             {"id", H5T_NATIVE_INT64, 1, fr->id},        {"vertices", H5T_NATIVE_INT, 1, vert}};
+  const int nset = (int)(sizeof set / sizeof *set);
+  st = 0;
+  for (int k = 0; k < nset + fr->nscalar && !st; k++)
+    st = agree(s, k < nset
+                      ? write_dataset(s, file, dxpl, set[k].name, set[k].type, total, off, fr->n,
+                                      set[k].ncomp, set[k].v)
+                      : write_dataset(s, file, dxpl, fr->scalar[k - nset].name, H5T_NATIVE_DOUBLE,
+                                      total, off, fr->n, 1, fr->scalar[k - nset].v));
   if (!st)
     st = agree(s, sb_part_num_attr(file, "time", H5T_NATIVE_DOUBLE, &t) ||
                           sb_part_str_attr(file, "time_units", "s") ||

@@ -15,6 +15,16 @@
 /* A user error: the condition is false -> fail with the formatted one-line message. */
 #define SB_USER_CHECK(cond, ...) PetscCheck(cond, PETSC_COMM_SELF, SB_ERR_USER, __VA_ARGS__)
 #define SB_USER_ERROR(...)       SETERRQ(PETSC_COMM_SELF, SB_ERR_USER, __VA_ARGS__)
+/* A failure that every rank of a collective operation knows of (its status agreed over the
+ * ranks), said once: rank 0 fails with code, the other ranks with the same message as a
+ * user error, which only rank 0 prints. */
+#define SB_AGREED_CHECK(cond, rank, code, ...)                                                     \
+  do {                                                                                             \
+    if (!(cond)) {                                                                                 \
+      if ((rank) == 0) SETERRQ(PETSC_COMM_SELF, code, __VA_ARGS__);                                \
+      SB_USER_ERROR(__VA_ARGS__);                                                                  \
+    }                                                                                              \
+  } while (0)
 
 /* Install the error handler that records the first message instead of printing a
  * traceback.  Call once after PetscInitialize. */

@@ -5,6 +5,7 @@
 #include "grid/sb_grid.h"
 #include "io/sb_snapshot_particles.h"
 #include "spray/sb_spray.h"
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -42,29 +43,6 @@ PetscErrorCode sb_run_dem_build(const SbSetup *s, SbDem *dem) {
   PetscFunctionReturn(0);
 }
 
-/* Every parcel for the final CSV (gathered on rank 0 and sorted by id on several ranks;
- * rank 0 alone writes). */
-typedef struct {
-  SbDemGathered g;
-  int gathered;
-} SbRunView;
-
-static PetscErrorCode view_get(SbDem dem, SbDemMpi mp, SbRunView *w) {
-  PetscFunctionBegin;
-  memset(w, 0, sizeof *w);
-  if (mp) {
-    PetscCall(sb_dem_mpi_gather(mp, &w->g));
-    w->gathered = 1;
-    PetscFunctionReturn(0);
-  }
-  sb_dem_gathered_view(sb_dem_particles(dem), &w->g);
-  PetscFunctionReturn(0);
-}
-
-static void view_free(SbRunView *w) {
-  if (w->gathered) sb_dem_gathered_free(&w->g);
-}
-
 PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, double t, int *count) {
   SbDemGathered g; /* this rank's own parcels, in its store's order: every rank writes them */
   PetscFunctionBegin;
@@ -86,30 +64,54 @@ PetscErrorCode sb_run_dem_snapshot(SbParticleSnapshot snap, SbDem dem, double t,
   PetscFunctionReturn(0);
 }
 
-/* The final state as plain CSV (id, position, radius, velocity) for quick analysis. */
-static PetscErrorCode write_final_csv(SbDem dem, SbDemMpi mp, const char *path) {
-  SbRunView w;
-  int rank, bad = 0;
+/* This rank's part of the final CSV: rank 0's begins with the header; then a line per
+ * own parcel, in the store's order.  *buf is malloc'ed. */
+static PetscErrorCode csv_format(const SbParticles *p, int rank, char **buf, size_t *len) {
+  static const char head[] = "id [-],x [m],y [m],z [m],radius [m],vx [m/s],vy [m/s],vz [m/s]\n";
+  enum { SB_CSV_LINE = 160 }; /* more than a line takes: 20 + 4 x 17 + 3 x 14 bytes */
+  const size_t cap = sizeof head + (size_t)p->n_owned * SB_CSV_LINE;
   PetscFunctionBegin;
-  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
-  PetscCall(view_get(dem, mp, &w));
-  if (rank == 0) {
-    const SbDemGathered *g = &w.g;
-    FILE *f = fopen(path, "w");
-    if (f) {
-      fprintf(f, "id [-],x [m],y [m],z [m],radius [m],vx [m/s],vy [m/s],vz [m/s]\n");
-      for (int i = 0; i < g->n; i++)
-        fprintf(f, "%lld,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g\n", (long long)g->id[i], g->x[3 * i],
-                g->x[3 * i + 1], g->x[3 * i + 2], g->radius[i], g->v[3 * i], g->v[3 * i + 1],
-                g->v[3 * i + 2]);
-      bad = ferror(f);
-      bad |= fclose(f);
-    } else
-      bad = 2;
-  }
-  view_free(&w);
-  PetscCheck(bad != 2, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
-  PetscCheck(!bad, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s (disk full?)", path);
+  *len = 0;
+  *buf = malloc(cap);
+  PetscCheck(*buf, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  if (rank == 0) *len = (size_t)snprintf(*buf, cap, "%s", head);
+  for (int i = 0; i < p->n_owned; i++)
+    *len += (size_t)snprintf(*buf + *len, cap - *len, "%lld,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g\n",
+                             (long long)p->id[i], p->x[3 * i], p->x[3 * i + 1], p->x[3 * i + 2],
+                             p->radius[i], p->v[3 * i], p->v[3 * i + 1], p->v[3 * i + 2]);
+  PetscCheck(*len < (size_t)INT_MAX, PETSC_COMM_SELF, PETSC_ERR_SUP,
+             "%zu bytes of the final CSV on one rank: more than one MPI write takes", *len);
+  PetscFunctionReturn(0);
+}
+
+/* The final state as plain CSV (id, position, radius, velocity) for quick analysis: the
+ * header, then every rank's own parcels, rank 0's first (one file through MPI-IO, each
+ * rank's lines after the bytes of the ranks before it; no rank holds more than its own
+ * parcels; collective). */
+static PetscErrorCode write_final_csv(SbDem dem, const char *path) {
+  MPI_Comm comm = PETSC_COMM_WORLD;
+  char *buf = NULL;
+  size_t len;
+  int rank;
+  MPI_File fh;
+  PetscFunctionBegin;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscErrorCode ierr = csv_format(sb_dem_particles(dem), rank, &buf, &len);
+  if (ierr) free(buf);
+  PetscCall(sb_checkpoint_agree(comm, ierr));
+  long long n = (long long)len, off = 0;
+  PetscCallMPI(MPI_Exscan(&n, &off, 1, MPI_LONG_LONG, MPI_SUM, comm));
+  if (rank == 0) off = 0; /* MPI_Exscan leaves rank 0's undefined */
+  int bad = MPI_File_open(comm, path, MPI_MODE_WRONLY | MPI_MODE_CREATE, MPI_INFO_NULL, &fh);
+  int opened = bad == MPI_SUCCESS;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_MAX, comm));
+  if (!bad) bad = MPI_File_set_size(fh, 0); /* collective: every rank opened it */
+  if (!bad) bad = MPI_File_write_at_all(fh, off, buf, (int)len, MPI_CHAR, MPI_STATUS_IGNORE);
+  free(buf);
+  if (opened) bad |= MPI_File_close(&fh);
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_MAX, comm));
+  SB_AGREED_CHECK(opened || !bad, rank, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
+  SB_AGREED_CHECK(!bad, rank, PETSC_ERR_FILE_WRITE, "cannot write %s (disk full?)", path);
   PetscFunctionReturn(0);
 }
 
@@ -196,7 +198,7 @@ PetscErrorCode sb_run_dem_finish(SbRun *r, SbRunResult *res) {
   PetscFunctionBegin;
   if (!res->interrupted) {
     snprintf(path, sizeof path, "%s/particles_final.csv", r->dir);
-    PetscCall(write_final_csv(r->dem, r->mp, path));
+    PetscCall(write_final_csv(r->dem, path));
   }
   PetscCall(run_stats(r->dem, r->mp, &res->dem, &res->bed_height, &res->parcels));
   res->steps = sb_dem_steps(r->dem);

@@ -23,7 +23,8 @@
  * coupling's), the wall-contact history included; the history of each touching pair goes, keyed by
  * the two ids, to the new owner of each owned partner and is restored in the rebuilt lists.
  * Monitors are sums and maxima over ranks (each contact counted once); sb_dem_mpi_gather
- * gives rank 0 every particle, sorted by id, for snapshots.
+ * gives rank 0 every particle, sorted by id, to compare states across rank counts (the
+ * tests: a run's files never gather, every rank writes its own particles).
  * Summation order of the forces on a particle depends on the decomposition, so results
  * agree with the serial run to round-off, which then grows as the bed's chaos allows.
  */
@@ -76,8 +77,10 @@ typedef struct {
 } SbDemMpiCounters;
 void sb_dem_mpi_counters(SbDemMpi m, SbDemMpiCounters *c);
 
-/* Every particle on rank 0 (n = 0 elsewhere), sorted by id: for snapshots and files that
- * must not depend on the number of ranks.  The fields of a snapshot: id, x, v, omega,
+/* Every particle on rank 0 (n = 0 elsewhere), sorted by id: a state that does not depend
+ * on the number of ranks, for comparisons (it needs every particle in rank 0's memory: a
+ * run's snapshots and final CSV are written by every rank instead: see
+ * io/sb_snapshot_particles.h).  The fields of a snapshot: id, x, v, omega,
  * radius and, as scalars, every field registered with SB_FIELD_SNAPSHOT (dem/sb_particles.h)
  * in the order of the table.  Collective. */
 typedef struct {

@@ -233,7 +233,7 @@ PetscErrorCode sb_snapshot_particles_write(SbParticleSnapshot s, double t,
   int st = agree(s, file >= 0 ? 0 : -1);
   if (st && file >= 0) H5Fclose(file);
   if (st) H5Pclose(dxpl);
-  PetscCheck(!st, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "HDF5: cannot create %s", path);
+  SB_AGREED_CHECK(!st, s->rank, PETSC_ERR_FILE_OPEN, "HDF5: cannot create %s", path);
   for (int q = 0; q < fr->nscalar; q++) {
     snprintf(s->meta_name[q], sizeof s->meta_name[q], "%s", fr->scalar[q].name);
     snprintf(s->meta_units[q], sizeof s->meta_units[q], "%s",
@@ -251,7 +251,7 @@ PetscErrorCode sb_snapshot_particles_write(SbParticleSnapshot s, double t,
     H5Pclose(dxpl);
     H5Fclose(file);
     if (s->rank == 0) unlink(path);
-    SETERRQ(PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+    SB_AGREED_CHECK(0, s->rank, PETSC_ERR_MEM, "out of memory");
   }
   for (int i = 0; i < fr->n; i++)
     diam[i] = 2 * fr->radius[i], vert[i] = (int)off + i;
@@ -286,10 +286,10 @@ PetscErrorCode sb_snapshot_particles_write(SbParticleSnapshot s, double t,
     sb_h5_lost(file);
     if (s->rank == 0) unlink(path);
   }
-  PetscCheck(!st, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s (disk full?)", path);
+  SB_AGREED_CHECK(!st, s->rank, PETSC_ERR_FILE_WRITE, "cannot write %s (disk full?)", path);
   st = agree(s, H5Fclose(file) >= 0 ? 0 : -1);
   if (st && s->rank == 0) unlink(path);
-  PetscCheck(!st, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s (disk full?)", path);
+  SB_AGREED_CHECK(!st, s->rank, PETSC_ERR_FILE_WRITE, "cannot write %s (disk full?)", path);
   if (s->rank) PetscFunctionReturn(0);
   if (s->n == s->cap) {
     s->cap = s->cap ? 2 * s->cap : 16;

@@ -3,7 +3,8 @@
 # (the gas grid's decomposition: the cross-section cut, so no load-balance warning; with
 # -da_processors_y 2 PETSc cuts the height above this thin bed and the warning appears) and 4 ranks (-dem_processors 2,1,2: x and z through the bed).  Each
 # run finishes, writes one monitors.csv, one data set per snapshot (the XDMF names every
-# parcel) and one particles_final.csv with every parcel once, sorted by id; the monitors
+# parcel) and one particles_final.csv with every parcel once (in rank order: its ids,
+# sorted, are 0 ... n-1); the monitors
 # start equal (t = 0: the same bed) and the runs end in the same state to round-off grown by
 # 500 steps of chaos (kinetic energy within 5 %, bed height within 1 %; the trajectories to
 # round-off are tests/physics/dem_parallel.c); checkpoints are serial: none on 2 ranks (a
@@ -46,7 +47,8 @@ check "2 ranks: a blow-up on one rank stops both (exit 2, one line)" \
 n=$(tail -n +2 "$tmp/r1/particles_final.csv" | wc -l)
 check "serial run has parcels" "[ $n -gt 1000 ]"
 for r in r2 r4; do
-  check "$r: final CSV holds every parcel once, sorted by id" "[ \"\$(tail -n +2 '$tmp/$r/particles_final.csv' | cut -d, -f1)\" = \"\$(seq 0 $((n - 1)))\" ]"
+  check "$r: final CSV holds every parcel once (the ids, sorted, are 0 ... n-1), after the header" \
+    "[ \"\$(tail -n +2 '$tmp/$r/particles_final.csv' | cut -d, -f1 | sort -n)\" = \"\$(seq 0 $((n - 1)))\" ] && [ \"\$(head -1 '$tmp/$r/particles_final.csv')\" = \"\$(head -1 '$tmp/r1/particles_final.csv')\" ]"
   check "$r: one data set per snapshot with every parcel" "[ \$(grep -c 'Dimensions=\"$n 3\"' '$tmp/$r/particles.xmf') -eq 9 ] && [ -s '$tmp/$r/particles_00002.h5' ] && [ ! -e '$tmp/$r/particles_00003.h5' ]"
   check "$r: monitors rows as in serial" "[ \$(wc -l <'$tmp/$r/monitors.csv') -eq \$(wc -l <'$tmp/r1/monitors.csv') ]"
   check "$r: t = 0 monitors equal to serial" "[ \"\$(sed -n 2p '$tmp/$r/monitors.csv' | cut -d, -f1-7)\" = \"\$(sed -n 2p '$tmp/r1/monitors.csv' | cut -d, -f1-7)\" ]"

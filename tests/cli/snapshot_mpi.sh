@@ -10,7 +10,9 @@
 # - sorted by id, the step-0 snapshot (the same inserted bed, no step yet) equals the
 #   1-rank one in every dataset, bit for bit; later ones agree in diameter exactly and in
 #   position to 1e-9 m (round-off between rank counts);
-# - particles.xmf describes each snapshot with n parcels, as the 1-rank one.
+# - particles.xmf describes each snapshot with n parcels, as the 1-rank one;
+# - particles_final.csv (written by every rank too): the 1-rank run's header, every
+#   parcel once (its ids, sorted, are the 1-rank run's).
 source "$(dirname "$0")/lib/prelude.bash"
 PY=/usr/bin/python3
 $PY -c "import h5py, numpy" 2>/dev/null || { echo "skip: h5py and numpy needed"; exit 77; }
@@ -64,5 +66,8 @@ check("particles.xmf: the same collection (parcel counts, datasets, times)", xa 
 sys.exit(1 if fails else 0)
 PY
   check "$r: the snapshots hold the 1-rank run's parcels" "[ $? -eq 0 ]"
+  ids() { tail -n +2 "$1/particles_final.csv" | cut -d, -f1 | sort -n; }
+  check "$r: particles_final.csv: the header and every parcel once, as on 1 rank" \
+    "[ \"\$(head -1 '$tmp/$r/particles_final.csv')\" = \"\$(head -1 '$tmp/r1/particles_final.csv')\" ] && [ \"\$(ids '$tmp/$r')\" = \"\$(ids '$tmp/r1')\" ] && [ \$(ids '$tmp/$r' | uniq | wc -l) -gt 1000 ] && [ \$(ids '$tmp/$r' | uniq | wc -l) -eq \$(ids '$tmp/$r' | wc -l) ]"
 done
 exit $fail

@@ -99,15 +99,15 @@ PetscErrorCode sb_snapshot_particles_create(MPI_Comm comm, const char *dir, cons
  * success on this rank. */
 static int write_dataset(SbParticleSnapshot s, hid_t file, hid_t dxpl, const char *name, hid_t type,
                          long long total, long long off, int n, int ncomp, const void *data) {
-  const int rank = ncomp > 1 ? 2 : 1;
+  const int nd = ncomp > 1 ? 2 : 1; /* the dataspace's dimensions */
   hsize_t dims[2] = {(hsize_t)total, (hsize_t)ncomp}, start[2] = {(hsize_t)off, 0},
           count[2] = {(hsize_t)(n > 0 ? n : 1), (hsize_t)ncomp};
-  hid_t space = H5Screate_simple(rank, dims, NULL);
+  hid_t space = H5Screate_simple(nd, dims, NULL);
   if (space < 0) return -1;
   hid_t ds = H5Dcreate2(file, name, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   herr_t st = ds >= 0 ? 0 : -1;
   if (st >= 0 && total > 0) {
-    hid_t mem = H5Screate_simple(rank, count, NULL);
+    hid_t mem = H5Screate_simple(nd, count, NULL);
     st = mem >= 0 ? 0 : -1;
     if (st >= 0 && n > 0)
       st = H5Sselect_hyperslab(space, H5S_SELECT_SET, start, NULL, count, NULL);
@@ -251,7 +251,7 @@ PetscErrorCode sb_snapshot_particles_write(SbParticleSnapshot s, double t,
     H5Pclose(dxpl);
     H5Fclose(file);
     if (s->rank == 0) unlink(path);
-    SB_AGREED_CHECK(0, s->rank, PETSC_ERR_MEM, "out of memory");
+    SB_AGREED_CHECK(!st, s->rank, PETSC_ERR_MEM, "out of memory");
   }
   for (int i = 0; i < fr->n; i++)
     diam[i] = 2 * fr->radius[i], vert[i] = (int)off + i;

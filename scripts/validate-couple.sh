@@ -54,7 +54,9 @@ launch=()
 while read -r tag opts; do
   f="$out/curve_$tag.csv"
   # (</dev/null: mpirun would read the list below as its standard input)
-  [ -s "$f" ] && [ "${SB_VALIDATE_REUSE:-0}" = 1 ] || "${launch[@]}" "$build/bench_couple" curve $opts >"$f" </dev/null
+  # (written to $f.part and renamed when complete: a stopped curve is not reused half done)
+  [ -s "$f" ] && [ "${SB_VALIDATE_REUSE:-0}" = 1 ] ||
+    { "${launch[@]}" "$build/bench_couple" curve $opts >"$f.part" </dev/null && mv "$f.part" "$f"; }
 done <<'LIST'
 beetstra_cg4 -drag beetstra -cg 4 -dt_dem 5e-5
 gidaspow_cg4 -drag gidaspow -cg 4 -dt_dem 5e-5

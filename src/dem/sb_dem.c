@@ -326,6 +326,20 @@ static int find_entry(SbDem d, int a, int b) {
   return -1;
 }
 
+/* The entries of each cell in cell_items, from cell_of and the cells' starts: a stable
+ * counting sort (position = cell_start[c] + running count). */
+static PetscErrorCode cell_items_fill(SbDem d, int n, long ncell) {
+  PetscFunctionBegin;
+  int *pos = malloc((size_t)ncell * sizeof(int));
+  PetscCheck(pos, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  for (long c = 0; c < ncell; c++)
+    pos[c] = d->cell_start[c];
+  for (int i = 0; i < n; i++)
+    d->cell_items[pos[d->cell_of[i]]++] = i;
+  free(pos);
+  PetscFunctionReturn(0);
+}
+
 /* Cell lists, optional re-sort by cell, the half Verlet list, history transfer, wall
  * candidates. */
 static PetscErrorCode build_lists_now(SbDem d) {
@@ -387,16 +401,7 @@ static PetscErrorCode build_lists_now(SbDem d) {
   }
   for (long c = 0; c < ncell; c++)
     d->cell_start[c + 1] += d->cell_start[c];
-  /* counting sort, stable: position = cell_start[c] + running count */
-  {
-    int *pos = malloc((size_t)ncell * sizeof(int));
-    PetscCheck(pos, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
-    for (long c = 0; c < ncell; c++)
-      pos[c] = d->cell_start[c];
-    for (int i = 0; i < n; i++)
-      d->cell_items[pos[d->cell_of[i]]++] = i;
-    free(pos);
-  }
+  PetscCall(cell_items_fill(d, n, ncell));
   /* old index of each new entry: identity unless we re-sort now.  With halos (a
    * decomposed run) only the owned entries are sorted: the halo copies stay after them,
    * where the decomposition expects them (it maps its send and receive lists by id after
@@ -426,15 +431,8 @@ static PetscErrorCode build_lists_now(SbDem d) {
     if (p->n_halo == 0)
       for (int i = 0; i < n; i++)
         d->cell_items[i] = i;
-    else { /* the cells' items again, in the new order (counting sort, stable) */
-      int *pos = malloc((size_t)ncell * sizeof(int));
-      PetscCheck(pos, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
-      for (long c = 0; c < ncell; c++)
-        pos[c] = d->cell_start[c];
-      for (int i = 0; i < n; i++)
-        d->cell_items[pos[d->cell_of[i]]++] = i;
-      free(pos);
-    }
+    else /* the cells' items again, in the new order */
+      PetscCall(cell_items_fill(d, n, ncell));
   }
   /* inv: new index of each old index */
   for (int i = 0; i < n; i++)

@@ -231,17 +231,17 @@ PetscErrorCode sb_gas_create(SbGrid grid, const SbGasConfig *cfg, SbGas *out) {
   PetscCall(DMDAVecRestoreArray(g->dmV, g->U, &U));
   PetscCall(DMDAVecRestoreArray(g->dmC, g->C, &C));
 
-  /* The pressure preconditioner: HYPRE's structured multigrid PFMG by default (symmetric
-   * red-black Gauss-Seidel, set up every step: cheap) on HYPRE's struct matrix, 1.7 x the
-   * solve rate of BoomerAMG and make validate's coupled figures unchanged (docs/gas.md);
-   * BoomerAMG with -gas_pc_type hypre (its set-up lagged, -gas_pc_lag), PCMG on the DMDA's
-   * hierarchy with -gas_pc_type mg (Q0: cell-centred), or any PETSc PC (docs/gas.md
-   * compares them). */
+  /* The pressure preconditioner: BoomerAMG by default (its set-up lagged, -gas_pc_lag);
+   * HYPRE's structured multigrid PFMG (symmetric red-black Gauss-Seidel, set up every
+   * step: cheap) on HYPRE's struct matrix with -gas_pc_type pfmg (1.7 x the solve rate;
+   * not the default: make validate's figures agree but for one curve's last point, which
+   * stalls under it, docs/gas.md), PCMG on the DMDA's hierarchy with -gas_pc_type mg (Q0:
+   * cell-centred), or any PETSc PC (docs/gas.md compares them). */
   char pctype[64] = "";
   PetscBool pcset;
   PetscCall(PetscOptionsGetString(NULL, "gas_", "-pc_type", pctype, sizeof pctype, &pcset));
 #if defined(PETSC_HAVE_HYPRE)
-  if (!pcset) PetscCall(PetscStrncpy(pctype, PCPFMG, sizeof pctype));
+  if (!pcset) PetscCall(PetscStrncpy(pctype, PCHYPRE, sizeof pctype));
 #else
   if (!pcset) PetscCall(PetscStrncpy(pctype, PCGAMG, sizeof pctype));
 #endif

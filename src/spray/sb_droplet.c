@@ -31,22 +31,24 @@ typedef struct {
   const SbDropletParams *p;
 } SbImplicitT;
 
-static double sb_evap(const SbImplicitT *s, double T) {
-  double m = s->A * (sb_thermo_ysat_surface(T, s->Tg, s->rho) - s->y) * s->dts;
+/* Water evaporated in the sub-step at surface temperature T, capped at the water left to
+ * the next regime, and (dm not NULL) its derivative in T: A dts y*' with y*' = y* d ln
+ * p_sat/dT (y* is p_sat M/(rho_g T_g R) at the surface), 0 where the cap holds. */
+static double sb_evap(const SbImplicitT *s, double T, double *dm) {
+  const double ys = sb_thermo_ysat_surface(T, s->Tg, s->rho);
+  const double m = s->A * (ys - s->y) * s->dts;
+  if (dm) *dm = m > s->cap ? 0 : s->A * s->dts * ys * sb_thermo_psat_dlog(T);
   return m > s->cap ? s->cap : m;
 }
 
 /* Residual of the backward-Euler energy equation at T1 and, in *df, its derivative in T1:
- * C1 + H dts + m' (L + h_v - c_l (T1 - T_ref)) + m c_p,v, with m' = A dts y*' (0 where the
- * evaporation is capped) and y*' = y* d ln p_sat/dT (y* is p_sat M/(rho_g T_g R) at the
- * surface).  Its value is sb_evap's balance as written before; the derivative replaces a
- * difference quotient (one residual instead of two per Newton iteration). */
+ * C1 + H dts + m' (L + h_v - c_l (T1 - T_ref)) + m c_p,v (the analytic derivative: one
+ * residual per Newton iteration, not two for a difference quotient). */
 static double sb_energy_residual(const SbImplicitT *s, double T1, double *df) {
-  const double ys = sb_thermo_ysat_surface(T1, s->Tg, s->rho);
-  const double mu = s->A * (ys - s->y) * s->dts, capped = mu > s->cap, m = capped ? s->cap : mu;
+  double dm;
+  const double m = sb_evap(s, T1, &dm);
   const double hv = sb_thermo_enthalpy_h2o(T1), L = s->p->latent + hv;
   const double C1 = (s->m_w - m) * s->p->c_l + s->m_s * s->p->c_s;
-  const double dm = capped ? 0 : s->A * s->dts * ys * sb_thermo_psat_dlog(T1);
   *df = C1 + s->H * s->dts + dm * (L - s->p->c_l * (T1 - SB_T_REF)) + m * sb_thermo_cp_h2o(T1);
   return C1 * (T1 - SB_T_REF) - (s->E + s->H * (s->Tg - T1) * s->dts - m * L);
 }
@@ -143,7 +145,7 @@ SbDropletFate sb_droplet_step(SbDroplet *d, const SbDropletParams *p, const SbDr
       T1 += dT;
       if (fabs(dT) < 1e-10 * T1) break;
     }
-    double mev = sb_evap(&st, T1), Q = H * (g->T - T1) * dts, hv = sb_thermo_enthalpy_h2o(T1);
+    double mev = sb_evap(&st, T1, NULL), Q = H * (g->T - T1) * dts, hv = sb_thermo_enthalpy_h2o(T1);
     double E1 = st.E + Q - mev * (p->latent + hv);
     ex->water += mev;
     ex->heat += Q;

@@ -160,7 +160,7 @@ static void test_psat(void **state) {
             1e5 * pow(10.0, 4.6543 - 1435.264 / (358.15 - 64.848)), 1e-14);
   for (double T = 293.15; T <= 373.15; T += 20.0) { /* the slope against a central difference */
     const double h = 1e-3, fd = (log(sb_thermo_psat(T + h)) - log(sb_thermo_psat(T - h))) / (2 * h);
-    check_rel("d ln p_sat/dT vs central difference", sb_thermo_psat_dlog(T), fd, 1e-7);
+    check_rel("d ln p_sat/dT vs central difference", sb_thermo_psat_dlog(T), fd, 1e-9);
   }
   check_rel("p_sat IAPWS(373.15 K) vs 101325 Pa", sb_thermo_psat_iapws(373.15), 101325.0, 0.005);
   check_rel("p_sat IAPWS(373.124 K) vs 101325 Pa", sb_thermo_psat_iapws(373.124), 101325.0, 2e-4);
